@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(liftmpc VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------
+# Options (every option has a documented default)
+# ---------------------------------------------------------------------------
+option(LIFTMPC_PORTABLE "Build without -march=native (portable binaries)" OFF)
+option(LIFTMPC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(LIFTMPC_BUILD_BENCH "Build liftmpc-bench (Google Benchmark not required)" ON)
+option(LIFTMPC_BUILD_DDS "Build the Fast DDS service, client library and CLI" ON)
+option(LIFTMPC_BUILD_FIT "Build liftmpc-fit (Ceres)" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_compile_options(-Wall -Wextra)
+if(NOT LIFTMPC_PORTABLE)
+  add_compile_options($<$<CONFIG:Release,RelWithDebInfo>:-march=native>)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+# ceres/jet.h is header-only: the online solver uses it for forward-mode AD
+# without linking the (static) Ceres library.
+find_path(LIFTMPC_CERES_INCLUDE_DIR ceres/jet.h REQUIRED)
+add_library(liftmpc_jet INTERFACE)
+target_include_directories(liftmpc_jet SYSTEM INTERFACE ${LIFTMPC_CERES_INCLUDE_DIR})
+target_link_libraries(liftmpc_jet INTERFACE Eigen3::Eigen)
+
+if(LIFTMPC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+# Each folder owns one part; a folder without a CMakeLists.txt is skipped.
+foreach(dir common models solver service client fit bench tests)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
