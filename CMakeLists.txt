@@ -43,7 +43,7 @@ if(LIFTMPC_BUILD_TESTS)
 endif()
 
 # Each folder owns one part; a folder without a CMakeLists.txt is skipped.
-foreach(dir common models solver service client fit bench tests)
+foreach(dir common models solver idl service client fit bench tests)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -15,7 +15,7 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/bench_commands.inc CONTENT
 add_executable(liftmpc-bench main.cpp machine.cpp ${_bench_src})
 target_include_directories(liftmpc-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 set(_bench_libs liftmpc_models)
-foreach(t liftmpc_integrators liftmpc_qp liftmpc_ocp liftmpc_solver liftmpc_service_core liftmpc_client liftmpc_json)
+foreach(t liftmpc_integrators liftmpc_qp liftmpc_ocp liftmpc_solver liftmpc_dds liftmpc_service_core liftmpc_client liftmpc_json)
   if(TARGET ${t})
     list(APPEND _bench_libs ${t})
   endif()
