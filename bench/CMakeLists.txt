@@ -1,7 +1,25 @@
 # liftmpc-bench: one subcommand per file bench/bench_<name>.cpp, which defines
 #   int liftmpc_bench_<name>(int argc, char** argv);
-# The table of subcommands is generated from the files present.
-file(GLOB _bench_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+# The table of subcommands is generated from the files present. A file whose
+# first line is `// requires: target1 target2` is built only when those exist.
+file(GLOB _bench_all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+set(_bench_src "")
+foreach(f ${_bench_all})
+  file(STRINGS ${f} _req LIMIT_COUNT 1 REGEX "^// requires:")
+  set(_ok TRUE)
+  if(_req)
+    string(REPLACE "// requires:" "" _req "${_req}")
+    separate_arguments(_req)
+    foreach(t ${_req})
+      if(NOT TARGET ${t})
+        set(_ok FALSE)
+      endif()
+    endforeach()
+  endif()
+  if(_ok)
+    list(APPEND _bench_src ${f})
+  endif()
+endforeach()
 set(_decl "")
 set(_table "")
 foreach(f ${_bench_src})

@@ -1,0 +1,142 @@
+// requires: liftmpc_solver
+// liftmpc-bench table2 [--json FILE|-] [--reps R]
+// The seed paper's Table 2 on this machine: the delta-robot closed loop of
+// the benchmark (200 samples) for every scheme, S = 4 / N_s = 1 and
+// S = 3 / N_s = 2, repetitions interleaved; medians per RTI step.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "liftmpc/closed_loop.hpp"
+#include "liftmpc/problems.hpp"
+#include "machine.hpp"
+
+using namespace liftmpc;
+using liftmpc::bench::summarize;
+
+namespace {
+
+struct Row {
+  int S, Ns;
+  IntegratorScheme scheme;
+  double paper_int_ms, paper_rti_ms;  // seed paper Table 2 (i7-3720QM, ACADO); < 0: n/a
+  double acado_median_us;             // ACADO on a 2-vCPU EPYC VM (shared/spec/benchmarks.md); < 0: n/a
+  std::vector<double> integration, condensing, qp, feedback, preparation, rti;
+  int active = 0;
+  double end_err_mm[4] = {0, 0, 0, 0};
+};
+
+}  // namespace
+
+int liftmpc_bench_table2(int argc, char** argv) {
+  std::string json_path;
+  int reps = 5;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--json")) json_path = "-";
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: liftmpc-bench table2 [--json FILE|-] [--reps R]\n");
+      return 2;
+    }
+  }
+  using S = IntegratorScheme;
+  // Published figures: the seed paper's Table 2 and ACADO's medians from the benchmark spec.
+  std::vector<Row> rows = {
+      {4, 1, S::STANDARD, 12.84, 13.41, 6573, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::EXACT_LIFTED, 5.92, 6.52, 3440, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::SIMPLIFIED_NEWTON, 3.05, 3.66, 1971, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::SINGLE_NEWTON, 1.71, 2.31, 1137, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::STANDARD, 11.30, 11.90, 4756, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::EXACT_LIFTED, 5.96, 6.55, 3519, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::INEXACT_REUSE, 5.07, 5.67, 3066, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::SIMPLIFIED_NEWTON, 3.14, 3.77, 2094, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::SINGLE_NEWTON, 2.54, 3.15, 1479, {}, {}, {}, {}, {}, {}},
+  };
+  ClosedLoopOptions opt;
+  for (int rep = 0; rep < reps; ++rep) {
+    for (Row& r : rows) {
+      const OcpDefinition def = problems::delta_robot(r.scheme, r.S, r.Ns);
+      std::string err;
+      const auto rec = run_delta_robot_closed_loop(def, opt, &err);
+      if (rec.size() != 200) {
+        std::fprintf(stderr, "table2: %s S=%d Ns=%d failed: %s\n", to_string(r.scheme), r.S, r.Ns, err.c_str());
+        return 1;
+      }
+      for (std::size_t i = 0; i < rec.size(); ++i) {
+        const auto& s = rec[i].stats;
+        if (i == 0) continue;  // the first preparation is the set-up's
+        r.integration.push_back(s.integration_us);
+        r.condensing.push_back(s.condensing_us);
+        r.qp.push_back(s.qp_us);
+        r.feedback.push_back(s.feedback_us);
+        r.preparation.push_back(s.preparation_us);
+        r.rti.push_back(s.total_us);
+      }
+      if (rep == 0) {
+        for (const auto& x : rec) {
+          bool on = false;
+          for (int j = 0; j < 3; ++j) on = on || std::abs(x.x[12 + j]) > 0.5 - 1e-6;
+          r.active += on;
+        }
+        for (int t = 0; t < 4; ++t) {
+          const auto& x = rec[50 * t + 49];
+          double e = 0;
+          for (int j = 0; j < 3; ++j) e = std::max(e, std::abs(x.x[3 + j] - x.p_ref[j]));
+          r.end_err_mm[t] = 1e3 * e;
+        }
+      }
+    }
+  }
+  const std::string machine = bench::machine_description();
+  std::printf("Table 2 (delta robot, N = 20, Ts = 0.02, 200-sample closed loop x %d reps) on %s\n", reps,
+              machine.c_str());
+  std::printf("medians in us; paper: ms on i7-3720QM (ACADO 2015); ACADO: median us, 2-vCPU EPYC VM\n\n");
+  std::printf("%-4s %-11s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %8s | %7s %7s | %6s %s\n", "S,Ns", "scheme", "integr",
+              "condense", "prep", "qp", "feedback", "rti", "rti_min", "rti_max", "paper", "ACADO", "speedup",
+              "paper", "active", "end err mm");
+  for (const Row& r : rows) {
+    const auto it = summarize(r.integration), cd = summarize(r.condensing), pr = summarize(r.preparation),
+               qp = summarize(r.qp), fb = summarize(r.feedback), rt = summarize(r.rti);
+    double std_int = 0, paper_std = 0;
+    for (const Row& o : rows)
+      if (o.S == r.S && o.scheme == S::STANDARD) {
+        std_int = summarize(o.integration).median;
+        paper_std = o.paper_int_ms;
+      }
+    std::printf("%d,%d  %-11s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f | %8.1f %8.0f %8.0f | %7.2f %7.2f | %6d %.3f %.3f %.3f %.3f\n",
+                r.S, r.Ns, to_string(r.scheme), it.median, cd.median, pr.median, qp.median, fb.median, rt.median,
+                rt.min, rt.max, 1e3 * r.paper_rti_ms, r.acado_median_us, std_int / it.median,
+                paper_std / r.paper_int_ms, r.active, r.end_err_mm[0], r.end_err_mm[1], r.end_err_mm[2],
+                r.end_err_mm[3]);
+  }
+  if (!json_path.empty()) {
+    std::string js = "{\"machine\": \"" + machine + "\", \"reps\": " + std::to_string(reps) + ", \"rows\": [";
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      const auto it = summarize(r.integration), qp = summarize(r.qp), rt = summarize(r.rti),
+                 fb = summarize(r.feedback), pr = summarize(r.preparation), cd = summarize(r.condensing);
+      char buf[1024];
+      std::snprintf(buf, sizeof buf,
+                    "%s\n  {\"S\": %d, \"Ns\": %d, \"scheme\": \"%s\", \"integration_us\": %.2f, \"condensing_us\": %.2f, "
+                    "\"qp_us\": %.2f, \"feedback_us\": %.2f, \"preparation_us\": %.2f, \"rti_us\": %.2f, "
+                    "\"samples\": %zu, \"min_us\": %.2f, \"max_us\": %.2f, \"torque_bound_active\": %d}",
+                    i ? "," : "", r.S, r.Ns, to_string(r.scheme), it.median, cd.median, qp.median, fb.median,
+                    pr.median, rt.median, rt.samples, rt.min, rt.max, r.active);
+      js += buf;
+    }
+    js += "\n]}\n";
+    if (json_path == "-") {
+      std::fputs(js.c_str(), stdout);
+    } else {
+      std::ofstream(json_path) << js;
+      std::printf("\nwrote %s\n", json_path.c_str());
+    }
+  }
+  return 0;
+}
