@@ -130,7 +130,7 @@ struct OcpSolver::Impl {
   double prev_prep_us = 0;  // the preparation that preceded the current feedback
   double last_feedback_us = 0, last_qp_us = 0, last_kkt = 0, last_step_inf = 0;
   int last_qp_iterations = 0;
-  VectorXd tmp_grad;
+  VectorXd tmp_grad, tmp_rk, tmp_rN;
 
   // ---------------------------------------------------------------- setup
   bool setup(const OcpDefinition& d_in, std::string* error);
@@ -140,6 +140,7 @@ struct OcpSolver::Impl {
   void prepare(bool shift);
   void shift_horizon();
   bool linearize();       // integrate + cost derivatives
+  void evaluate_cost(bool derivatives);
   void condense();
   SolveStatus feedback_x0(const double* x0, bool apply);
   void fill_solution(RtiSolution& out) const;
@@ -295,6 +296,8 @@ bool OcpSolver::Impl::setup(const OcpDefinition& d_in, std::string* error) {
   tmp_nx.setZero(nx);
   tmp_nw.setZero(nw);
   tmp_grad.setZero(nqp);
+  tmp_rk.setZero(ny);
+  tmp_rN.setZero(nyN);
   return true;
 }
 
@@ -330,7 +333,11 @@ bool OcpSolver::Impl::linearize() {
   }
   last_int_us = elapsed_us(t0);
   d = phi - X.rightCols(N);
+  evaluate_cost(true);
+  return true;
+}
 
+void OcpSolver::Impl::evaluate_cost(bool derivatives) {
   // Cost: residuals, gradients and (for nonlinear costs) Gauss-Newton Hessians.
   cost_value = 0;
   for (int k = 0; k < N; ++k) {
@@ -345,10 +352,14 @@ bool OcpSolver::Impl::linearize() {
       }
     }
     rk = yk - Yref.col(k);
-    WJ.noalias() = W * Jk;
-    q.col(k).noalias() = WJ.transpose() * rk;
-    cost_value += 0.5 * rk.dot(W * rk);
-    if (nonlinear_cost) Q[k].noalias() = Jk.transpose() * WJ;
+    tmp_rk.noalias() = W * rk;
+    cost_value += 0.5 * rk.dot(tmp_rk);
+    if (!derivatives) continue;
+    q.col(k).noalias() = Jk.transpose() * tmp_rk;
+    if (nonlinear_cost) {
+      WJ.noalias() = W * Jk;
+      Q[k].noalias() = Jk.transpose() * WJ;
+    }
   }
   {
     rN.head(nyN_lin).noalias() = VxN * X.col(N);
@@ -361,12 +372,14 @@ bool OcpSolver::Impl::linearize() {
       }
     }
     rN -= yrefN;
-    WJN.noalias() = WN * JN;
-    qN.noalias() = WJN.transpose() * rN;
-    cost_value += 0.5 * rN.dot(WN * rN);
-    if (nonlinear_cost_N) QN.noalias() = JN.transpose() * WJN;
+    tmp_rN.noalias() = WN * rN;
+    cost_value += 0.5 * rN.dot(tmp_rN);
+    if (derivatives) {
+      WJN.noalias() = WN * JN;
+      qN.noalias() = WJN.transpose() * rN;
+      if (nonlinear_cost_N) QN.noalias() = JN.transpose() * WJN;
+    }
   }
-  return true;
 }
 
 void OcpSolver::Impl::condense() {
@@ -702,10 +715,12 @@ SolveStatus OcpSolver::solve_sqp(const Eigen::Ref<const Eigen::VectorXd>& x0, Rt
       break;
     }
   }
-  // Cost and KKT at the final iterate.
+  // Cost at the final iterate (no integrator call: that would iterate the
+  // lifted variables once more). The next prepare() linearizes here.
   if (s == SolveStatus::SUCCESS || s == SolveStatus::MAX_ITERATIONS) {
-    m.prepare(false);
-    if (m.prepared) st.cost = m.cost_value;
+    m.evaluate_cost(false);
+    st.cost = m.cost_value;
+    m.prepared = false;
   }
   st.total_us = st.preparation_us + st.feedback_us;
   m.fill_solution(out);
