@@ -1,0 +1,160 @@
+// liftmpc::dds: participant creation, topic / type names and the QoS of each
+// topic, shared by liftmpc-service, liftmpc::client, the tests and the benchmark.
+//
+// Names (docs/dds.md has the table):
+//   topic                    type                          key      QoS
+//   liftmpc/ocp/definition   liftmpc::msg::OcpDefinition   id       RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
+//   liftmpc/ocp/status       liftmpc::msg::OcpStatus       ocp_id   RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
+//   liftmpc/ocp/removal      liftmpc::msg::OcpRemoval      ocp_id   RELIABLE, VOLATILE,        KEEP_LAST 1
+//   liftmpc/estimate         liftmpc::msg::StateEstimate   ocp_id   RELIABLE, VOLATILE,        KEEP_LAST depth (8)
+//   liftmpc/solution         liftmpc::msg::RtiSolution     ocp_id   RELIABLE, VOLATILE,        KEEP_LAST depth (8)
+// History depths are per instance (= per OCP id); instances are unlimited.
+//
+// Network: by default the participant uses ONLY loopback transports:
+// use_builtin_transports = false, then shared memory and/or UDPv4 bound to
+// 127.0.0.1 with the initial peer 127.0.0.1 (no multicast). Transport::CONFIGURED
+// keeps whatever the XML profile (or Fast DDS's defaults: every interface and
+// multicast) says; it is meant for real deployments only.
+//
+// XML profiles (ParticipantOptions::profile_file):
+// - participant: the profile named `participant_profile`, else the file's default
+//   participant profile (is_default_profile="true"), else Fast DDS's defaults;
+//   then the transport option above is applied on top (unless CONFIGURED);
+// - endpoints: a <data_writer> / <data_reader> profile whose profile_name is the
+//   topic name (e.g. "liftmpc/estimate", the ROS 2 convention) REPLACES the
+//   built-in QoS of that endpoint entirely (give every policy you care about:
+//   unset fields take Fast DDS's defaults, not liftmpc's).
+// Loading a file is process-wide (Fast DDS keeps profiles in a global manager).
+//
+// Thread safety: create() / the destructor from one thread. create_writer,
+// create_reader, delete_* and write() may be called from any thread. Use
+// write() (not DataWriter::write directly) when several threads write samples
+// of one keyed type: the generated getKey() of Fast DDS 2.9 uses one key buffer
+// per type support, so concurrent writes of one type race; write() serializes
+// them per topic.
+// Lifetime: destroy the Participant before the listeners passed to it.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+
+#include <fastdds/dds/core/status/StatusMask.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+namespace liftmpc::dds {
+
+/// True when a Fast DDS return code is RETCODE_OK (avoids C++20's ambiguous
+/// ReturnCode_t comparisons).
+inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& rc) {
+  return rc() == static_cast<uint32_t>(eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+}
+
+/// The five topics of the wire contract.
+enum class TopicId : int { DEFINITION = 0, STATUS = 1, REMOVAL = 2, ESTIMATE = 3, SOLUTION = 4 };
+inline constexpr int kTopicCount = 5;
+inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {
+    TopicId::DEFINITION, TopicId::STATUS, TopicId::REMOVAL, TopicId::ESTIMATE, TopicId::SOLUTION};
+
+/// "liftmpc/ocp/definition", "liftmpc/ocp/status", "liftmpc/ocp/removal",
+/// "liftmpc/estimate", "liftmpc/solution".
+const char* topic_name(TopicId t);
+/// "liftmpc::msg::OcpDefinition", ... (the IDL's module-qualified names).
+const char* type_name(TopicId t);
+
+/// Transports of a participant.
+enum class Transport : int {
+  BOTH = 0,        ///< shared memory + UDPv4 on 127.0.0.1 (default)
+  SHM = 1,         ///< shared memory only
+  UDP = 2,         ///< UDPv4 on 127.0.0.1 only
+  CONFIGURED = 3,  ///< as the XML profile / Fast DDS defaults say (may leave loopback!)
+};
+const char* to_string(Transport t);  ///< "both", "shm", "udp", "profile"
+/// Parses "both", "shm", "udp", "profile" (CONFIGURED). False on anything else.
+bool parse_transport(std::string_view s, Transport* out);
+
+struct ParticipantOptions {
+  int domain_id = 0;                ///< 0..232
+  Transport transport = Transport::BOTH;
+  std::string profile_file;         ///< Fast DDS XML profile file; empty = none
+  std::string participant_profile;  ///< participant profile name in that file; empty = its default
+  std::string name = "liftmpc";     ///< participant name (seen by discovery tools)
+  int history_depth = 8;            ///< KEEP_LAST depth per OCP of estimate and solution (>= 1)
+};
+
+/// The built-in QoS of each topic (what docs/dds.md lists). Durability and
+/// reliability are always set explicitly (a 2.9 writer defaults to TRANSIENT_LOCAL).
+eprosima::fastdds::dds::DataWriterQos default_writer_qos(TopicId t, int history_depth = 8);
+eprosima::fastdds::dds::DataReaderQos default_reader_qos(TopicId t, int history_depth = 8);
+
+/// Process-wide switch of Fast DDS's intraprocess delivery (on by default).
+/// Turn it off BEFORE creating participants when two participants of one
+/// process must talk through the transport (benchmarks).
+void set_intraprocess_delivery(bool enabled);
+
+class Participant {
+ public:
+  /// Creates the participant, registers the five types and creates the five
+  /// topics, one publisher and one subscriber. nullptr + *error on failure
+  /// (bad domain id, unreadable XML, unknown profile, Fast DDS refusal).
+  static std::unique_ptr<Participant> create(const ParticipantOptions& options, std::string* error);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  eprosima::fastdds::dds::Topic* topic(TopicId t) const { return topics_[static_cast<int>(t)]; }
+  const ParticipantOptions& options() const { return options_; }
+
+  /// QoS used by create_writer / create_reader: the XML endpoint profile named
+  /// after the topic when the loaded profile file has one, else the defaults.
+  eprosima::fastdds::dds::DataWriterQos writer_qos(TopicId t) const;
+  eprosima::fastdds::dds::DataReaderQos reader_qos(TopicId t) const;
+
+  /// nullptr + *error on failure. The listener (may be null) must outlive the
+  /// endpoint (or the Participant).
+  eprosima::fastdds::dds::DataWriter* create_writer(
+      TopicId t, eprosima::fastdds::dds::DataWriterListener* listener = nullptr,
+      const eprosima::fastdds::dds::StatusMask& mask = eprosima::fastdds::dds::StatusMask::none(),
+      std::string* error = nullptr);
+  eprosima::fastdds::dds::DataReader* create_reader(
+      TopicId t, eprosima::fastdds::dds::DataReaderListener* listener = nullptr,
+      const eprosima::fastdds::dds::StatusMask& mask = eprosima::fastdds::dds::StatusMask::data_available(),
+      std::string* error = nullptr);
+  /// Detaches the listener and deletes the endpoint (null is ignored).
+  void delete_writer(eprosima::fastdds::dds::DataWriter* w);
+  void delete_reader(eprosima::fastdds::dds::DataReader* r);
+
+  /// writer->write(sample) serialized per topic (see the thread-safety note).
+  /// `sample` is a liftmpc::msg type matching the writer's topic. True on RETCODE_OK.
+  bool write(eprosima::fastdds::dds::DataWriter* writer, void* sample);
+
+  /// "domain 7, transport both (loopback), profile none".
+  std::string describe() const;
+
+ private:
+  Participant() = default;
+  ParticipantOptions options_;
+  bool xml_loaded_ = false;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::array<eprosima::fastdds::dds::Topic*, kTopicCount> topics_{};
+  std::array<std::mutex, kTopicCount> write_mutex_;
+};
+
+}  // namespace liftmpc::dds

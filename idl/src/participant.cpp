@@ -1,0 +1,272 @@
+#include "liftmpc/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
+
+#include "liftmpc/msg/liftmpcPubSubTypes.h"
+
+namespace liftmpc::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+constexpr int kMaxDomainId = 232;  // Fast DDS: higher ids overflow the port formula
+constexpr uint32_t kInitialPeersRange = 16;  // participants per host reachable via the initial peer
+
+fdds::TypeSupport make_type(TopicId t) {
+  switch (t) {
+    case TopicId::DEFINITION: return fdds::TypeSupport(new msg::OcpDefinitionPubSubType());
+    case TopicId::STATUS: return fdds::TypeSupport(new msg::OcpStatusPubSubType());
+    case TopicId::REMOVAL: return fdds::TypeSupport(new msg::OcpRemovalPubSubType());
+    case TopicId::ESTIMATE: return fdds::TypeSupport(new msg::StateEstimatePubSubType());
+    case TopicId::SOLUTION: return fdds::TypeSupport(new msg::RtiSolutionPubSubType());
+  }
+  return fdds::TypeSupport();
+}
+
+bool is_state_topic(TopicId t) { return t == TopicId::DEFINITION || t == TopicId::STATUS; }
+
+template <class Qos>
+void fill_common(Qos& q, TopicId t, int depth) {
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = is_state_topic(t) ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  const int d = (t == TopicId::ESTIMATE || t == TopicId::SOLUTION) ? std::max(depth, 1) : 1;
+  q.history().depth = d;
+  // Keyed by OCP id: depth per instance, any number of OCPs (0 = unlimited in 2.9).
+  q.resource_limits().max_instances = 0;
+  q.resource_limits().max_samples = 0;
+  q.resource_limits().max_samples_per_instance = d;
+  // Definitions are large (generated maximum ~100 elements per sequence): do
+  // not preallocate the default 100 samples.
+  q.resource_limits().allocated_samples = is_state_topic(t) || t == TopicId::REMOVAL ? 1 : 2 * d;
+  q.data_sharing().off();  // unbounded types: no zero-copy anyway; say so explicitly
+}
+
+}  // namespace
+
+const char* topic_name(TopicId t) {
+  switch (t) {
+    case TopicId::DEFINITION: return "liftmpc/ocp/definition";
+    case TopicId::STATUS: return "liftmpc/ocp/status";
+    case TopicId::REMOVAL: return "liftmpc/ocp/removal";
+    case TopicId::ESTIMATE: return "liftmpc/estimate";
+    case TopicId::SOLUTION: return "liftmpc/solution";
+  }
+  return "";
+}
+
+const char* type_name(TopicId t) {
+  switch (t) {
+    case TopicId::DEFINITION: return "liftmpc::msg::OcpDefinition";
+    case TopicId::STATUS: return "liftmpc::msg::OcpStatus";
+    case TopicId::REMOVAL: return "liftmpc::msg::OcpRemoval";
+    case TopicId::ESTIMATE: return "liftmpc::msg::StateEstimate";
+    case TopicId::SOLUTION: return "liftmpc::msg::RtiSolution";
+  }
+  return "";
+}
+
+const char* to_string(Transport t) {
+  switch (t) {
+    case Transport::BOTH: return "both";
+    case Transport::SHM: return "shm";
+    case Transport::UDP: return "udp";
+    case Transport::CONFIGURED: return "profile";
+  }
+  return "unknown";
+}
+
+bool parse_transport(std::string_view s, Transport* out) {
+  for (Transport t : {Transport::BOTH, Transport::SHM, Transport::UDP, Transport::CONFIGURED}) {
+    if (s == to_string(t)) {
+      *out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+fdds::DataWriterQos default_writer_qos(TopicId t, int history_depth) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  fill_common(q, t, history_depth);
+  q.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;  // send from write(): lowest latency
+  return q;
+}
+
+fdds::DataReaderQos default_reader_qos(TopicId t, int history_depth) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  fill_common(q, t, history_depth);
+  return q;
+}
+
+void set_intraprocess_delivery(bool enabled) {
+  using eprosima::fastrtps::xmlparser::XMLProfileManager;
+  eprosima::fastrtps::LibrarySettingsAttributes s = XMLProfileManager::library_settings();
+  s.intraprocess_delivery = enabled ? eprosima::fastrtps::INTRAPROCESS_FULL : eprosima::fastrtps::INTRAPROCESS_OFF;
+  XMLProfileManager::library_settings(s);
+}
+
+std::unique_ptr<Participant> Participant::create(const ParticipantOptions& options, std::string* error) {
+  auto fail = [&](const std::string& msg) -> std::unique_ptr<Participant> {
+    if (error) *error = msg;
+    return nullptr;
+  };
+  if (options.domain_id < 0 || options.domain_id > kMaxDomainId) {
+    return fail("domain_id: " + std::to_string(options.domain_id) + " is outside 0.." + std::to_string(kMaxDomainId));
+  }
+  if (options.history_depth < 1) {
+    return fail("history_depth: " + std::to_string(options.history_depth) + " must be >= 1");
+  }
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  std::unique_ptr<Participant> p(new Participant());
+  p->options_ = options;
+
+  if (!options.profile_file.empty()) {
+    if (!ok(factory->load_XML_profiles_file(options.profile_file))) {
+      return fail("profile_file: cannot load Fast DDS XML profiles from '" + options.profile_file + "'");
+    }
+    p->xml_loaded_ = true;
+  } else if (!options.participant_profile.empty()) {
+    return fail("participant_profile: '" + options.participant_profile + "' given without a profile_file");
+  }
+
+  // Base QoS: the named profile, else the (XML) default. Never copy
+  // PARTICIPANT_QOS_DEFAULT: that would ignore the XML default profile.
+  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (!options.participant_profile.empty() &&
+      !ok(factory->get_participant_qos_from_profile(options.participant_profile, qos))) {
+    return fail("participant_profile: no participant profile named '" + options.participant_profile + "' in '" +
+                options.profile_file + "'");
+  }
+  qos.name(options.name);
+
+  if (options.transport != Transport::CONFIGURED) {
+    auto& tr = qos.transport();
+    tr.use_builtin_transports = false;
+    tr.user_transports.clear();
+    const bool shm = options.transport == Transport::BOTH || options.transport == Transport::SHM;
+    const bool udp = options.transport == Transport::BOTH || options.transport == Transport::UDP;
+    if (shm) tr.user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+    auto& builtin = qos.wire_protocol().builtin;
+    builtin.initialPeersList.clear();
+    builtin.metatrafficMulticastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.clear();
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_multicast_locator_list.clear();
+    if (udp) {
+      auto d = std::make_shared<UDPv4TransportDescriptor>();
+      d->interfaceWhiteList = {"127.0.0.1"};
+      d->maxInitialPeersRange = kInitialPeersRange;
+      tr.user_transports.push_back(d);
+      // Unicast discovery to 127.0.0.1 only: no multicast on any interface.
+      eprosima::fastrtps::rtps::Locator_t peer;
+      peer.kind = LOCATOR_KIND_UDPv4;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+      builtin.initialPeersList.push_back(peer);
+    }
+  }
+
+  p->participant_ = factory->create_participant(options.domain_id, qos);
+  if (p->participant_ == nullptr) {
+    return fail("participant: Fast DDS could not create a participant on domain " +
+                std::to_string(options.domain_id) + " with transport " + to_string(options.transport));
+  }
+  for (TopicId t : kAllTopics) {
+    fdds::TypeSupport type = make_type(t);
+    if (!ok(type.register_type(p->participant_, type_name(t)))) {
+      return fail(std::string("type: cannot register ") + type_name(t));
+    }
+    p->topics_[static_cast<int>(t)] = p->participant_->create_topic(topic_name(t), type_name(t), fdds::TOPIC_QOS_DEFAULT);
+    if (p->topics_[static_cast<int>(t)] == nullptr) {
+      return fail(std::string("topic: cannot create ") + topic_name(t));
+    }
+  }
+  p->publisher_ = p->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  p->subscriber_ = p->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (p->publisher_ == nullptr || p->subscriber_ == nullptr) return fail("participant: cannot create publisher/subscriber");
+  return p;
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  // Detach listeners first so no callback runs into a destroyed object.
+  if (subscriber_) {
+    std::vector<fdds::DataReader*> readers;
+    subscriber_->get_datareaders(readers);
+    for (auto* r : readers) r->set_listener(nullptr);
+  }
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+}
+
+fdds::DataWriterQos Participant::writer_qos(TopicId t) const {
+  fdds::DataWriterQos q;
+  if (xml_loaded_ && ok(publisher_->get_datawriter_qos_from_profile(topic_name(t), q))) {
+    return q;
+  }
+  return default_writer_qos(t, options_.history_depth);
+}
+
+fdds::DataReaderQos Participant::reader_qos(TopicId t) const {
+  fdds::DataReaderQos q;
+  if (xml_loaded_ && ok(subscriber_->get_datareader_qos_from_profile(topic_name(t), q))) {
+    return q;
+  }
+  return default_reader_qos(t, options_.history_depth);
+}
+
+fdds::DataWriter* Participant::create_writer(TopicId t, fdds::DataWriterListener* listener,
+                                             const fdds::StatusMask& mask, std::string* error) {
+  fdds::DataWriter* w = publisher_->create_datawriter(topic(t), writer_qos(t), listener, mask);
+  if (w == nullptr && error) *error = std::string("writer: cannot create a writer on ") + topic_name(t) + " (QoS inconsistent?)";
+  return w;
+}
+
+fdds::DataReader* Participant::create_reader(TopicId t, fdds::DataReaderListener* listener,
+                                             const fdds::StatusMask& mask, std::string* error) {
+  fdds::DataReader* r = subscriber_->create_datareader(topic(t), reader_qos(t), listener, mask);
+  if (r == nullptr && error) *error = std::string("reader: cannot create a reader on ") + topic_name(t) + " (QoS inconsistent?)";
+  return r;
+}
+
+void Participant::delete_writer(fdds::DataWriter* w) {
+  if (w == nullptr) return;
+  w->set_listener(nullptr);
+  publisher_->delete_datawriter(w);
+}
+
+void Participant::delete_reader(fdds::DataReader* r) {
+  if (r == nullptr) return;
+  r->set_listener(nullptr);
+  subscriber_->delete_datareader(r);
+}
+
+bool Participant::write(fdds::DataWriter* writer, void* sample) {
+  const fdds::Topic* t = writer->get_topic();
+  for (int i = 0; i < kTopicCount; ++i) {
+    if (topics_[i] == t) {
+      std::lock_guard<std::mutex> lock(write_mutex_[i]);
+      return ok(writer->write(sample));
+    }
+  }
+  return ok(writer->write(sample));
+}
+
+std::string Participant::describe() const {
+  std::string s = "domain " + std::to_string(options_.domain_id) + ", transport " + to_string(options_.transport);
+  s += options_.transport == Transport::CONFIGURED ? " (as configured)" : " (loopback only)";
+  s += ", profile " + (options_.profile_file.empty() ? std::string("none") : options_.profile_file);
+  return s;
+}
+
+}  // namespace liftmpc::dds
