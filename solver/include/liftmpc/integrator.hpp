@@ -33,6 +33,7 @@ enum class IntegratorStatus {
   NON_FINITE_INPUT,   ///< x, u or p has NaN/Inf
   SINGULAR_MATRIX,    ///< a Newton matrix has a (numerically) zero pivot
   NON_FINITE_RESULT,  ///< the iteration produced NaN/Inf
+  BAD_MEMORY,         ///< the IntervalMemory is not sized for this integrator (make_memory())
 };
 
 struct IntegratorResult {

@@ -64,8 +64,24 @@ class OcpSolver {
   /// Replace the iterate (the lifted variables are re-initialized).
   void set_iterate(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& U);
 
-  /// Objective of the current iterate (0.5 sum |y - yref|_W^2).
+  /// Objective at the last linearization point (0.5 sum |y - yref|_W^2).
   double cost() const;
+
+  /// Verification access (allocates; not for the hot path). For stage
+  /// k = 0..N at the current iterate: the least-squares residual r_k = y_k - yref_k,
+  /// its Jacobian J_k (ny x (nx+nu); terminal: ny_N x nx), the weight W_k, and
+  /// the Gauss-Newton Hessian block Q_k and gradient q_k that the solver stored
+  /// at its last preparation (call prepare(false) first for a consistent view).
+  struct StageTerms {
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    Eigen::MatrixXd W;
+    Eigen::MatrixXd Q;
+    Eigen::VectorXd q;
+  };
+  StageTerms stage_terms(int k) const;
+  /// The parameters used at stage k (np) and the per-stage reference (ny, or ny_N at k = N).
+  Eigen::VectorXd stage_parameters(int k) const;
 
   struct Impl;
 

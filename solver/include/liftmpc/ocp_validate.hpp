@@ -2,6 +2,7 @@
 // reported by name with the reason ("cost.W: expected 18x18, got 3x3").
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,6 +22,8 @@ struct OcpLimits {
   static constexpr double kInfinity = 1e20;  ///< |bound| >= this means "no bound"
   /// Upper limit on the solver's memory for one OCP (bytes), from the sizes.
   static constexpr double kMaxMemoryBytes = 2.0e9;
+  /// Upper limit on the rows of a least-squares residual (ny, ny_N).
+  static constexpr int kMaxCostRows = 1000;
 };
 
 struct ValidationError {
@@ -50,5 +53,10 @@ std::vector<ValidationError> validate_estimate(const StateEstimate& est, const O
 /// (linear rows + selected outputs); -1 when the definition is inconsistent.
 int cost_ny(const CostDefinition& cost, const ModelInfo& info);
 int cost_ny_N(const CostDefinition& cost, const ModelInfo& info);
+
+/// The estimate of the solver's memory (bytes) that check_ocp compares with
+/// OcpLimits::kMaxMemoryBytes (nbx: bounded state components, nd: rows of D).
+double estimate_memory_bytes(int64_t N, int64_t S, int64_t Ns, int64_t nx, int64_t nz, int64_t nu,
+                             int64_t ny, int64_t nbx, int64_t nd);
 
 }  // namespace liftmpc

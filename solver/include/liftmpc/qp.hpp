@@ -26,16 +26,26 @@ enum class QpStatus {
 
 const char* to_string(QpStatus s);
 
+/// Which algorithm solve() runs (docs/qp.md has the measurements behind the default).
+enum class QpMethod {
+  ACTIVE_SET = 0,  ///< dual active set, Goldfarb-Idnani 1983 (QR / Cholesky factor updates)
+  INTERIOR_POINT,  ///< primal-dual interior point, Mehrotra predictor-corrector, dense normal equations
+};
+
+const char* to_string(QpMethod m);
+
 struct QpOptions {
-  int max_iterations = 500;   ///< active-set changes
-  double feasibility_tol = 1e-10;  ///< constraint violation accepted as satisfied
+  int max_iterations = 500;   ///< active-set changes (active set) / Newton iterations (interior point, capped at 200)
+  double feasibility_tol = 1e-10;  ///< constraint violation accepted as satisfied (relative to max(1, |bound|))
   bool warm_start = false;    ///< start from the previous active set when the solver supports it
+  QpMethod method = QpMethod::ACTIVE_SET;  ///< algorithm
 };
 
 struct QpInfo {
   int iterations = 0;
   double kkt_residual = 0;  ///< inf-norm of stationarity, primal and complementarity
   double objective = 0;
+  int active_constraints = 0;  ///< bounds + general rows active at the solution (active set; IP: |y| > 0 rows)
 };
 
 class DenseQpSolver {
@@ -64,6 +74,13 @@ class DenseQpSolver {
   const Eigen::VectorXd& z() const;
   const Eigen::VectorXd& y_bounds() const;
   const Eigen::VectorXd& y_A() const;
+
+  /// Human-readable reason for the last non-OPTIMAL status of set_hessian()/set_constraints()/solve(),
+  /// naming the offending field ("H(3,2) is NaN", "lb(4) > ub(4)", ...); "" after success.
+  const char* last_message() const;
+  /// Options can be changed between solves (e.g. the method); sizes cannot.
+  void set_options(const QpOptions& options);
+  const QpOptions& options() const;
 
  private:
   struct Impl;

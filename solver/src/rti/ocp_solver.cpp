@@ -578,6 +578,55 @@ const Eigen::MatrixXd& OcpSolver::X() const { return impl_->X; }
 const Eigen::MatrixXd& OcpSolver::U() const { return impl_->U; }
 double OcpSolver::cost() const { return impl_->cost_value; }
 
+OcpSolver::StageTerms OcpSolver::stage_terms(int k) const {
+  const Impl& m = *impl_;
+  StageTerms t;
+  if (k < 0 || k > m.N) return t;
+  auto ws = m.model->make_workspace();
+  VectorXd h(std::max(1, m.model->ny()));
+  MatrixXd hj(std::max(1, m.model->ny()), m.nw);
+  const bool terminal = k == m.N;
+  const VectorXd uk = terminal ? VectorXd(m.U.col(m.N - 1)) : VectorXd(m.U.col(k));
+  const auto& sel = terminal ? m.outN_sel : m.out_sel;
+  if (!sel.empty())
+    m.model->outputs_jacobian(m.X.col(k).data(), uk.data(), m.Pstage.col(k).data(), h.data(), hj.data(), *ws);
+  if (!terminal) {
+    t.r.resize(m.ny);
+    t.J.setZero(m.ny, m.nw);
+    t.r.head(m.ny_lin) = m.Vx * m.X.col(k) + m.Vu * uk;
+    t.J.topLeftCorner(m.ny_lin, m.nx) = m.Vx;
+    t.J.topRightCorner(m.ny_lin, m.nu) = m.Vu;
+    for (std::size_t j = 0; j < sel.size(); ++j) {
+      t.r(m.ny_lin + j) = h(sel[j]);
+      t.J.row(m.ny_lin + j) = hj.row(sel[j]);
+    }
+    t.r -= m.Yref.col(k);
+    t.W = m.W;
+    t.Q = m.Q[k];
+    t.q = m.q.col(k);
+  } else {
+    t.r.resize(m.nyN);
+    t.J.setZero(m.nyN, m.nx);
+    t.r.head(m.nyN_lin) = m.VxN * m.X.col(k);
+    t.J.topRows(m.nyN_lin) = m.VxN;
+    for (std::size_t j = 0; j < sel.size(); ++j) {
+      t.r(m.nyN_lin + j) = h(sel[j]);
+      t.J.row(m.nyN_lin + j) = hj.row(sel[j]).head(m.nx);
+    }
+    t.r -= m.yrefN;
+    t.W = m.WN;
+    t.Q = m.QN;
+    t.q = m.qN;
+  }
+  return t;
+}
+
+Eigen::VectorXd OcpSolver::stage_parameters(int k) const {
+  const Impl& m = *impl_;
+  if (k < 0 || k > m.N) return {};
+  return m.Pstage.col(k);
+}
+
 void OcpSolver::set_iterate(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::MatrixXd>& U) {
   impl_->X = X;
   impl_->U = U;

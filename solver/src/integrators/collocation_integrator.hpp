@@ -1,0 +1,137 @@
+// Private: the workspace and the building blocks shared by the five schemes.
+//
+// Notation (seed paper, Section 2.3, with h = Ts / Ns the length of one
+// integration step): for step j (0-based here) and stage r,
+//   k_r = xdot at the stage, Z_r = z at the stage,
+//   x_r = x^{j-1} + h sum_s a_rs k_s,          (stage state)
+//   g^j_r = f(k_r, x_r, Z_r, u, p) = 0,        (eq. 5)
+//   x^j = x^{j-1} + h sum_r b_r k_r,           (eq. 6), phi = x^{Ns}.
+// K of one step is [k_1; Z_1; ...; k_S; Z_S] (S nk values).
+//
+// The model Jacobian of stage r is stored re-ordered as [H_r | Fx_r | Fu_r]
+// with H_r = [df/dxdot, df/dz] (nk x nk), Fx_r = df/dx (nk x nx) and
+// Fu_r = df/du (nk x nu), so that dg^j/dK^j has the blocks
+//   (r, s) = delta_rs H_r + h a_rs [Fx_r, 0]          (eq. 14)
+// and the coupling of step j to the earlier steps is Fx_r dx^{j-1}.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <memory>
+
+#include "liftmpc/collocation.hpp"
+#include "liftmpc/integrator.hpp"
+
+namespace liftmpc::detail {
+
+/// True if the LU factors have no (numerically) zero pivot: every |U_ii| is
+/// finite and larger than 1e-13 times the largest one. (Not the determinant:
+/// for the delta robot it is ~1e-15 even when the matrix is well conditioned.)
+template <class LU>
+bool pivots_ok(const LU& lu) {
+  const auto& m = lu.matrixLU();
+  double mx = 0.0, mn = INFINITY;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    const double a = std::abs(m(i, i));
+    if (!std::isfinite(a)) return false;
+    mx = std::max(mx, a);
+    mn = std::min(mn, a);
+  }
+  return m.rows() == 0 || (mx > 0.0 && mn > 1e-13 * mx);
+}
+
+inline bool all_finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+class CollocationIntegrator : public Integrator {
+ public:
+  CollocationIntegrator(const Model& model, const IntegratorSettings& s, double Ts,
+                        CollocationTableau tab);
+
+ protected:
+  using Mat = Eigen::MatrixXd;
+  using Vec = Eigen::VectorXd;
+  using MapC = Eigen::Map<const Vec>;
+
+  /// Checks sizes of mem and finiteness of x, u, p; p == nullptr means the
+  /// model's own parameters (replaced in *p).
+  IntegratorResult check_inputs(const double* x, const double* u, const double*& p,
+                                const IntervalMemory& mem, bool needs_kw) const;
+
+  /// Residuals (into f_, S nk) and, with_jac, the re-ordered Jacobians of all
+  /// stages of one step, at the stage values given by xprev and Kj.
+  void eval_stages(const double* xprev, const double* Kj, const double* u, const double* p,
+                   bool with_jac);
+
+  // Blocks of the re-ordered stage Jacobian.
+  auto H(int r) { return jac_.block(0, r * nc_, nk_, nk_); }
+  auto Fx(int r) { return jac_.block(0, r * nc_ + nk_, nk_, nx_); }
+  auto Fu(int r) { return jac_.block(0, r * nc_ + nk_ + nx_, nk_, nu_); }
+
+  /// D_ = dg^j/dK^j (eq. 14) from the current stage Jacobians.
+  void assemble_exact();
+  /// LU of D_ into lu_; false if a pivot is zero.
+  bool factorize_exact();
+
+  int S_, Ns_, nx_, nz_, nu_, nk_, nw_, n_, nc_;
+  double h_;
+  CollocationTableau tab_;
+  Mat hA_;  ///< h A
+  Vec hb_;  ///< h b
+  std::unique_ptr<ModelWorkspace> ws_;
+  Mat jac_raw_;  ///< nk x (2nx + nz + nu), the model's column order
+  Mat jac_;      ///< nk x S (nk + nx + nu): [H_r | Fx_r | Fu_r] per stage
+  Vec f_;        ///< S nk residuals of the current step
+  Vec xs_;       ///< nx stage state
+  Mat D_;        ///< S nk x S nk
+  Eigen::PartialPivLU<Mat> lu_;
+  Vec xprev_;    ///< x^{j-1}
+  Mat Xw_;       ///< nx x nw: d x^{j-1} / dw
+  Mat rhs_;      ///< S nk x (1 + nw)
+  Mat sol_;      ///< S nk x (1 + nw)
+};
+
+/// The four lifted schemes (Algorithm 2): one Newton-type step on the whole
+/// system G(w, K) = 0 of all Ns steps per call, by forward substitution over
+/// the steps (the exact Jacobian is block lower triangular; the inexact
+/// schemes keep its exact off-diagonal coupling Fx_r dx^{j-1} and replace
+/// the diagonal blocks by M, eq. 12).
+class LiftedIntegrator : public CollocationIntegrator {
+ public:
+  LiftedIntegrator(const Model& model, const IntegratorSettings& s, double Ts,
+                   CollocationTableau tab)
+      : CollocationIntegrator(model, s, Ts, std::move(tab)) {
+    dx_.setZero(nx_);
+    Xs_.setZero(nx_, nw_);
+  }
+  IntegratorResult integrate(const double* x, const double* u, const double* p,
+                             IntervalMemory& mem, double* phi, double* dphi_dw) final;
+
+ protected:
+  /// true: eq. (9) (EXACT_LIFTED); false: eq. (12) with factorize_approx/solve_approx.
+  virtual bool exact_scheme() const { return false; }
+  /// Factorizes the scheme's M from the stage Jacobians of step 1 (in jac_).
+  virtual bool factorize_approx() { return false; }
+  /// sol_ = M^{-1} rhs_ (all 1 + nw columns).
+  virtual void solve_approx() {}
+
+ private:
+  Vec dx_;  ///< x^{j-1}(K~) - x^{j-1}(K bar)
+  Mat Xs_;  ///< nx x nw stage state sensitivity (inexact schemes)
+};
+
+std::unique_ptr<Integrator> make_standard(const Model&, const IntegratorSettings&, double,
+                                          CollocationTableau);
+std::unique_ptr<Integrator> make_exact_lifted(const Model&, const IntegratorSettings&, double,
+                                              CollocationTableau);
+std::unique_ptr<Integrator> make_inexact_reuse(const Model&, const IntegratorSettings&, double,
+                                               CollocationTableau);
+std::unique_ptr<Integrator> make_simplified_newton(const Model&, const IntegratorSettings&, double,
+                                                   CollocationTableau, std::string* error);
+std::unique_ptr<Integrator> make_single_newton(const Model&, const IntegratorSettings&, double,
+                                               CollocationTableau, std::string* error);
+
+}  // namespace liftmpc::detail

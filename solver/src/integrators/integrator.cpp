@@ -1,0 +1,267 @@
+// Integrator::create (validation and dispatch), memory, lifting, Table 1, and
+// the shared collocation machinery (stage evaluation, exact Newton matrix,
+// the lifted Newton-type step of Algorithm 2).
+#include <cmath>
+#include <cstdio>
+
+#include "collocation_integrator.hpp"
+
+namespace liftmpc {
+
+std::unique_ptr<Integrator> Integrator::create(const Model& model, const IntegratorSettings& s,
+                                               double Ts, std::string* error) {
+  auto fail = [&](std::string msg) -> std::unique_ptr<Integrator> {
+    if (error) *error = std::move(msg);
+    return nullptr;
+  };
+  const int scheme = static_cast<int>(s.scheme);
+  if (scheme < 0 || scheme > 4)
+    return fail("integrator.scheme: unknown scheme " + std::to_string(scheme) +
+                " (known: 0 standard, 1 exact, 2 reuse, 3 simplified, 4 single)");
+  if (!std::isfinite(Ts) || !(Ts > 0.0)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", Ts);
+    return fail(std::string("Ts: must be finite and > 0, got ") + buf);
+  }
+  if (s.stages < 1 || s.stages > 4)
+    return fail("integrator.stages: must be in 1..4, got " + std::to_string(s.stages));
+  if (s.steps < 1 || s.steps > 100)
+    return fail("integrator.steps: must be in 1..100, got " + std::to_string(s.steps));
+  if (s.newton_iterations < 1 || s.newton_iterations > 100)
+    return fail("integrator.newton_iterations: must be in 1..100, got " +
+                std::to_string(s.newton_iterations));
+  if (s.scheme == IntegratorScheme::SINGLE_NEWTON && s.stages == 2)
+    return fail("integrator.stages: SINGLE_NEWTON supports S = 1, 3, 4; got 2");
+  if (model.nx() <= 0) return fail("model: nx must be > 0, got " + std::to_string(model.nx()));
+  if (model.nz() < 0 || model.nu() < 0) return fail("model: negative dimension");
+  CollocationTableau tab;
+  std::string err;
+  if (!gauss_legendre_tableau(s.stages, &tab, &err)) return fail(err);
+  switch (s.scheme) {
+    case IntegratorScheme::STANDARD: return detail::make_standard(model, s, Ts, std::move(tab));
+    case IntegratorScheme::EXACT_LIFTED:
+      return detail::make_exact_lifted(model, s, Ts, std::move(tab));
+    case IntegratorScheme::INEXACT_REUSE:
+      return detail::make_inexact_reuse(model, s, Ts, std::move(tab));
+    case IntegratorScheme::SIMPLIFIED_NEWTON: {
+      auto p = detail::make_simplified_newton(model, s, Ts, std::move(tab), &err);
+      return p ? std::move(p) : fail(err);
+    }
+    case IntegratorScheme::SINGLE_NEWTON: {
+      auto p = detail::make_single_newton(model, s, Ts, std::move(tab), &err);
+      return p ? std::move(p) : fail(err);
+    }
+  }
+  return fail("integrator.scheme: unknown scheme");
+}
+
+IntervalMemory Integrator::make_memory() const {
+  IntervalMemory m;
+  m.K = Eigen::VectorXd::Zero(n_collocation());
+  m.Kw = Eigen::MatrixXd::Zero(n_collocation(), nw());
+  m.initialized = false;
+  return m;
+}
+
+void Integrator::lift(IntervalMemory& mem, const double* dx, const double* du) const {
+  if (settings_.scheme == IntegratorScheme::STANDARD || !mem.initialized) return;
+  const int n = n_collocation(), nx_ = nx(), nu_ = nu();
+  if (mem.K.size() != n || mem.Kw.rows() != n || mem.Kw.cols() != nx_ + nu_) return;
+  if (!detail::all_finite(dx, nx_) || (nu_ > 0 && !detail::all_finite(du, nu_))) return;
+  mem.K.noalias() += mem.Kw.leftCols(nx_) * Eigen::Map<const Eigen::VectorXd>(dx, nx_);
+  if (nu_ > 0)
+    mem.K.noalias() += mem.Kw.rightCols(nu_) * Eigen::Map<const Eigen::VectorXd>(du, nu_);
+}
+
+double Integrator::table1_flops() const {
+  const double S = settings_.stages, Ns = settings_.steps, L = settings_.newton_iterations;
+  const double nk = model_.nk(), nw_ = nw(), n = S * nk;
+  switch (settings_.scheme) {
+    case IntegratorScheme::STANDARD:
+      return (1 + Ns) * 2.0 / 3.0 * n * n * n + Ns * 2 * n * n * (nw_ + L);
+    case IntegratorScheme::EXACT_LIFTED:
+      return Ns * 2.0 / 3.0 * n * n * n + Ns * 2 * n * n * (nw_ + 1);
+    case IntegratorScheme::INEXACT_REUSE:
+      return 2.0 / 3.0 * n * n * n + Ns * 2 * n * n * (nw_ + 1);
+    case IntegratorScheme::SIMPLIFIED_NEWTON: {
+      const double m = (settings_.stages % 2 == 0) ? 4 * S : 4 * S - 2;
+      return m / 3.0 * nk * nk * nk + Ns * m * nk * nk * (nw_ + 1);
+    }
+    case IntegratorScheme::SINGLE_NEWTON:
+      return 2.0 / 3.0 * nk * nk * nk + Ns * 2 * S * nk * nk * (nw_ + 1);
+  }
+  return 0.0;
+}
+
+namespace detail {
+
+CollocationIntegrator::CollocationIntegrator(const Model& model, const IntegratorSettings& s,
+                                             double Ts, CollocationTableau tab)
+    : Integrator(model, s, Ts), tab_(std::move(tab)) {
+  S_ = s.stages;
+  Ns_ = s.steps;
+  nx_ = model.nx();
+  nz_ = model.nz();
+  nu_ = model.nu();
+  nk_ = model.nk();
+  nw_ = nx_ + nu_;
+  n_ = S_ * nk_;
+  nc_ = nk_ + nx_ + nu_;
+  h_ = Ts / Ns_;
+  hA_ = h_ * tab_.A;
+  hb_ = h_ * tab_.b;
+  ws_ = model.make_workspace();
+  jac_raw_.setZero(nk_, model.n_jac_cols());
+  jac_.setZero(nk_, S_ * nc_);
+  f_.setZero(n_);
+  xs_.setZero(nx_);
+  D_.setZero(n_, n_);
+  lu_ = Eigen::PartialPivLU<Mat>(n_);
+  xprev_.setZero(nx_);
+  Xw_.setZero(nx_, nw_);
+  rhs_.setZero(n_, 1 + nw_);
+  sol_.setZero(n_, 1 + nw_);
+}
+
+IntegratorResult CollocationIntegrator::check_inputs(const double* x, const double* u,
+                                                     const double*& p, const IntervalMemory& mem,
+                                                     bool needs_kw) const {
+  IntegratorResult r;
+  if (mem.K.size() != n_ || (needs_kw && (mem.Kw.rows() != n_ || mem.Kw.cols() != nw_))) {
+    r.status = IntegratorStatus::BAD_MEMORY;
+    r.message = "mem: not sized for this integrator (use make_memory())";
+    return r;
+  }
+  if (x == nullptr || !all_finite(x, nx_)) {
+    r.status = IntegratorStatus::NON_FINITE_INPUT;
+    r.message = x == nullptr ? "x: null pointer" : "x: non-finite value";
+    return r;
+  }
+  if (nu_ > 0 && (u == nullptr || !all_finite(u, nu_))) {
+    r.status = IntegratorStatus::NON_FINITE_INPUT;
+    r.message = u == nullptr ? "u: null pointer" : "u: non-finite value";
+    return r;
+  }
+  if (p == nullptr) p = model_.parameters().data();
+  if (model_.np() > 0 && !all_finite(p, model_.np())) {
+    r.status = IntegratorStatus::NON_FINITE_INPUT;
+    r.message = "p: non-finite value";
+    return r;
+  }
+  return r;
+}
+
+void CollocationIntegrator::eval_stages(const double* xprev, const double* Kj, const double* u,
+                                        const double* p, bool with_jac) {
+  const MapC xp(xprev, nx_);
+  for (int r = 0; r < S_; ++r) {
+    xs_ = xp;
+    for (int s = 0; s < S_; ++s) xs_.noalias() += hA_(r, s) * MapC(Kj + s * nk_, nx_);
+    const double* kr = Kj + r * nk_;
+    double* fr = f_.data() + r * nk_;
+    if (!with_jac) {
+      model_.residual(kr, xs_.data(), kr + nx_, u, p, fr);
+      continue;
+    }
+    model_.residual_jacobian(kr, xs_.data(), kr + nx_, u, p, fr, jac_raw_.data(), *ws_);
+    // [xdot | x | z | u] -> [xdot | z | x | u]
+    auto Jr = jac_.middleCols(r * nc_, nc_);
+    Jr.leftCols(nx_) = jac_raw_.leftCols(nx_);
+    if (nz_ > 0) Jr.middleCols(nx_, nz_) = jac_raw_.middleCols(2 * nx_, nz_);
+    Jr.middleCols(nk_, nx_) = jac_raw_.middleCols(nx_, nx_);
+    if (nu_ > 0) Jr.rightCols(nu_) = jac_raw_.rightCols(nu_);
+  }
+}
+
+void CollocationIntegrator::assemble_exact() {
+  for (int r = 0; r < S_; ++r) {
+    for (int s = 0; s < S_; ++s) {
+      auto B = D_.block(r * nk_, s * nk_, nk_, nk_);
+      if (r == s) {
+        B = H(r);
+      } else {
+        B.rightCols(nz_).setZero();
+        B.leftCols(nx_).setZero();
+      }
+      B.leftCols(nx_) += hA_(r, s) * Fx(r);
+    }
+  }
+}
+
+bool CollocationIntegrator::factorize_exact() {
+  lu_.compute(D_);
+  return pivots_ok(lu_);
+}
+
+IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, const double* p,
+                                             IntervalMemory& mem, double* phi, double* dphi_dw) {
+  IntegratorResult res = check_inputs(x, u, p, mem, true);
+  if (!res.ok()) return res;
+  const bool first = !mem.initialized;
+  if (first) {
+    mem.K.setZero();
+    mem.Kw.setZero();
+  }
+  // First call: one exact lifted step (eq. 9) for every lifted scheme, so that
+  // K^w starts exact at K = 0 instead of at 0 (documented in docs/integrators.md).
+  const bool exact = exact_scheme() || first;
+  xprev_ = MapC(x, nx_);
+  dx_.setZero();
+  Xw_.setZero();
+  Xw_.leftCols(nx_).setIdentity();
+  for (int j = 0; j < Ns_; ++j) {
+    double* Kj = mem.K.data() + j * n_;
+    auto Kwj = mem.Kw.middleRows(j * n_, n_);
+    eval_stages(xprev_.data(), Kj, u, p, true);
+    for (int r = 0; r < S_; ++r) {
+      auto R = rhs_.middleRows(r * nk_, nk_);
+      R.col(0) = f_.segment(r * nk_, nk_);
+      R.col(0).noalias() += Fx(r) * dx_;
+      if (exact) {
+        R.rightCols(nw_).noalias() = Fx(r) * Xw_;
+      } else {
+        // dG/dw + dG/dK K^w of eq. (12b), with the exact stage Jacobians.
+        Xs_ = Xw_;
+        for (int s = 0; s < S_; ++s) Xs_ += hA_(r, s) * Kwj.middleRows(s * nk_, nx_);
+        R.rightCols(nw_).noalias() = Fx(r) * Xs_;
+        R.rightCols(nw_).noalias() += H(r) * Kwj.middleRows(r * nk_, nk_);
+      }
+      if (nu_ > 0) R.rightCols(nu_) += Fu(r);
+    }
+    for (int r = 0; r < S_; ++r) xprev_.noalias() += hb_[r] * MapC(Kj + r * nk_, nx_);
+    if (exact) {
+      assemble_exact();
+      if (!factorize_exact()) {
+        mem.initialized = false;
+        return {IntegratorStatus::SINGULAR_MATRIX, "collocation Newton matrix: zero pivot"};
+      }
+      sol_.noalias() = lu_.solve(rhs_);
+    } else {
+      if (j == 0 && !factorize_approx()) {
+        mem.initialized = false;
+        return {IntegratorStatus::SINGULAR_MATRIX, "approximate Newton matrix: zero pivot"};
+      }
+      solve_approx();
+    }
+    Eigen::Map<Vec>(Kj, n_) -= sol_.col(0);
+    if (exact)
+      Kwj = -sol_.rightCols(nw_);
+    else
+      Kwj -= sol_.rightCols(nw_);
+    for (int r = 0; r < S_; ++r) {
+      dx_.noalias() -= hb_[r] * sol_.block(r * nk_, 0, nx_, 1);
+      Xw_.noalias() += hb_[r] * Kwj.middleRows(r * nk_, nx_);
+    }
+  }
+  Eigen::Map<Vec>(phi, nx_) = xprev_ + dx_;
+  Eigen::Map<Mat>(dphi_dw, nx_, nw_) = Xw_;
+  if (!all_finite(phi, nx_) || !all_finite(dphi_dw, nx_ * nw_)) {
+    mem.initialized = false;
+    return {IntegratorStatus::NON_FINITE_RESULT, "integrator: non-finite result"};
+  }
+  mem.initialized = true;
+  return res;
+}
+
+}  // namespace detail
+}  // namespace liftmpc
