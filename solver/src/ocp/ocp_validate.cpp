@@ -308,6 +308,9 @@ OcpCheck check_ocp(const OcpDefinition& def) {
         if (!std::isfinite(v)) {
           e.add(f, "(" + pi[i].name + ") not finite (" + num(v) + ")");
           params_ok = false;
+        } else if (pi[i].kind == ParameterKind::STRUCTURAL && v != std::round(v)) {
+          e.add(f, "(" + pi[i].name + ") must be an integer, got " + num(v));
+          params_ok = false;
         } else if (v < pi[i].lower || v > pi[i].upper) {
           e.add(f, "(" + pi[i].name + ") " + num(v) + " outside the admissible range [" + num(pi[i].lower) + ", " +
                        num(pi[i].upper) + "]");

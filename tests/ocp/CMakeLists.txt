@@ -1,0 +1,7 @@
+# OCP validation, benchmark problems and JSON forms.
+liftmpc_add_test(test_ocp_validate SOURCES test_ocp_validate.cpp LIBS liftmpc_ocp liftmpc_models)
+liftmpc_add_test(test_ocp_json SOURCES test_ocp_json.cpp LIBS liftmpc_json liftmpc_ocp liftmpc_models)
+target_compile_definitions(test_ocp_json PRIVATE LIFTMPC_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+# Writes the JSON of a benchmark problem (used to generate examples/*.json).
+add_executable(liftmpc_ocp_examples ocp_examples_main.cpp)
+target_link_libraries(liftmpc_ocp_examples PRIVATE liftmpc_json liftmpc_ocp liftmpc_models)
