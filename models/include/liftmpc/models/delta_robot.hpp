@@ -1,0 +1,139 @@
+// Delta robot (seed paper Section 6.1) as an implicit index-1 DAE, exactly as
+// specified in the project's delta-robot model spec (which corrects the paper's
+// two sign slips; see docs/models.md).
+//
+// x = [theta (3), p (3), thetadot (3), pdot (3), T (3), I (3)]   nx = 18
+// z = constraint forces (3), u = torque rates (3)
+// parameters: l, l_arm, m, J, g (PHYSICAL), p_ref_x, p_ref_y, p_ref_z (ONLINE)
+//
+// Residual rows (21):
+//   f[0:6]   = qdot - v
+//   f[6:9]   = (J thetaddot + G_theta z - T) / J        (Lagrange rows divided by J)
+//   f[9:12]  = (m pddot + G_p z - [0,0,-m g]) / m       (Lagrange rows divided by m)
+//   f[12:15] = G^T vddot + h(q, v)                       (c'' = 0)
+//   f[15:18] = Tdot - u
+//   f[18:21] = Idot - (p - p_ref)
+// The division of the six Lagrange rows is a row scaling: the same DAE, with the
+// same solution (in particular the same z), but a better-scaled Newton matrix
+// (spec, "Scaling").
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "liftmpc/model.hpp"
+
+namespace liftmpc {
+
+namespace delta_robot_detail {
+// alpha_k = 0, 2 pi/3, 4 pi/3 (spec, "Symbols"): cosines and sines.
+inline constexpr double kCosAlpha[3] = {1.0, -0.5, -0.5};
+inline constexpr double kSinAlpha[3] = {0.0, 0.86602540378443864676, -0.86602540378443864676};
+}  // namespace delta_robot_detail
+
+struct DeltaRobot {
+  enum Param { L = 0, L_ARM, MASS, INERTIA, GRAVITY, PREF_X, PREF_Y, PREF_Z, NP };
+  static constexpr int kNx = 18, kNz = 3, kNu = 3;
+
+  static ModelInfo make_info(const double* p = nullptr);
+  explicit DeltaRobot(const double* /*p*/ = nullptr) {}
+
+  template <class T, class P>
+  void residual(const T* xd, const T* x, const T* z, const T* u, const P* p, T* f) const {
+    using std::cos;
+    using std::sin;
+    using namespace delta_robot_detail;
+    const P& l_arm = p[L_ARM];
+    const P& m = p[MASS];
+    const P& J = p[INERTIA];
+    const P& g = p[GRAVITY];
+    const T* th = x;
+    const T* pos = x + 3;
+    const T* thd = x + 6;
+    const T* pd = x + 9;
+    const T* tq = x + 12;
+    const T* thdd = xd + 6;
+    const T* pdd = xd + 9;
+    // kinematics
+    for (int i = 0; i < 6; ++i) f[i] = xd[i] - x[6 + i];
+    // Position Lagrange rows accumulate G_p z; angle rows are per arm.
+    T gpz[3] = {T(0.0), T(0.0), T(0.0)};
+    for (int k = 0; k < 3; ++k) {
+      const T ct = cos(th[k]), st = sin(th[k]);
+      // R_k a_k and R_k a_k'
+      const T ra[3] = {l_arm * (kCosAlpha[k] * ct), l_arm * (kSinAlpha[k] * ct), l_arm * st};
+      const T rap[3] = {l_arm * (-kCosAlpha[k] * st), l_arm * (-kSinAlpha[k] * st), l_arm * ct};
+      const T d[3] = {pos[0] - ra[0], pos[1] - ra[1], pos[2] - ra[2]};
+      const T dd[3] = {pd[0] - rap[0] * thd[k], pd[1] - rap[1] * thd[k], pd[2] - rap[2] * thd[k]};
+      // dc_k/dtheta_k = -2 d^T R a'
+      const T gth = -2.0 * (d[0] * rap[0] + d[1] * rap[1] + d[2] * rap[2]);
+      // G_k^T qddot + h_k
+      const T h = 2.0 * (dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]) +
+                  2.0 * thd[k] * thd[k] * (d[0] * ra[0] + d[1] * ra[1] + d[2] * ra[2]);
+      f[12 + k] = gth * thdd[k] + 2.0 * (d[0] * pdd[0] + d[1] * pdd[1] + d[2] * pdd[2]) + h;
+      f[6 + k] = thdd[k] + (gth * z[k] - tq[k]) / J;
+      for (int i = 0; i < 3; ++i) gpz[i] += 2.0 * d[i] * z[k];
+    }
+    f[9] = pdd[0] + gpz[0] / m;
+    f[10] = pdd[1] + gpz[1] / m;
+    f[11] = pdd[2] + gpz[2] / m + g;
+    for (int i = 0; i < 3; ++i) f[15 + i] = xd[12 + i] - u[i];
+    for (int i = 0; i < 3; ++i) f[18 + i] = xd[15 + i] - (pos[i] - p[PREF_X + i]);
+  }
+
+  /// y = [theta1..3, px, py, pz, c1..c3] (x only).
+  template <class T, class P>
+  void outputs(const T* x, const T* /*u*/, const P* p, T* y) const {
+    using std::cos;
+    using std::sin;
+    using namespace delta_robot_detail;
+    for (int i = 0; i < 6; ++i) y[i] = x[i];
+    const P& l = p[L];
+    const P& l_arm = p[L_ARM];
+    for (int k = 0; k < 3; ++k) {
+      const T ct = cos(x[k]), st = sin(x[k]);
+      const T d0 = x[3] - l_arm * (kCosAlpha[k] * ct);
+      const T d1 = x[4] - l_arm * (kSinAlpha[k] * ct);
+      const T d2 = x[5] - l_arm * st;
+      y[6 + k] = d0 * d0 + d1 * d1 + d2 * d2 - l * l;
+    }
+  }
+};
+
+/// Constraint values c_k(q) = |p - e_k(theta_k)|^2 - l^2 for q = x[0:6].
+std::array<double, 3> delta_robot_constraints(const double* x, std::span<const double> params);
+
+/// Inverse kinematics: theta (3) such that c(theta, p) = 0, per arm in closed form,
+/// the branch nearest to theta = 0 (elbows out). params: the model's parameter
+/// vector (>= 5 values: l, l_arm, m, J, g) or empty for the defaults.
+/// Returns false (and sets *error naming the arm) if p is out of reach or not finite.
+bool delta_robot_ik(const std::array<double, 3>& p, std::span<const double> params,
+                    std::array<double, 3>& theta, std::string* error = nullptr);
+
+/// Equilibrium torque at the central pose theta = 0: T_eq = m g l_arm / 3 (spec, "Check values").
+double delta_robot_T_eq(std::span<const double> params = {});
+
+/// Static holding state at q = (theta, p): torques T (3) and constraint forces z (3) with
+/// which x (v = 0) is an equilibrium (xdot = 0). Returns false if G(q) is singular.
+bool delta_robot_static_forces(const std::array<double, 3>& theta, const std::array<double, 3>& p,
+                               std::span<const double> params, std::array<double, 3>& torque,
+                               std::array<double, 3>& z, std::string* error = nullptr);
+
+/// Consistent algebraic state for any x: solves the 9 x 9 system
+/// [M G; G^T 0] [vdot; z] = [F; -h] for (vdot, z). Returns false if singular.
+bool delta_robot_consistent_z(const double* x, std::span<const double> params,
+                              std::array<double, 3>& z, std::array<double, 6>* vdot = nullptr,
+                              std::string* error = nullptr);
+
+/// Consistent state at rest at nacelle position p: theta = IK(p), v = 0, I = 0 and
+/// T = T_eq (default), or T = the static holding torque of that pose when
+/// `holding_torque` (then x is an exact equilibrium, also away from theta = 0).
+/// x gets 18 values and z (optional) the consistent constraint forces.
+bool delta_robot_consistent_state(const std::array<double, 3>& p, std::span<const double> params,
+                                  std::vector<double>& x, std::array<double, 3>* z = nullptr,
+                                  bool holding_torque = false, std::string* error = nullptr);
+
+}  // namespace liftmpc
