@@ -1,0 +1,219 @@
+// liftmpc-client: command-line client of liftmpc-service.
+//
+//   liftmpc-client [--domain D] [--profile XML] [--transport default|udp|shm] <command>
+//     define FILE.json              define an OCP (JSON form); prints the status
+//     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
+//     watch --ocp ID [--count N]    prints solutions as they arrive (one JSON per line)
+//     remove --ocp ID               removes an OCP; prints the status
+//     closed-loop [...]             the delta-robot closed-loop demo (see --help)
+//
+// Exit codes: 0 ok, 1 the service rejected / failed / timed out, 2 usage or input error.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "liftmpc/client.hpp"
+#include "liftmpc/json.hpp"
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+#include "closed_loop.hpp"
+#endif
+
+namespace {
+
+std::atomic<bool> g_stop{false};  // set by SIGINT / SIGTERM (watch); signal handlers need a global
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+bool parse_doubles(const std::string& text, std::vector<double>& out, std::string* error) {
+  out.clear();
+  std::stringstream ss(text);
+  std::string item;
+  int i = 0;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    try {
+      const double v = std::stod(item, &used);
+      while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+      if (used != item.size()) throw std::invalid_argument("trailing");
+      out.push_back(v);
+    } catch (const std::exception&) {
+      *error = "--x0[" + std::to_string(i) + "]: '" + item + "' is not a number";
+      return false;
+    }
+    ++i;
+  }
+  if (out.empty()) {
+    *error = "--x0: no values (expected v1,v2,...)";
+    return false;
+  }
+  return true;
+}
+
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+liftmpc::IntegratorScheme parse_scheme(const std::string& s) {
+  using liftmpc::IntegratorScheme;
+  for (auto sc : {IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED, IntegratorScheme::INEXACT_REUSE,
+                  IntegratorScheme::SIMPLIFIED_NEWTON, IntegratorScheme::SINGLE_NEWTON})
+    if (s == liftmpc::to_string(sc)) return sc;
+  throw CLI::ValidationError("--scheme", "unknown scheme '" + s + "' (standard, exact, reuse, simplified, single)");
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace lc = liftmpc::client;
+  CLI::App app{"liftmpc-client: define OCPs on liftmpc-service, solve, watch, remove, closed-loop demo"};
+  app.require_subcommand(1);
+  int domain = 0;
+  std::string profile;
+  std::string transport = "default";
+  int timeout_ms = 5000;
+  app.add_option("--domain", domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
+  app.add_option("--profile", profile, "Fast DDS XML profile file")->check(CLI::ExistingFile);
+  app.add_option("--transport", transport, "default (shm + UDP on 127.0.0.1), udp (127.0.0.1) or shm")
+      ->check(CLI::IsMember({"default", "udp", "shm"}))
+      ->capture_default_str();
+  app.add_option("--timeout-ms", timeout_ms, "timeout of each request [ms]")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  auto* define = app.add_subcommand("define", "define an OCP from its JSON form; prints the status");
+  std::string def_file;
+  define->add_option("FILE", def_file, "OCP definition (JSON, docs/ocp.md)")->required()->check(CLI::ExistingFile);
+
+  auto* solve = app.add_subcommand("solve", "send one state estimate; prints the solution as JSON");
+  std::string ocp_id, x0_text;
+  uint64_t seq = 0;
+  solve->add_option("--ocp", ocp_id, "OCP id")->required();
+  solve->add_option("--x0", x0_text, "initial state, comma separated")->required();
+  auto* seq_opt = solve->add_option("--seq", seq, "sequence number (default: the next automatic one)");
+
+  auto* watch = app.add_subcommand("watch", "print the solutions of an OCP as they arrive (Ctrl-C stops)");
+  int watch_count = 0;
+  double watch_seconds = 0;
+  watch->add_option("--ocp", ocp_id, "OCP id (empty: every OCP)");
+  watch->add_option("--count", watch_count, "stop after N solutions (0: never)")->check(CLI::NonNegativeNumber);
+  watch->add_option("--seconds", watch_seconds, "stop after S seconds (0: never)")->check(CLI::NonNegativeNumber);
+
+  auto* remove = app.add_subcommand("remove", "remove an OCP; prints the status");
+  remove->add_option("--ocp", ocp_id, "OCP id")->required();
+
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+  liftmpc::cli::ClosedLoopOptions cl;
+  std::string scheme = "single";
+  auto* closed = app.add_subcommand("closed-loop",
+                                    "delta-robot closed loop: the service controls a simulated plant; "
+                                    "writes closed_loop.csv and closed_loop.png");
+  closed->add_option("--ocp", cl.ocp_id, "OCP id")->capture_default_str();
+  closed->add_option("--scheme", scheme, "OCP integrator: standard, exact, reuse, simplified, single")
+      ->capture_default_str();
+  closed->add_option("--stages", cl.stages, "OCP integrator stages S")->capture_default_str();
+  closed->add_option("--steps", cl.steps, "OCP integrator steps N_s")->capture_default_str();
+  closed->add_option("--plant-stages", cl.plant_stages, "plant (STANDARD) stages")->capture_default_str();
+  closed->add_option("--plant-steps", cl.plant_steps, "plant (STANDARD) steps per sample")->capture_default_str();
+  closed->add_option("--plant-newton", cl.plant_newton, "plant (STANDARD) Newton iterations L")
+      ->capture_default_str();
+  closed->add_option("--duration", cl.duration, "simulated time [s] (4 targets x 1 s = 4)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  closed->add_option("--out", cl.out_dir, "output directory")->capture_default_str();
+  closed->add_option("--progress-every", cl.progress_every, "samples between progress lines (0: per target)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  closed->add_flag("!--no-plot", cl.plot, "skip gnuplot");
+  closed->add_flag("--realtime", cl.realtime, "pace the loop at Ts");
+  closed->add_flag("--keep-ocp", cl.keep_ocp, "do not remove the OCP at the end");
+#endif
+
+  CLI11_PARSE(app, argc, argv);
+
+  lc::ClientOptions opts;
+  opts.profile_file = profile;
+  opts.transport = lc::parse_transport(transport);
+  const auto timeout = lc::Milliseconds(timeout_ms);
+  try {
+    if (define->parsed()) {
+      std::string text, err;
+      liftmpc::OcpDefinition def;
+      if (!liftmpc::read_text_file(def_file, &text, &err) || !liftmpc::from_json(text, def, &err)) {
+        std::cerr << "liftmpc-client define: " << def_file << ": " << err << "\n";
+        return 2;
+      }
+      lc::Client c(domain, opts);
+      const liftmpc::OcpStatus st = c.define(def, timeout);
+      std::cout << liftmpc::to_json(st) << std::endl;
+      return st.code == liftmpc::OcpStatusCode::ACCEPTED ? 0 : 1;
+    }
+    if (solve->parsed()) {
+      std::vector<double> x0;
+      std::string err;
+      if (!parse_doubles(x0_text, x0, &err)) {
+        std::cerr << "liftmpc-client solve: " << err << "\n";
+        return 2;
+      }
+      lc::Client c(domain, opts);
+      liftmpc::StateEstimate est;
+      est.ocp_id = ocp_id;
+      est.sequence = seq_opt->count() ? seq : c.next_sequence(ocp_id);
+      est.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::chrono::system_clock::now().time_since_epoch()).count();
+      est.x0 = x0;
+      const liftmpc::RtiSolution sol = c.solve(est, timeout);
+      std::cout << liftmpc::to_json(sol) << std::endl;
+      return sol.status == liftmpc::SolveStatus::SUCCESS ? 0 : 1;
+    }
+    if (watch->parsed()) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      lc::Client c(domain, opts);
+      std::mutex mu;
+      std::atomic<int> received{0};
+      auto sub = c.subscribe(ocp_id, [&](const liftmpc::RtiSolution& s) {
+        std::lock_guard<std::mutex> lk(mu);
+        std::cout << liftmpc::to_json(s, -1) << std::endl;
+        ++received;
+      });
+      std::cerr << "[watch] domain " << domain << ", OCP " << (ocp_id.empty() ? "(all)" : ocp_id)
+                << ": waiting for solutions (Ctrl-C stops)" << std::endl;
+      const auto t0 = std::chrono::steady_clock::now();
+      while (!g_stop.load()) {
+        if (watch_count > 0 && received.load() >= watch_count) break;
+        if (watch_seconds > 0 &&
+            std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(watch_seconds))
+          break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      sub.cancel();
+      std::cerr << "[watch] " << received.load() << " solutions" << std::endl;
+      return 0;
+    }
+    if (remove->parsed()) {
+      lc::Client c(domain, opts);
+      const liftmpc::OcpStatus st = c.remove(ocp_id, timeout);
+      std::cout << liftmpc::to_json(st) << std::endl;
+      return st.code == liftmpc::OcpStatusCode::REMOVED ? 0 : 1;
+    }
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+    if (closed->parsed()) {
+      cl.scheme = parse_scheme(scheme);
+      cl.timeout_ms = timeout_ms;
+      lc::Client c(domain, opts);
+      return liftmpc::cli::run_closed_loop(c, cl);
+    }
+#endif
+  } catch (const lc::TimeoutError& e) {
+    std::cerr << "liftmpc-client: timeout: " << e.what() << "\n";
+    return 1;
+  } catch (const CLI::Error& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "liftmpc-client: " << e.what() << "\n";
+    return 1;
+  }
+  return 2;
+}
