@@ -2,7 +2,7 @@
 #include "liftmpc/registry.hpp"
 
 #include <cmath>
-#include <sstream>
+#include <charconv>
 
 #include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
@@ -41,11 +41,11 @@ const Entry* find(const std::string& name) {
   return nullptr;
 }
 
+// Shortest representation that reads back exactly (e.g. -0.6, not -0.59999999999999998).
 std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 }  // namespace

@@ -72,7 +72,7 @@ TEST(Registry, Errors) {
   p[0] = -0.6;
   e = error_of("delta_robot", p);
   EXPECT_TRUE(has(e, "model_parameters[0] (l)")) << e;
-  EXPECT_TRUE(has(e, "must be in")) << e;
+  EXPECT_EQ(e, "model_parameters[0] (l): must be in [0.001, 10], got -0.6");
 
   e = error_of("chain", {2.5, 0.03, 1.0, 0.033, 9.81});
   EXPECT_TRUE(has(e, "model_parameters[0] (nm)")) << e;
