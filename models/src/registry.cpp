@@ -6,6 +6,7 @@
 
 #include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
+#include "liftmpc/models/mass_spring.hpp"
 #include "liftmpc/models/pendulum.hpp"
 
 namespace liftmpc {
@@ -32,6 +33,7 @@ std::unique_ptr<Model> make(const std::vector<double>& p) {
 const Entry kModels[] = {
     {"chain", &Chain::make_info, &make<Chain, 16>},
     {"delta_robot", &DeltaRobot::make_info, &make<DeltaRobot, 8>},
+    {"mass_spring", &MassSpring::make_info, &make<MassSpring, 5>},
     {"pendulum", &Pendulum::make_info, &make<Pendulum, 10>},
 };
 

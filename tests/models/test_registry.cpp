@@ -19,7 +19,7 @@ bool has(const std::string& s, const std::string& sub) { return s.find(sub) != s
 
 TEST(Registry, NamesAndDefaults) {
   const auto names = model_names();
-  EXPECT_EQ(names, (std::vector<std::string>{"chain", "delta_robot", "pendulum"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"chain", "delta_robot", "mass_spring", "pendulum"}));
   std::string err;
   for (const auto& n : names) {
     auto info = model_info(n);
@@ -52,7 +52,7 @@ TEST(Registry, NamesAndDefaults) {
 
 TEST(Registry, Errors) {
   std::string e = error_of("foo", {});
-  EXPECT_EQ(e, "model: unknown model 'foo' (known: chain, delta_robot, pendulum)");
+  EXPECT_EQ(e, "model: unknown model 'foo' (known: chain, delta_robot, mass_spring, pendulum)");
 
   e = error_of("delta_robot", {0.6, 0.2, 0.05});
   EXPECT_EQ(e, "model_parameters: expected 8 values for delta_robot, got 3");

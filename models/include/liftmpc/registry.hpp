@@ -19,7 +19,7 @@ std::unique_ptr<ModelInfo> model_info(const std::string& name);
 
 /// Creates `name` with `params` (np values, or empty for the defaults).
 /// On failure returns nullptr and sets *error to "field: reason", e.g.
-/// "model: unknown model 'foo' (known: chain, delta_robot, pendulum)" or
+/// "model: unknown model 'foo' (known: chain, delta_robot, mass_spring, pendulum)" or
 /// "model_parameters[2] (m): must be finite, got nan".
 std::unique_ptr<Model> create_model(const std::string& name, const std::vector<double>& params,
                                     std::string* error);
