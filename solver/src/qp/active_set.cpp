@@ -152,7 +152,7 @@ void ActiveSetSolver::drop_active(int j) {
   --q_;
 }
 
-void ActiveSetSolver::polish(const QpData& data, const QpBounds& b, Eigen::VectorXd& z) {
+void ActiveSetSolver::polish(const QpData& /*data*/, const QpBounds& b, Eigen::VectorXd& z) {
   // With J' N = [R; 0] and N' z = b_act:  w = R^{-T} b_act, u = R^{-1}(w + J1' g),
   // z = J1 w - J2 J2' g  (stationarity H z + g = N u holds exactly).
   const int q = q_, t = n_ - q_;

@@ -102,7 +102,7 @@ QpStatus DenseQpSolver::set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H) 
   auto& d = impl_->data;
   const int n = d.n;
   d.hessian_ok = false;
-  impl_->as.forget_warm();
+  impl_->as.invalidate_warm();
   if (H.rows() != n || H.cols() != n) {
     impl_->fail("H: expected %d x %d, got %d x %d", n, n, static_cast<int>(H.rows()), static_cast<int>(H.cols()));
     return QpStatus::NUMERICAL_ERROR;
@@ -122,9 +122,13 @@ QpStatus DenseQpSolver::set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H) 
     return QpStatus::NOT_CONVEX;
   }
   d.L.triangularView<Eigen::StrictlyUpper>().setZero();
-  // J0 = L^{-T}: solve L' X = I.
-  d.J0.setIdentity();
-  d.L.triangularView<Eigen::Lower>().adjoint().solveInPlace(d.J0);
+  // J0 = L^{-T}: solve L' x = e_j column by column (vector solves: Eigen's
+  // matrix-rhs triangular solve would allocate its blocking workspace).
+  d.J0.setZero();
+  for (int j = 0; j < n; ++j) {
+    d.J0(j, j) = 1;
+    d.L.topLeftCorner(j + 1, j + 1).triangularView<Eigen::Lower>().adjoint().solveInPlace(d.J0.col(j).head(j + 1));
+  }
   d.hessian_ok = true;
   impl_->ok();
   impl_->after_preparation();
@@ -134,7 +138,7 @@ QpStatus DenseQpSolver::set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H) 
 void DenseQpSolver::set_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   auto& d = impl_->data;
   d.constraints_ok = false;
-  impl_->as.forget_warm();
+  impl_->as.invalidate_warm();
   if (A.rows() != d.m || A.cols() != d.n) {
     impl_->fail("A: expected %d x %d, got %d x %d", d.m, d.n, static_cast<int>(A.rows()),
                 static_cast<int>(A.cols()));

@@ -23,6 +23,8 @@ namespace liftmpc::qp_detail {
 namespace {
 /// Relative tolerance on stationarity, primal residual and mean complementarity.
 constexpr double kIpTol = 1e-11;
+/// Accepted when the iteration cannot continue (breakdown, iteration limit).
+constexpr double kIpAcceptTol = 1e-9;
 /// Multipliers beyond this (relative to the data) with the primal residual still
 /// large: the constraints are declared infeasible.
 constexpr double kIpInfeasibleLam = 1e13;
@@ -53,7 +55,6 @@ void InteriorPointSolver::resize(int n, int m) {
   drow_.setZero(m);
   wrow_.setZero(m);
   K_.setZero(n, n);
-  W_.setZero(m, n);
   E_.setZero(emax, n);
   M_.setZero(n, emax);
   S_.setZero(emax, emax);
@@ -95,18 +96,31 @@ bool InteriorPointSolver::factorize(const QpData& data) {
     }
   }
   if (any_row) {
-    W_ = data.A;
-    W_.array().colwise() *= drow_.array();
-    K_.noalias() += data.A.transpose() * W_;
+    // Lower triangle of A' D_A A as rank-1 updates (rows of A are columns of At;
+    // zeros, e.g. the block-triangular structure of condensed MPC, are skipped).
+    // Eigen's GEMM would allocate its blocking workspace for dynamic sizes.
+    const int n = n_;
+    for (int i = 0; i < m_; ++i) {
+      const double di = drow_[i];
+      if (di == 0) continue;
+      const auto a = data.At.col(i);
+      for (int c = 0; c < n; ++c) {
+        const double f = di * a[c];
+        if (f != 0) K_.col(c).tail(n - c).noalias() += f * a.tail(n - c);
+      }
+    }
   }
-  if (!cholesky_in_place(K_)) return false;
+  if (!cholesky_in_place(K_, 0.0)) return false;
   if (ne_ > 0) {
     auto M = M_.leftCols(ne_);
     M = E_.topRows(ne_).transpose();
-    K_.triangularView<Eigen::Lower>().solveInPlace(M);
-    K_.triangularView<Eigen::Lower>().adjoint().solveInPlace(M);
+    for (int e = 0; e < ne_; ++e) {
+      K_.triangularView<Eigen::Lower>().solveInPlace(M.col(e));
+      K_.triangularView<Eigen::Lower>().adjoint().solveInPlace(M.col(e));
+    }
     auto S = S_.topLeftCorner(ne_, ne_);
-    S.noalias() = E_.topRows(ne_) * M;
+    for (int f = 0; f < ne_; ++f)
+      for (int e = f; e < ne_; ++e) S(e, f) = E_.row(e).dot(M.col(f));
     double dmax = 0;
     for (int e = 0; e < ne_; ++e) dmax = std::max(dmax, S(e, e));
     for (int e = 0; e < ne_; ++e) S(e, e) += 1e-14 * dmax;  // dependent equality rows
@@ -189,7 +203,17 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
   if (ne_ > 0) re_.head(ne_) = -eb_.head(ne_);
   solve_newton(data);
   z = dz_;
-  if (ne_ > 0) nu_.head(ne_) = dnu_.head(ne_);
+  if (ne_ > 0) {
+    nu_.head(ne_) = dnu_.head(ne_);
+    // The equalities alone are linear: one Newton step satisfies them unless they
+    // are inconsistent (the regularized Schur complement then leaves a residual).
+    re_.head(ne_).noalias() = E_.topRows(ne_) * z;
+    re_.head(ne_) -= eb_.head(ne_);
+    if (re_.head(ne_).lpNorm<Eigen::Infinity>() > 1e-8 * bscale * (1 + z.lpNorm<Eigen::Infinity>())) {
+      info.iterations = 0;
+      return QpStatus::INFEASIBLE;
+    }
+  }
   compute_G(data, z, Gz_);
   for (int i = 0; i < p_; ++i) {
     s_[i] = std::max(Gz_[i] - ib_[i], 1.0);
@@ -211,12 +235,14 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
       re_.head(ne_).noalias() = E_.topRows(ne_) * z;
       re_.head(ne_) -= eb_.head(ne_);
     }
-    double rpn = 0, mu = 0, lmax = 0;
+    double rpn = 0, mu = 0, lmax = 0, cmax = 0;
     for (int i = 0; i < p_; ++i) {
       rp_[i] = Gz_[i] - ib_[i] - s_[i];
       rpn = std::max(rpn, std::abs(rp_[i]));
       mu += s_[i] * lam_[i];
       lmax = std::max(lmax, lam_[i]);
+      // complementarity measured with the true slack, as qp_kkt_residual() does
+      cmax = std::max(cmax, lam_[i] * std::abs(Gz_[i] - ib_[i]));
     }
     if (ne_ > 0) rpn = std::max(rpn, re_.head(ne_).lpNorm<Eigen::Infinity>());
     mu = p_ > 0 ? mu / p_ : 0;
@@ -226,17 +252,26 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
       break;
     }
     const double dscale = std::max(gscale, hz);
-    if (rdn <= kIpTol * dscale && rpn <= kIpTol * bscale && mu <= kIpTol * kIpTol * dscale * bscale) {
+#ifdef LIFTMPC_QP_TRACE
+    std::fprintf(stderr, "ip it %d rd %.3e rp %.3e mu %.3e cmax %.3e lmax %.3e\n", it, rdn, rpn, mu, cmax, lmax);
+#endif
+    if (rdn <= kIpTol * dscale && rpn <= kIpTol * bscale && cmax <= kIpTol * dscale) {
       status = QpStatus::OPTIMAL;
       break;
     }
+    // Good enough to return if the factorization breaks down from here on
+    // (D = Lam / S spans many orders of magnitude near the solution).
+    const bool acceptable = rdn <= kIpAcceptTol * dscale && rpn <= kIpAcceptTol * bscale && cmax <= kIpAcceptTol * dscale;
     if (lmax > kIpInfeasibleLam * dscale && rpn > std::sqrt(kIpTol) * bscale) {
       status = QpStatus::INFEASIBLE;
       break;
     }
-    if (it >= max_iter) break;
+    if (it >= max_iter) {
+      if (acceptable) status = QpStatus::OPTIMAL;
+      break;
+    }
     if (!factorize(data)) {
-      status = QpStatus::NUMERICAL_ERROR;
+      status = acceptable ? QpStatus::OPTIMAL : QpStatus::NUMERICAL_ERROR;
       break;
     }
     // Predictor (affine scaling).

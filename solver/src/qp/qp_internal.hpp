@@ -134,7 +134,7 @@ class InteriorPointSolver {
   Eigen::VectorXd ib_, s_, lam_, ds_, dlam_, ds_aff_, dlam_aff_, rp_, rc_, v_;
   Eigen::VectorXd eb_, nu_, dnu_, re_;
   Eigen::VectorXd rd_, rhs_, dz_, Gz_, Az_, drow_, wrow_, tmpn_, tmpe_;
-  Eigen::MatrixXd K_, W_, E_, M_, S_;
+  Eigen::MatrixXd K_, E_, M_, S_;
 
   void apply_Gt(const QpData& data, const Eigen::VectorXd& v, Eigen::VectorXd& out);  ///< out -= G' v
   void compute_G(const QpData& data, const Eigen::VectorXd& x, Eigen::VectorXd& out);   ///< out = G x (no -b)
