@@ -1,0 +1,18 @@
+# liftmpc_service_core (the service as a library) and liftmpc-service.
+# Needs liftmpc_dds (idl/) and liftmpc_solver; skipped (with a message) otherwise.
+if(NOT LIFTMPC_BUILD_DDS)
+  return()
+endif()
+if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_solver)
+  message(STATUS "liftmpc-service: needs liftmpc_dds and liftmpc_solver; skipped")
+  return()
+endif()
+add_library(liftmpc_service_core STATIC src/service.cpp)
+add_library(liftmpc::service_core ALIAS liftmpc_service_core)
+target_include_directories(liftmpc_service_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(liftmpc_service_core PUBLIC liftmpc_dds liftmpc_solver Threads::Threads)
+
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(liftmpc-service src/main.cpp)
+target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11)
+install(TARGETS liftmpc-service RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
