@@ -127,7 +127,8 @@ IntegratorResult CollocationIntegrator::check_inputs(const double* x, const doub
                                                      const double*& p, const IntervalMemory& mem,
                                                      bool needs_kw) const {
   IntegratorResult r;
-  if (mem.K.size() != n_ || (needs_kw && (mem.Kw.rows() != n_ || mem.Kw.cols() != nw_))) {
+  const Eigen::Index nK = static_cast<Eigen::Index>(Ns_) * n_;
+  if (mem.K.size() != nK || (needs_kw && (mem.Kw.rows() != nK || mem.Kw.cols() != nw_))) {
     r.status = IntegratorStatus::BAD_MEMORY;
     r.message = "mem: not sized for this integrator (use make_memory())";
     return r;
