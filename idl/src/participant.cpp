@@ -172,6 +172,11 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
       peer.kind = LOCATOR_KIND_UDPv4;
       eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
       builtin.initialPeersList.push_back(peer);
+      // An explicit unicast metatraffic locator keeps Fast DDS from adding its
+      // default multicast one (239.255.0.1): no multicast socket at all.
+      eprosima::fastrtps::rtps::Locator_t meta = peer;
+      meta.port = 0;  // chosen from the domain/participant id
+      builtin.metatrafficUnicastLocatorList.push_back(meta);
     }
   }
 
