@@ -261,10 +261,12 @@ bool Participant::write(fdds::DataWriter* writer, void* sample) {
   for (int i = 0; i < kTopicCount; ++i) {
     if (topics_[i] == t) {
       std::lock_guard<std::mutex> lock(write_mutex_[i]);
-      return ok(writer->write(sample));
+      // DataWriter::write(void*) returns bool in Fast DDS 2.9 (not ReturnCode_t:
+      // wrapping it in ok() turned true into RETCODE_ERROR).
+      return writer->write(sample);
     }
   }
-  return ok(writer->write(sample));
+  return writer->write(sample);
 }
 
 std::string Participant::describe() const {
