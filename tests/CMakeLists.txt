@@ -3,6 +3,17 @@ include(GoogleTest)
 # liftmpc_add_test(NAME SOURCES... LIBS ...): a GoogleTest executable registered with ctest.
 function(liftmpc_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  # Several engineers share one work tree: a test whose source is not written
+  # yet is skipped with a warning locally, and is an error in CI.
+  foreach(src ${T_SOURCES})
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT EXISTS ${src})
+      if(DEFINED ENV{CI})
+        message(FATAL_ERROR "test ${name}: source ${src} is missing")
+      endif()
+      message(WARNING "test ${name}: source ${src} is missing; skipped")
+      return()
+    endif()
+  endforeach()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
