@@ -105,12 +105,31 @@ class LiftedIntegrator : public CollocationIntegrator {
                    CollocationTableau tab)
       : CollocationIntegrator(model, s, Ts, std::move(tab)) {
     dx_.setZero(nx_);
-    Xs_.setZero(nx_, nw_);
+    stk_.setZero(nk_ + nx_, nw_);
+    rhsb_.setZero(n_ * (1 + nw_));
+    solb_.setZero(n_ * (1 + nw_));
   }
   IntegratorResult integrate(const double* x, const double* u, const double* p,
                              IntervalMemory& mem, double* phi, double* dphi_dw) final;
 
  protected:
+  using StageMap = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
+  /// false: right-hand side and solution in rhs_ / sol_ (S nk x (1 + nw), as
+  /// the exact LU needs). true (set in the constructor of the Simplified and
+  /// Single schemes): stage-blocked buffers rhsb_ / solb_ holding S contiguous
+  /// nk x (1 + nw) matrices, so that the stage transformations (T (x) I) are
+  /// one matrix product each. The first (exact) call always uses rhs_ / sol_.
+  bool blocked_ = false;
+  Vec rhsb_, solb_;
+  StageMap rhs_stage(bool blocked, int r) {
+    return blocked ? StageMap(rhsb_.data() + r * nk_ * (1 + nw_), nk_, 1 + nw_, Eigen::OuterStride<>(nk_))
+                   : StageMap(rhs_.data() + r * nk_, nk_, 1 + nw_, Eigen::OuterStride<>(n_));
+  }
+  StageMap sol_stage(bool blocked, int r) {
+    return blocked ? StageMap(solb_.data() + r * nk_ * (1 + nw_), nk_, 1 + nw_, Eigen::OuterStride<>(nk_))
+                   : StageMap(sol_.data() + r * nk_, nk_, 1 + nw_, Eigen::OuterStride<>(n_));
+  }
+
   /// true: eq. (9) (EXACT_LIFTED); false: eq. (12) with factorize_approx/solve_approx.
   virtual bool exact_scheme() const { return false; }
   /// Factorizes the scheme's M from the stage Jacobians of step 1 (in jac_).
@@ -120,7 +139,7 @@ class LiftedIntegrator : public CollocationIntegrator {
 
  private:
   Vec dx_;  ///< x^{j-1}(K~) - x^{j-1}(K bar)
-  Mat Xs_;  ///< nx x nw stage state sensitivity (inexact schemes)
+  Mat stk_;  ///< (nk + nx) x nw: [K^w of the stage; stage state sensitivity] (inexact schemes)
 };
 
 std::unique_ptr<Integrator> make_standard(const Model&, const IntegratorSettings&, double,

@@ -214,18 +214,21 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
     double* Kj = mem.K.data() + j * n_;
     auto Kwj = mem.Kw.middleRows(j * n_, n_);
     eval_stages(xprev_.data(), Kj, u, p, true);
+    const bool blk = blocked_ && !exact;
     for (int r = 0; r < S_; ++r) {
-      auto R = rhs_.middleRows(r * nk_, nk_);
+      StageMap R = rhs_stage(blk, r);
       R.col(0) = f_.segment(r * nk_, nk_);
       R.col(0).noalias() += Fx(r) * dx_;
       if (exact) {
         R.rightCols(nw_).noalias() = Fx(r) * Xw_;
       } else {
-        // dG/dw + dG/dK K^w of eq. (12b), with the exact stage Jacobians.
-        Xs_ = Xw_;
-        for (int s = 0; s < S_; ++s) Xs_ += hA_(r, s) * Kwj.middleRows(s * nk_, nx_);
-        R.rightCols(nw_).noalias() = Fx(r) * Xs_;
-        R.rightCols(nw_).noalias() += H(r) * Kwj.middleRows(r * nk_, nk_);
+        // dG/dw + dG/dK K^w of eq. (12b), with the exact stage Jacobians:
+        // [H_r Fx_r] [K^w_r ; X^w_{j-1} + h sum_s a_rs k^w_s].
+        stk_.topRows(nk_) = Kwj.middleRows(r * nk_, nk_);
+        auto Xs = stk_.bottomRows(nx_);
+        Xs = Xw_;
+        for (int s = 0; s < S_; ++s) Xs += hA_(r, s) * Kwj.middleRows(s * nk_, nx_);
+        R.rightCols(nw_).noalias() = jac_.block(0, r * nc_, nk_, nk_ + nx_) * stk_;
       }
       if (nu_ > 0) R.rightCols(nu_) += Fu(r);
     }
@@ -244,14 +247,16 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       }
       solve_approx();
     }
-    Eigen::Map<Vec>(Kj, n_) -= sol_.col(0);
-    if (exact)
-      Kwj = -sol_.rightCols(nw_);
-    else
-      Kwj -= sol_.rightCols(nw_);
     for (int r = 0; r < S_; ++r) {
-      dx_.noalias() -= hb_[r] * sol_.block(r * nk_, 0, nx_, 1);
-      Xw_.noalias() += hb_[r] * Kwj.middleRows(r * nk_, nx_);
+      StageMap Y = sol_stage(blk, r);
+      Eigen::Map<Vec>(Kj + r * nk_, nk_) -= Y.col(0);
+      auto Kwr = Kwj.middleRows(r * nk_, nk_);
+      if (exact)
+        Kwr = -Y.rightCols(nw_);
+      else
+        Kwr -= Y.rightCols(nw_);
+      dx_.noalias() -= hb_[r] * Y.col(0).head(nx_);
+      Xw_.noalias() += hb_[r] * Kwr.topRows(nx_);
     }
   }
   Eigen::Map<Vec>(phi, nx_) = xprev_ + dx_;

@@ -19,24 +19,35 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   SimplifiedNewtonIntegrator(const Model& m, const IntegratorSettings& s, double Ts,
                              CollocationTableau t, SimplifiedNewtonTransform tr)
       : LiftedIntegrator(m, s, Ts, std::move(t)), tr_(std::move(tr)) {
-    T_ = tr_.Lambda * tr_.Vinv / h_;
+    blocked_ = true;
+    Tt_ = (tr_.Lambda * tr_.Vinv / h_).transpose();
+    Vt_ = tr_.V.transpose();
     for (const auto& b : tr_.blocks) {
       if (b.complex) {
         clu_.emplace_back(nk_);
+        Cr_.emplace_back(Mat::Zero(nk_, nk_));
+        Ci_.emplace_back(Mat::Zero(nk_, nk_));
       } else {
         rlu_.emplace_back(nk_);
+        Rinv_.emplace_back(Mat::Zero(nk_, nk_));
       }
     }
     Mr_.setZero(nk_, nk_);
     Mc_.setZero(nk_, nk_);
-    rhat_.setZero(n_, 1 + nw_);
-    yhat_.setZero(n_, 1 + nw_);
-    crhs_.setZero(nk_, 1 + nw_);
-    csol_.setZero(nk_, 1 + nw_);
+    Cinv_.setZero(nk_, nk_);
+    I_.setIdentity(nk_, nk_);
+    Ic_.setIdentity(nk_, nk_);
+    rhat_.setZero(n_ * (1 + nw_));
+    y_.setZero(n_ * (1 + nw_));
+    swap_.setZero(nk_, 2 * (1 + nw_));
   }
 
  protected:
   bool factorize_approx() override {
+    // Real eigenvalue gamma: LU of gamma/h H + J (real). Pair alpha +- i beta:
+    // LU of (alpha + i beta)/h H + J in complex arithmetic (eq. 18 and the
+    // complex form of Hairer & Wanner). The small nk x nk inverses are formed
+    // once per call so that each stage solve is a matrix product.
     int ir = 0, ic = 0;
     for (const auto& b : tr_.blocks) {
       if (b.complex) {
@@ -45,12 +56,16 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
         Mc_.imag() = (b.beta / h_) * H(0);
         clu_[ic].compute(Mc_);
         if (!pivots_ok(clu_[ic])) return false;
+        Cinv_.noalias() = clu_[ic].solve(Ic_);  // (inverse() would allocate)
+        Cr_[ic] = Cinv_.real();
+        Ci_[ic] = Cinv_.imag();
         ++ic;
       } else {
         Mr_ = (b.alpha / h_) * H(0);
         Mr_.leftCols(nx_) += Fx(0);
         rlu_[ir].compute(Mr_);
         if (!pivots_ok(rlu_[ir])) return false;
+        Rinv_[ir].noalias() = rlu_[ir].solve(I_);
         ++ir;
       }
     }
@@ -58,41 +73,45 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   }
 
   void solve_approx() override {
-    for (int i = 0; i < S_; ++i) {
-      auto Ri = rhat_.middleRows(i * nk_, nk_);
-      Ri = T_(i, 0) * rhs_.topRows(nk_);
-      for (int l = 1; l < S_; ++l) Ri += T_(i, l) * rhs_.middleRows(l * nk_, nk_);
-    }
+    const Eigen::Index blk = static_cast<Eigen::Index>(nk_) * (1 + nw_);
+    const int m = 1 + nw_;
+    // r^ = ((Lambda inv(V) / h) (x) I) r (eq. 17): one product on the stage-blocked layout.
+    Eigen::Map<Mat>(rhat_.data(), blk, S_).noalias() =
+        Eigen::Map<const Mat>(rhsb_.data(), blk, S_) * Tt_;
     int ir = 0, ic = 0;
     for (const auto& b : tr_.blocks) {
-      const int i = b.index;
+      const Eigen::Index o = b.index * blk;
       if (b.complex) {
-        crhs_.real() = rhat_.middleRows(i * nk_, nk_);
-        crhs_.imag() = rhat_.middleRows((i + 1) * nk_, nk_);
-        csol_.noalias() = clu_[ic++].solve(crhs_);
-        yhat_.middleRows(i * nk_, nk_) = csol_.real();
-        yhat_.middleRows((i + 1) * nk_, nk_) = csol_.imag();
+        // (Cr + i Ci)(a + i b) with [a b] adjacent: [y_i y_i+1] = Cr [a b] + Ci [-b a].
+        Eigen::Map<const Mat> ab(rhat_.data() + o, nk_, 2 * m);
+        swap_.leftCols(m) = -ab.rightCols(m);
+        swap_.rightCols(m) = ab.leftCols(m);
+        Eigen::Map<Mat> Y(y_.data() + o, nk_, 2 * m);
+        Y.noalias() = Cr_[ic] * ab;
+        Y.noalias() += Ci_[ic] * swap_;
+        ++ic;
       } else {
-        yhat_.middleRows(i * nk_, nk_).noalias() = rlu_[ir++].solve(rhat_.middleRows(i * nk_, nk_));
+        Eigen::Map<Mat>(y_.data() + o, nk_, m).noalias() =
+            Rinv_[ir] * Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
+        ++ir;
       }
     }
-    const Mat& V = tr_.V;
-    for (int l = 0; l < S_; ++l) {
-      auto Yl = sol_.middleRows(l * nk_, nk_);
-      Yl = V(l, 0) * yhat_.topRows(nk_);
-      for (int i = 1; i < S_; ++i) Yl += V(l, i) * yhat_.middleRows(i * nk_, nk_);
-    }
+    // y = (V (x) I) y^
+    Eigen::Map<Mat>(solb_.data(), blk, S_).noalias() =
+        Eigen::Map<const Mat>(y_.data(), blk, S_) * Vt_;
   }
 
  private:
   SimplifiedNewtonTransform tr_;
-  Mat T_;  ///< Lambda inv(V) / h
+  Mat Tt_;  ///< (Lambda inv(V) / h)^T
+  Mat Vt_;  ///< V^T
   std::vector<Eigen::PartialPivLU<Mat>> rlu_;
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> clu_;
-  Mat Mr_;
-  Eigen::MatrixXcd Mc_;
-  Mat rhat_, yhat_;
-  Eigen::MatrixXcd crhs_, csol_;
+  std::vector<Mat> Rinv_, Cr_, Ci_;
+  Mat Mr_, I_;
+  Eigen::MatrixXcd Mc_, Cinv_, Ic_;
+  Vec rhat_, y_;
+  Mat swap_;
 };
 
 }  // namespace

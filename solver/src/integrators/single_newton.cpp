@@ -16,55 +16,63 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
   SingleNewtonIntegrator(const Model& m, const IntegratorSettings& s, double Ts,
                          CollocationTableau t, SingleNewtonTableau sn)
       : LiftedIntegrator(m, s, Ts, std::move(t)), sn_(std::move(sn)) {
+    blocked_ = true;
     g_ = sn_.gamma / h_;
-    P_ = g_ * (Mat::Identity(S_, S_) - sn_.E) * sn_.Winv;
+    Pt_ = (g_ * (Mat::Identity(S_, S_) - sn_.E) * sn_.Winv).transpose();
+    Wt_ = sn_.W.transpose();
     slu_ = Eigen::PartialPivLU<Mat>(nk_);
     Ms_.setZero(nk_, nk_);
-    Hg_.setZero(nk_, nk_);
-    rhat_.setZero(n_, 1 + nw_);
+    Minv_.setZero(nk_, nk_);
+    MinvHg_.setZero(nk_, nk_);
+    I_.setIdentity(nk_, nk_);
+    rhat_.setZero(n_ * (1 + nw_));
+    y_.setZero(n_ * (1 + nw_));
     acc_.setZero(nk_, 1 + nw_);
   }
 
  protected:
   bool factorize_approx() override {
-    Hg_ = g_ * H(0);
-    Ms_ = Hg_;
+    // One LU of g H + J (nk x nk), turned into its explicit inverse: applying a
+    // 21 x 21 inverse is one matrix product per stage, much faster than the
+    // triangular solves with 22 right-hand sides it replaces (same flop count).
+    Ms_ = g_ * H(0);
     Ms_.leftCols(nx_) += Fx(0);
     slu_.compute(Ms_);
-    return pivots_ok(slu_);
+    if (!pivots_ok(slu_)) return false;
+    Minv_.noalias() = slu_.solve(I_);  // (inverse() would allocate)
+    MinvHg_.noalias() = Minv_ * H(0);
+    MinvHg_ *= g_;
+    return true;
   }
 
   void solve_approx() override {
-    for (int i = 0; i < S_; ++i) {
-      auto Ri = rhat_.middleRows(i * nk_, nk_);
-      Ri = P_(i, 0) * rhs_.topRows(nk_);
-      for (int l = 1; l < S_; ++l) Ri += P_(i, l) * rhs_.middleRows(l * nk_, nk_);
+    const Eigen::Index blk = static_cast<Eigen::Index>(nk_) * (1 + nw_);
+    // r^ = (g (I - E) inv(W) (x) I) r: one product on the stage-blocked layout.
+    Eigen::Map<Mat>(rhat_.data(), blk, S_).noalias() =
+        Eigen::Map<const Mat>(rhsb_.data(), blk, S_) * Pt_;
+    // y^_i = M^-1 r^_i + M^-1 g H sum_{l<i} E_il y^_l   (eq. 20, sequential)
+    Eigen::Map<Mat>(y_.data(), nk_, (1 + nw_) * S_).noalias() =
+        Minv_ * Eigen::Map<const Mat>(rhat_.data(), nk_, (1 + nw_) * S_);
+    for (int i = 1; i < S_; ++i) {
+      acc_ = sn_.E(i, 0) * Eigen::Map<const Mat>(y_.data(), nk_, 1 + nw_);
+      for (int l = 1; l < i; ++l)
+        acc_ += sn_.E(i, l) * Eigen::Map<const Mat>(y_.data() + l * blk, nk_, 1 + nw_);
+      Eigen::Map<Mat>(y_.data() + i * blk, nk_, 1 + nw_).noalias() += MinvHg_ * acc_;
     }
-    // yhat stored in rhat_ in place, stage by stage.
-    for (int i = 0; i < S_; ++i) {
-      auto Ri = rhat_.middleRows(i * nk_, nk_);
-      if (i > 0) {
-        acc_ = sn_.E(i, 0) * rhat_.topRows(nk_);
-        for (int l = 1; l < i; ++l) acc_ += sn_.E(i, l) * rhat_.middleRows(l * nk_, nk_);
-        Ri.noalias() += Hg_ * acc_;
-      }
-      acc_.noalias() = slu_.solve(Ri);
-      Ri = acc_;
-    }
-    const Mat& W = sn_.W;
-    for (int l = 0; l < S_; ++l) {
-      auto Yl = sol_.middleRows(l * nk_, nk_);
-      Yl = W(l, 0) * rhat_.topRows(nk_);
-      for (int i = 1; i < S_; ++i) Yl += W(l, i) * rhat_.middleRows(i * nk_, nk_);
-    }
+    // y = (W (x) I) y^
+    Eigen::Map<Mat>(solb_.data(), blk, S_).noalias() =
+        Eigen::Map<const Mat>(y_.data(), blk, S_) * Wt_;
   }
 
  private:
   SingleNewtonTableau sn_;
   double g_ = 0.0;
-  Mat P_;  ///< gamma/h (I - E) inv(W)
+  Mat Pt_;  ///< (gamma/h (I - E) inv(W))^T
+  Mat Wt_;  ///< W^T
   Eigen::PartialPivLU<Mat> slu_;
-  Mat Ms_, Hg_, rhat_, acc_;
+  Mat Ms_, Minv_, MinvHg_, I_;
+  Vec rhat_, y_;
+  Mat acc_;
 };
 
 }  // namespace

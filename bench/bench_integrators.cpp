@@ -1,0 +1,166 @@
+// liftmpc-bench integrators [--json] [--reps N] [--scheme NAME]
+//
+// Time per shooting interval of each integrator scheme on the delta robot
+// (seed paper, Table 2 settings: S = 4, Ns = 1 and S = 3, Ns = 2, standard
+// L = 5), at a realistic non-equilibrium point (moving robot, torques off the
+// holding torque). Each repetition integrates 20 intervals (one RTI
+// preparation's worth) with a small lifting step dw before each call, as in
+// RTI; the table gives the median and minimum over repetitions, per interval,
+// with the paper's Table 1 operation count and the GFLOP/s it implies. The
+// model Jacobian alone (S Ns residual_jacobian calls) is timed for reference.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "liftmpc/integrator.hpp"
+#include "liftmpc/models/delta_robot.hpp"
+#include "liftmpc/registry.hpp"
+#include "machine.hpp"
+
+using namespace liftmpc;
+
+int liftmpc_bench_integrators(int argc, char** argv) {
+  bool json = false;
+  int reps = 2000;
+  std::string only;  // --scheme: run one scheme only (standard, exact, reuse, simplified, single)
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--json") == 0) {
+      json = true;
+    } else if (std::strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
+      reps = std::atoi(argv[++i]);
+      if (reps < 1) {
+        std::fprintf(stderr, "--reps: must be >= 1\n");
+        return 2;
+      }
+    } else if (std::strcmp(argv[i], "--scheme") == 0 && i + 1 < argc) {
+      only = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: liftmpc-bench integrators [--json] [--reps N] [--scheme NAME]\n");
+      return 2;
+    }
+  }
+  std::string err;
+  auto model = create_model("delta_robot", {}, &err);
+  if (!model) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return 1;
+  }
+  const int nx = model->nx(), nu = model->nu(), N = 20;
+  // Realistic point: simulate 0.3 s from a consistent rest state with torques
+  // off the holding torque, so that the robot moves (|v| ~ 1).
+  std::vector<double> x, u = {0.5, -0.2, 0.1};
+  if (!delta_robot_consistent_state({0.05, 0.05, -0.55}, model->parameters(), x, nullptr, false,
+                                    &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return 1;
+  }
+  x[12] += 0.35;
+  x[13] -= 0.23;
+  x[14] += 0.02;
+  {
+    IntegratorSettings s;
+    s.scheme = IntegratorScheme::STANDARD;
+    s.newton_iterations = 10;
+    auto sim = Integrator::create(*model, s, 0.02, &err);
+    auto mem = sim->make_memory();
+    std::vector<double> phi(nx), d(nx * (nx + nu));
+    for (int k = 0; k < 15; ++k) {
+      sim->integrate(x.data(), u.data(), nullptr, mem, phi.data(), d.data());
+      x = phi;
+    }
+  }
+  const std::vector<double> dx(nx, 1e-7), du(nu, 1e-6);
+
+  struct Row {
+    std::string scheme;
+    int S, Ns;
+    double median_us, min_us, flops, gflops, rti20_us, model_us;
+  };
+  std::vector<Row> rows;
+  const IntegratorScheme schemes[] = {
+      IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED, IntegratorScheme::INEXACT_REUSE,
+      IntegratorScheme::SIMPLIFIED_NEWTON, IntegratorScheme::SINGLE_NEWTON};
+  for (auto [S, Ns] : {std::pair{4, 1}, std::pair{3, 2}}) {
+    // Model Jacobians alone: S Ns evaluations per interval.
+    double model_us = 0;
+    {
+      auto ws = model->make_workspace();
+      std::vector<double> xd(nx, 0.01), z(3, 0.1), f(21), J(21 * model->n_jac_cols());
+      std::vector<double> t;
+      for (int r = 0; r < std::max(reps / 4, 50); ++r) {
+        const double t0 = bench::now_us();
+        for (int k = 0; k < N * S * Ns; ++k)
+          model->residual_jacobian(xd.data(), x.data(), z.data(), u.data(),
+                                   model->parameters().data(), f.data(), J.data(), *ws);
+        t.push_back((bench::now_us() - t0) / N);
+      }
+      model_us = bench::summarize(t).median;
+    }
+    for (auto sc : schemes) {
+      if (!only.empty() && only != to_string(sc)) continue;
+      IntegratorSettings s;
+      s.scheme = sc;
+      s.stages = S;
+      s.steps = Ns;
+      s.newton_iterations = 5;
+      auto in = Integrator::create(*model, s, 0.02, &err);
+      if (!in) {
+        std::fprintf(stderr, "%s\n", err.c_str());
+        return 1;
+      }
+      std::vector<IntervalMemory> mems;
+      for (int k = 0; k < N; ++k) mems.push_back(in->make_memory());
+      std::vector<double> phi(nx), d(nx * (nx + nu));
+      for (int k = 0; k < N; ++k)
+        for (int it = 0; it < 5; ++it)
+          in->integrate(x.data(), u.data(), nullptr, mems[k], phi.data(), d.data());
+      std::vector<double> t;
+      t.reserve(reps);
+      bool ok = true;
+      for (int r = 0; r < reps; ++r) {
+        const double t0 = bench::now_us();
+        for (int k = 0; k < N; ++k) {
+          in->lift(mems[k], dx.data(), du.data());
+          ok &= in->integrate(x.data(), u.data(), nullptr, mems[k], phi.data(), d.data()).ok();
+        }
+        t.push_back((bench::now_us() - t0) / N);
+      }
+      if (!ok) {
+        std::fprintf(stderr, "integration failed for %s\n", to_string(sc));
+        return 1;
+      }
+      const auto sm = bench::summarize(t);
+      Row row{to_string(sc), S, Ns, sm.median, sm.min, in->table1_flops(),
+              in->table1_flops() / (sm.median * 1e3), sm.median * N, model_us};
+      rows.push_back(row);
+    }
+  }
+  const std::string machine = bench::machine_description();
+  if (json) {
+    std::printf("{\n  \"benchmark\": \"integrators\",\n  \"model\": \"delta_robot\",\n");
+    std::printf("  \"machine\": \"%s\",\n  \"repetitions\": %d,\n  \"intervals\": %d,\n  \"rows\": [\n",
+                machine.c_str(), reps, N);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto& r = rows[i];
+      std::printf("    {\"scheme\": \"%s\", \"S\": %d, \"Ns\": %d, \"median_us\": %.3f, "
+                  "\"min_us\": %.3f, \"table1_flops\": %.0f, \"gflops\": %.3f, "
+                  "\"per_20_intervals_us\": %.1f, \"model_jacobians_us\": %.3f}%s\n",
+                  r.scheme.c_str(), r.S, r.Ns, r.median_us, r.min_us, r.flops, r.gflops,
+                  r.rti20_us, r.model_us, i + 1 < rows.size() ? "," : "");
+    }
+    std::printf("  ]\n}\n");
+    return 0;
+  }
+  std::printf("Integrators on the delta robot (nx=18, nz=3, nu=3), Ts = 0.02, %d reps x %d intervals\n",
+              reps, N);
+  std::printf("machine: %s\n\n", machine.c_str());
+  std::printf("| S, Ns | scheme     | median us/interval | min us | x20 intervals us | Table 1 flops | GFLOP/s | model Jacobians us |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  for (const auto& r : rows)
+    std::printf("| %d, %d | %-10s | %8.2f | %8.2f | %8.1f | %10.0f | %6.2f | %6.2f |\n", r.S, r.Ns,
+                r.scheme.c_str(), r.median_us, r.min_us, r.rti20_us, r.flops, r.gflops,
+                r.model_us);
+  return 0;
+}
