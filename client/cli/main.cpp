@@ -1,6 +1,6 @@
 // liftmpc-client: command-line client of liftmpc-service.
 //
-//   liftmpc-client [--domain D] [--profile XML] [--transport default|udp|shm] <command>
+//   liftmpc-client [--domain D] [--profile XML] [--transport both|shm|udp|profile] <command>
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N]    prints solutions as they arrive (one JSON per line)
@@ -74,12 +74,13 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int domain = 0;
   std::string profile;
-  std::string transport = "default";
+  std::string transport = "both";
   int timeout_ms = 5000;
   app.add_option("--domain", domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
   app.add_option("--profile", profile, "Fast DDS XML profile file")->check(CLI::ExistingFile);
-  app.add_option("--transport", transport, "default (shm + UDP on 127.0.0.1), udp (127.0.0.1) or shm")
-      ->check(CLI::IsMember({"default", "udp", "shm"}))
+  app.add_option("--transport", transport,
+                 "both (shm + UDP on 127.0.0.1), shm, udp (127.0.0.1) or profile (as the XML profile says)")
+      ->check(CLI::IsMember({"both", "shm", "udp", "profile"}))
       ->capture_default_str();
   app.add_option("--timeout-ms", timeout_ms, "timeout of each request [ms]")->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -185,7 +185,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   void take_solutions(fdds::DataReader* r) {
     std::lock_guard<std::mutex> tk(take_sol_mu);
     fdds::SampleInfo info;
-    while (r->take_next_sample(&sol_msg, &info) == ReturnCode_t::RETCODE_OK) {
+    while (dds::ok(r->take_next_sample(&sol_msg, &info))) {
       if (!info.valid_data) continue;
       RtiSolution sol;
       std::string err;
@@ -229,7 +229,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   void take_statuses(fdds::DataReader* r) {
     std::lock_guard<std::mutex> tk(take_status_mu);
     fdds::SampleInfo info;
-    while (r->take_next_sample(&status_msg, &info) == ReturnCode_t::RETCODE_OK) {
+    while (dds::ok(r->take_next_sample(&status_msg, &info))) {
       if (!info.valid_data) continue;
       OcpStatus st;
       std::string err;
