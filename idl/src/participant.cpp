@@ -7,6 +7,9 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
+#include <filesystem>
+#include <set>
+
 #include "liftmpc/msg/liftmpcPubSubTypes.h"
 
 namespace liftmpc::dds {
@@ -49,6 +52,28 @@ void fill_common(Qos& q, TopicId t, int depth) {
   // not preallocate the default 100 samples.
   q.resource_limits().allocated_samples = is_state_topic(t) || t == TopicId::REMOVAL ? 1 : 2 * d;
   q.data_sharing().off();  // unbounded types: no zero-copy anyway; say so explicitly
+}
+
+// Fast DDS keeps XML profiles in one process-wide manager and refuses to load
+// a file twice (duplicate transport ids), so each file is loaded once per
+// process. This registry mirrors that global state; it is the only one here.
+bool load_profile_file_once(const std::string& file, std::string* why) {
+  static std::mutex m;
+  static std::set<std::string> loaded;
+  std::error_code ec;
+  const std::string key = std::filesystem::weakly_canonical(file, ec).string();
+  std::lock_guard<std::mutex> l(m);
+  if (loaded.count(key)) return true;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    *why = "cannot read '" + file + "' (no such file)";
+    return false;
+  }
+  if (!ok(fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file))) {
+    *why = "cannot load Fast DDS XML profiles from '" + file + "' (see the XMLPARSER errors above)";
+    return false;
+  }
+  loaded.insert(key);
+  return true;
 }
 
 }  // namespace
@@ -131,9 +156,8 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   p->options_ = options;
 
   if (!options.profile_file.empty()) {
-    if (!ok(factory->load_XML_profiles_file(options.profile_file))) {
-      return fail("profile_file: cannot load Fast DDS XML profiles from '" + options.profile_file + "'");
-    }
+    std::string why;
+    if (!load_profile_file_once(options.profile_file, &why)) return fail("profile_file: " + why);
     p->xml_loaded_ = true;
   } else if (!options.participant_profile.empty()) {
     return fail("participant_profile: '" + options.participant_profile + "' given without a profile_file");

@@ -1,0 +1,13 @@
+# DDS tests: real participants on loopback, each test on its own domain id
+# (contract: 120-125, service: 130-139).
+if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_ocp)
+  return()
+endif()
+liftmpc_add_test(test_dds_contract SOURCES test_dds_contract.cpp LIBS liftmpc_dds liftmpc_ocp)
+target_compile_definitions(test_dds_contract PRIVATE LIFTMPC_PROFILES_DIR="${PROJECT_SOURCE_DIR}/profiles")
+
+if(TARGET liftmpc-service AND TARGET liftmpc_solver)
+  liftmpc_add_test(test_dds_service SOURCES test_dds_service.cpp LIBS liftmpc_dds liftmpc_solver)
+  target_compile_definitions(test_dds_service PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+  add_dependencies(test_dds_service liftmpc-service)
+endif()

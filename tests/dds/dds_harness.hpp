@@ -1,0 +1,355 @@
+// Test harness for the DDS tests: a raw-DDS test client built on liftmpc_dds
+// (participant.hpp + convert.hpp, no liftmpc::client), and a liftmpc-service
+// child process (fork + exec of the real binary, stderr to a log file).
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <dirent.h>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "liftmpc/dds/convert.hpp"
+#include "liftmpc/dds/participant.hpp"
+#include "liftmpc/msg/liftmpc.h"
+#include "liftmpc/types.hpp"
+
+namespace liftmpc::ddstest {
+
+namespace fdds = eprosima::fastdds::dds;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+// ------------------------------------------------------------------ shm cleanup
+// Removes /dev/shm/fastrtps_* and sem.fastrtps_* files that no live process
+// maps or holds open, restricted to (a) port segments of `domain` (ports
+// 7400 + 250 * domain .. + 249) and (b) participant segments created since
+// `since` and at least one second old. Used after a SIGKILL (Fast DDS cannot
+// clean up for a killed process). Returns the number of files removed.
+inline std::set<std::string> shm_files_in_use() {
+  std::set<std::string> used;
+  DIR* proc = opendir("/proc");
+  if (!proc) return used;
+  while (dirent* d = readdir(proc)) {
+    if (d->d_name[0] < '0' || d->d_name[0] > '9') continue;
+    const std::string base = std::string("/proc/") + d->d_name;
+    std::ifstream maps(base + "/maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto pos = line.find("/dev/shm/");
+      if (pos != std::string::npos) used.insert(line.substr(pos + 9));
+    }
+    if (DIR* fds = opendir((base + "/fd").c_str())) {
+      while (dirent* f = readdir(fds)) {
+        char target[512];
+        const std::string link = base + "/fd/" + f->d_name;
+        const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
+        if (n > 0) {
+          target[n] = 0;
+          if (std::strncmp(target, "/dev/shm/", 9) == 0) used.insert(target + 9);
+        }
+      }
+      closedir(fds);
+    }
+  }
+  closedir(proc);
+  return used;
+}
+
+inline int cleanup_shm(int domain, std::time_t since) {
+  const std::set<std::string> used = shm_files_in_use();
+  const int port_lo = 7400 + 250 * domain, port_hi = port_lo + 249;
+  int removed = 0;
+  DIR* dir = opendir("/dev/shm");
+  if (!dir) return 0;
+  std::vector<std::string> victims;
+  const std::time_t now = std::time(nullptr);
+  while (dirent* d = readdir(dir)) {
+    std::string name = d->d_name;
+    std::string core = name;
+    if (core.rfind("sem.", 0) == 0) core = core.substr(4);
+    if (core.rfind("fastrtps_", 0) != 0) continue;
+    if (used.count(name)) continue;
+    bool ours = false;
+    if (core.rfind("fastrtps_port", 0) == 0) {
+      const int port = std::atoi(core.c_str() + 13);
+      ours = port >= port_lo && port <= port_hi;
+    } else {
+      struct stat st {};
+      const std::string path = "/dev/shm/" + name;
+      std::string seg = core;
+      if (seg.size() > 3 && seg.compare(seg.size() - 3, 3, "_el") == 0) seg.resize(seg.size() - 3);
+      if (used.count(seg)) continue;  // lock file of a live segment
+      ours = stat(path.c_str(), &st) == 0 && st.st_mtime >= since && st.st_mtime + 1 <= now;
+    }
+    if (ours) victims.push_back(name);
+  }
+  closedir(dir);
+  for (const auto& v : victims)
+    if (unlink(("/dev/shm/" + v).c_str()) == 0) ++removed;
+  return removed;
+}
+
+// ------------------------------------------------------------------ service process
+class ServiceProcess {
+ public:
+  ServiceProcess() = default;
+  ServiceProcess(const ServiceProcess&) = delete;
+  ServiceProcess& operator=(const ServiceProcess&) = delete;
+  ~ServiceProcess() {
+    if (running()) kill9();
+  }
+
+  /// Starts `binary --domain D <extra...>` with stderr+stdout to a log file.
+  void start(const std::string& binary, int domain, const std::vector<std::string>& extra = {}) {
+    if (log_path_.empty()) {
+      char tmpl[] = "/tmp/liftmpc-service-test-XXXXXX";
+      const int fd = mkstemp(tmpl);
+      if (fd < 0) throw std::runtime_error("mkstemp failed");
+      close(fd);
+      log_path_ = tmpl;
+    }
+    std::vector<std::string> args = {binary, "--domain", std::to_string(domain), "--stats-period", "1"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+    if (pid_ == 0) {
+      const int fd = open(log_path_.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(binary.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+
+  bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
+
+  /// SIGTERM, then waits (up to `timeout`); returns the exit code (-1 when it
+  /// had to be killed or died from a signal).
+  int stop(std::chrono::milliseconds timeout = 10s) {
+    if (!running()) return -1;
+    kill(pid_, SIGTERM);
+    const auto deadline = Clock::now() + timeout;
+    int status = 0;
+    while (Clock::now() < deadline) {
+      const pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    kill9();
+    return -1;
+  }
+
+  void kill9() {
+    if (!running()) return;
+    kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+
+  /// Still alive (not exited, not crashed)?
+  bool alive() {
+    if (!running()) return false;
+    int status = 0;
+    const pid_t r = waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      pid_ = -1;
+      exit_status_ = status;
+      return false;
+    }
+    return true;
+  }
+
+  std::string log() const {
+    std::ifstream f(log_path_);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+  const std::string& log_path() const { return log_path_; }
+
+ private:
+  pid_t pid_ = -1;
+  int exit_status_ = 0;
+  std::string log_path_;
+};
+
+// ------------------------------------------------------------------ raw DDS test client
+class TestClient : public fdds::DataReaderListener {
+ public:
+  explicit TestClient(int domain, dds::Transport transport = dds::Transport::BOTH) {
+    dds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.transport = transport;
+    o.name = "liftmpc-test-client";
+    std::string err;
+    part_ = dds::Participant::create(o, &err);
+    if (!part_) throw std::runtime_error("test client: " + err);
+    def_w_ = part_->create_writer(dds::TopicId::DEFINITION);
+    rem_w_ = part_->create_writer(dds::TopicId::REMOVAL);
+    est_w_ = part_->create_writer(dds::TopicId::ESTIMATE);
+    status_r_ = part_->create_reader(dds::TopicId::STATUS, this);
+    sol_r_ = part_->create_reader(dds::TopicId::SOLUTION, this);
+    if (!def_w_ || !rem_w_ || !est_w_ || !status_r_ || !sol_r_) throw std::runtime_error("test client: endpoints");
+  }
+  ~TestClient() override { part_.reset(); }
+
+  dds::Participant& participant() { return *part_; }
+
+  /// Waits until a service matched every endpoint (estimates are VOLATILE).
+  /// With `full` false only the estimate and solution endpoints must match (echo servers).
+  bool wait_service(std::chrono::milliseconds timeout = 15s, bool full = true) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      fdds::PublicationMatchedStatus pe, pd, pr;
+      fdds::SubscriptionMatchedStatus ss, sst;
+      est_w_->get_publication_matched_status(pe);
+      def_w_->get_publication_matched_status(pd);
+      rem_w_->get_publication_matched_status(pr);
+      sol_r_->get_subscription_matched_status(ss);
+      status_r_->get_subscription_matched_status(sst);
+      if (pe.current_count > 0 && ss.current_count > 0 &&
+          (!full || (pd.current_count > 0 && pr.current_count > 0 && sst.current_count > 0)))
+        return true;
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  }
+
+  void define(const OcpDefinition& def) {
+    msg::OcpDefinition m;
+    dds::to_msg(def, m);
+    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
+  }
+  /// Publishes a raw definition message (to send values the plain structs cannot hold).
+  void define_raw(msg::OcpDefinition& m) {
+    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
+  }
+  void remove(const std::string& id) {
+    msg::OcpRemoval m;
+    dds::to_removal_msg(id, m);
+    if (!part_->write(rem_w_, &m)) throw std::runtime_error("remove: write failed");
+  }
+  void send(const StateEstimate& e) {
+    msg::StateEstimate m;
+    dds::to_msg(e, m);
+    if (!part_->write(est_w_, &m)) throw std::runtime_error("send: write failed");
+  }
+
+  /// Waits for a status of `id` received after `after` statuses of that id
+  /// (0 = any) and returns it.
+  bool wait_status(const std::string& id, OcpStatus* out, std::chrono::milliseconds timeout = 20s,
+                   std::size_t after = 0) {
+    std::unique_lock<std::mutex> l(m_);
+    const bool ok = cv_.wait_for(l, timeout, [&] { return statuses_[id].size() > after; });
+    if (ok && out) *out = statuses_[id].back();
+    return ok;
+  }
+  std::size_t status_count(const std::string& id) {
+    std::lock_guard<std::mutex> l(m_);
+    return statuses_[id].size();
+  }
+
+  bool wait_solution(const std::string& id, uint64_t seq, RtiSolution* out,
+                     std::chrono::milliseconds timeout = 20s) {
+    std::unique_lock<std::mutex> l(m_);
+    const auto key = std::make_pair(id, seq);
+    const bool ok = cv_.wait_for(l, timeout, [&] { return solutions_.count(key) > 0; });
+    if (ok && out) *out = solutions_[key];
+    return ok;
+  }
+  /// All solutions received so far (key: ocp id, sequence) and how many arrived in total.
+  std::map<std::pair<std::string, uint64_t>, RtiSolution> solutions() {
+    std::lock_guard<std::mutex> l(m_);
+    return solutions_;
+  }
+  std::size_t solutions_received() {
+    std::lock_guard<std::mutex> l(m_);
+    return received_;
+  }
+  bool wait_solutions(std::size_t n, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> l(m_);
+    return cv_.wait_for(l, timeout, [&] { return solutions_.size() >= n; });
+  }
+
+  /// Sends the estimate and waits for its answer.
+  RtiSolution solve(const StateEstimate& e, std::chrono::milliseconds timeout = 20s) {
+    send(e);
+    RtiSolution s;
+    if (!wait_solution(e.ocp_id, e.sequence, &s, timeout))
+      throw std::runtime_error("no solution for '" + e.ocp_id + "' #" + std::to_string(e.sequence));
+    return s;
+  }
+
+  void on_data_available(fdds::DataReader* r) override {
+    std::lock_guard<std::mutex> take(take_m_);
+    fdds::SampleInfo info;
+    if (r == sol_r_) {
+      msg::RtiSolution m;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (!info.valid_data) continue;
+        RtiSolution s;
+        dds::from_msg(m, s);
+        std::lock_guard<std::mutex> l(m_);
+        ++received_;
+        solutions_[{s.ocp_id, s.sequence}] = std::move(s);
+      }
+    } else {
+      msg::OcpStatus m;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (!info.valid_data) continue;
+        OcpStatus s;
+        dds::from_msg(m, s);
+        std::lock_guard<std::mutex> l(m_);
+        statuses_[s.ocp_id].push_back(std::move(s));
+      }
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  std::unique_ptr<dds::Participant> part_;
+  fdds::DataWriter* def_w_ = nullptr;
+  fdds::DataWriter* rem_w_ = nullptr;
+  fdds::DataWriter* est_w_ = nullptr;
+  fdds::DataReader* status_r_ = nullptr;
+  fdds::DataReader* sol_r_ = nullptr;
+  std::mutex take_m_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::map<std::string, std::vector<OcpStatus>> statuses_;
+  std::map<std::pair<std::string, uint64_t>, RtiSolution> solutions_;
+  std::size_t received_ = 0;
+};
+
+}  // namespace liftmpc::ddstest
