@@ -1,0 +1,29 @@
+# Client tests: the installed-package consumer build, the client API against a
+# real liftmpc-service process, and the liftmpc-client CLI (define/solve/remove on
+# examples/*.json, watch, a short closed loop). Domain ids 171..180.
+if(NOT TARGET liftmpc_client)
+  return()
+endif()
+
+# find_package(liftmpc) from an install prefix, with the example consumer project.
+add_test(NAME client_install_example_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-test
+    -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/client/example
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DDOMAIN_ID=180
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_example.cmake)
+set_tests_properties(client_install_example_consumer PROPERTIES TIMEOUT 600)
+
+if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND TARGET liftmpc_json)
+  liftmpc_add_test(test_client SOURCES test_client.cpp
+    LIBS liftmpc_client liftmpc_json liftmpc_ocp)
+  target_compile_definitions(test_client PRIVATE
+    LIFTMPC_SERVICE_PATH="$<TARGET_FILE:liftmpc-service>"
+    LIFTMPC_CLIENT_PATH="$<TARGET_FILE:liftmpc-client>"
+    LIFTMPC_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+    LIFTMPC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  # The test starts these binaries: build them with it.
+  add_dependencies(test_client liftmpc-service liftmpc-client)
+endif()
