@@ -93,5 +93,5 @@ echo "[demo] CSV: $out_dir/closed_loop.csv"
 if [ -f "$out_dir/closed_loop.png" ]; then
   echo "[demo] PNG: $out_dir/closed_loop.png"
 else
-  echo "[demo] PNG: not written (is gnuplot installed?); gnuplot script: $out_dir/closed_loop.gp"
+  echo "[demo] PNG: not written (--no-plot, or gnuplot missing: see the closed-loop output above)"
 fi

@@ -131,7 +131,12 @@ int main(int argc, char** argv) {
   closed->add_flag("--keep-ocp", cl.keep_ocp, "do not remove the OCP at the end");
 #endif
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints the message (or --help)
+    return rc == 0 ? 0 : 2;      // usage errors: exit code 2 (CLI11's own codes vary)
+  }
 
   lc::ClientOptions opts;
   opts.profile_file = profile;
@@ -211,7 +216,8 @@ int main(int argc, char** argv) {
     std::cerr << "liftmpc-client: timeout: " << e.what() << "\n";
     return 1;
   } catch (const CLI::Error& e) {
-    return app.exit(e);
+    std::cerr << "liftmpc-client: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "liftmpc-client: " << e.what() << "\n";
     return 1;
