@@ -216,22 +216,33 @@ TEST(ClientService, SubscribeReceivesSolutionsUntilCancelled) {
   });
   auto sub_all = listener.subscribe("", [&](const liftmpc::RtiSolution&) { ++all; });
   EXPECT_TRUE(sub.active());
+  // Warm-up on the other OCP until the service's solution writer has matched the
+  // listener too (matching is complete on both sides only after discovery settles).
+  uint64_t other_seq = 1;
+  for (int i = 0; i < 100 && all.load() == 0; ++i) {
+    ASSERT_EQ(driver.solve(estimate("other", other_seq), 10s).sequence, other_seq);
+    ++other_seq;
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(all.load(), 0) << "the subscriber never received a solution";
+  std::this_thread::sleep_for(50ms);
+  const int all0 = all.load();
 
   for (uint64_t s = 1; s <= 3; ++s) ASSERT_EQ(driver.solve(estimate("robot", s), 10s).sequence, s);
-  ASSERT_EQ(driver.solve(estimate("other", 1), 10s).sequence, 1u);
+  ASSERT_EQ(driver.solve(estimate("other", other_seq), 10s).sequence, other_seq);
   // The subscriber sees them shortly after the driver does.
-  for (int i = 0; i < 200 && all.load() < 4; ++i) std::this_thread::sleep_for(10ms);
+  for (int i = 0; i < 200 && all.load() < all0 + 4; ++i) std::this_thread::sleep_for(10ms);
   {
     std::lock_guard<std::mutex> lk(mu);
     EXPECT_EQ(got, (std::vector<uint64_t>{1, 2, 3}));
   }
-  EXPECT_EQ(all.load(), 4);
+  EXPECT_EQ(all.load(), all0 + 4);
 
   sub.cancel();
   EXPECT_FALSE(sub.active());
   ASSERT_EQ(driver.solve(estimate("robot", 4), 10s).sequence, 4u);
-  for (int i = 0; i < 200 && all.load() < 5; ++i) std::this_thread::sleep_for(10ms);
-  EXPECT_EQ(all.load(), 5);
+  for (int i = 0; i < 200 && all.load() < all0 + 5; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(all.load(), all0 + 5);
   std::lock_guard<std::mutex> lk(mu);
   EXPECT_EQ(got.size(), 3u) << "a cancelled subscription was still called";
 }
