@@ -33,14 +33,7 @@ const char* to_string(QpMethod m) {
   return "UNKNOWN";
 }
 
-namespace {
-double kkt_residual_ws(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
-                       const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& lb,
-                       const Eigen::Ref<const Eigen::VectorXd>& ub, const Eigen::Ref<const Eigen::VectorXd>& lbA,
-                       const Eigen::Ref<const Eigen::VectorXd>& ubA, const Eigen::Ref<const Eigen::VectorXd>& z,
-                       const Eigen::Ref<const Eigen::VectorXd>& y_b, const Eigen::Ref<const Eigen::VectorXd>& y_A,
-                       Eigen::VectorXd& wn, Eigen::VectorXd& wm);
-}  // namespace
+using qp_detail::kkt_residual_ws;
 
 struct DenseQpSolver::Impl {
   QpOptions options;
@@ -252,8 +245,10 @@ double constraint_residual(double v, double lo, double up, double y) {
   return r;
 }
 
+}  // namespace
+
 /// The residual with caller-provided scratch (n and m entries): vectorized, allocation free.
-double kkt_residual_ws(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+double qp_detail::kkt_residual_ws(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
                        const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& lb,
                        const Eigen::Ref<const Eigen::VectorXd>& ub, const Eigen::Ref<const Eigen::VectorXd>& lbA,
                        const Eigen::Ref<const Eigen::VectorXd>& ubA, const Eigen::Ref<const Eigen::VectorXd>& z,
@@ -272,7 +267,6 @@ double kkt_residual_ws(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::
   if (std::isnan(r)) return std::numeric_limits<double>::infinity();
   return r;
 }
-}  // namespace
 
 double qp_kkt_residual(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
                        const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& lb,

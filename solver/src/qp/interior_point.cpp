@@ -29,6 +29,11 @@ constexpr double kIpAcceptTol = 1e-9;
 /// large: the constraints are declared infeasible.
 constexpr double kIpInfeasibleLam = 1e13;
 constexpr int kIpMaxIter = 200;
+/// Below this merit the active set guessed from lam > s is tried (polish /
+/// crossover: one equality-constrained solve); accepted if its KKT residual is
+/// below kIpPolishTol (relative), which usually ends the iteration early.
+constexpr double kIpPolishTry = 1e-5;
+constexpr double kIpPolishTol = 1e-10;
 constexpr double kFractionToBoundary = 0.995;
 
 double max_step(const Eigen::VectorXd& x, const Eigen::VectorXd& dx, int p) {
@@ -58,6 +63,83 @@ void InteriorPointSolver::resize(int n, int m) {
   E_.setZero(emax, n);
   M_.setZero(n, emax);
   S_.setZero(emax, emax);
+  P_.setZero(emax, n);
+  for (Eigen::VectorXd* v : {&zbest_, &pz_, &pyb_, &pw_}) v->setZero(n);
+  for (Eigen::VectorXd* v : {&lambest_, &sbest_}) v->setZero(pmax);
+  nubest_.setZero(emax);
+  py_.setZero(emax);
+  pyA_.setZero(m);
+  pwm_.setZero(m);
+  pk_.assign(static_cast<std::size_t>(emax), 0);
+}
+
+
+bool InteriorPointSolver::polish(const QpData& data, const QpBounds& b, Eigen::VectorXd& z, Eigen::VectorXd& yb,
+                                 Eigen::VectorXd& yA, double tol) {
+  const int n = n_, m = m_;
+  // Guessed active set: equalities and the sides with lam > s; at most one side per constraint.
+  int q = 0;
+  for (int e = 0; e < ne_ && q < n; ++e) pk_[q++] = ek_[e];
+  for (int i = 0; i < p_; ++i) {
+    if (lam_[i] > s_[i]) {
+      if (q >= n) return false;  // more than n: degenerate, keep the interior point
+      pk_[q++] = isg_[i] > 0 ? ik_[i] : -1 - ik_[i];  // encode the side: >= 0 lower, < 0 upper
+    }
+  }
+  auto kof = [](int code) { return code >= 0 ? code : -1 - code; };
+  auto bval = [&](int j) {
+    const int code = pk_[j], k = kof(code);
+    return code >= 0 ? b.lo(k, n) : b.up(k, n);
+  };
+  // P = C_A J0; (P P') y = -(b_A + P J0' g); z = -J0 (J0' g + P' y).
+  const Eigen::Map<const Eigen::VectorXd> g(b.g, n);
+  pw_.noalias() = data.J0.transpose() * g;
+  for (int j = 0; j < q; ++j) {
+    const int k = kof(pk_[j]);
+    if (k < n) {
+      P_.row(j) = data.J0.row(k);
+    } else {
+      P_.row(j).noalias() = data.At.col(k - n).transpose() * data.J0;
+    }
+  }
+  auto S = S_.topLeftCorner(q, q);
+  for (int f = 0; f < q; ++f)
+    for (int e = f; e < q; ++e) S(e, f) = P_.row(e).dot(P_.row(f));
+  if (q > 0 && !cholesky_in_place(S, 1e-13)) return false;
+  auto y = py_.head(q);
+  for (int j = 0; j < q; ++j) y[j] = -(bval(j) + P_.row(j).dot(pw_));
+  if (q > 0) {
+    S.triangularView<Eigen::Lower>().solveInPlace(y);
+    S.triangularView<Eigen::Lower>().adjoint().solveInPlace(y);
+    pw_.noalias() += P_.topRows(q).transpose() * y;
+  }
+  pz_.noalias() = -data.J0 * pw_;
+  pyb_.setZero();
+  pyA_.setZero();
+  const double ytol = 1e-9 * (1 + (q > 0 ? y.lpNorm<Eigen::Infinity>() : 0.0));
+  for (int j = 0; j < q; ++j) {
+    const int code = pk_[j], k = kof(code);
+    const bool eq = j < ne_;
+    // sign: lower side needs y <= 0, upper side y >= 0
+    if (!eq && ((code >= 0 && y[j] > 0) || (code < 0 && y[j] < 0))) {
+      // weakly active (multiplier ~ 0 with the wrong sign): leave it at zero, the
+      // KKT residual below decides whether the point is acceptable
+      if (std::abs(y[j]) > ytol) return false;
+      y[j] = 0;
+    }
+    if (k < n) {
+      pyb_[k] = y[j];
+    } else {
+      pyA_[k - n] = y[j];
+    }
+  }
+  const Eigen::Map<const Eigen::VectorXd> lb(b.lb, n), ub(b.ub, n), lbA(b.lbA, m), ubA(b.ubA, m);
+  const double r_new = kkt_residual_ws(data.H, g, data.A, lb, ub, lbA, ubA, pz_, pyb_, pyA_, pw_, pwm_);
+  if (!(r_new <= tol)) return false;
+  z = pz_;
+  yb = pyb_;
+  yA = pyA_;
+  return true;
 }
 
 void InteriorPointSolver::compute_G(const QpData& data, const Eigen::VectorXd& x, Eigen::VectorXd& out) {
@@ -209,7 +291,7 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
     // are inconsistent (the regularized Schur complement then leaves a residual).
     re_.head(ne_).noalias() = E_.topRows(ne_) * z;
     re_.head(ne_) -= eb_.head(ne_);
-    if (re_.head(ne_).lpNorm<Eigen::Infinity>() > 1e-8 * bscale * (1 + z.lpNorm<Eigen::Infinity>())) {
+    if (re_.head(ne_).lpNorm<Eigen::Infinity>() > 1e-6 * bscale * (1 + z.lpNorm<Eigen::Infinity>())) {
       info.iterations = 0;
       return QpStatus::INFEASIBLE;
     }
@@ -223,6 +305,15 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
   const int max_iter = std::min(opt.max_iterations, kIpMaxIter);
   int it = 0;
   QpStatus status = QpStatus::MAX_ITERATIONS;
+  double best_merit = std::numeric_limits<double>::infinity();
+  auto polished_active = [&]() {
+    int c = 0;
+    for (int i = 0; i < n; ++i) c += yb[i] != 0;
+    for (int i = 0; i < m; ++i) c += yA[i] != 0;
+    return c;
+  };
+  int best_it = 0;
+  bool best_is_current = false;
   for (;; ++it) {
     // Residuals.
     compute_G(data, z, Gz_);
@@ -252,16 +343,36 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
       break;
     }
     const double dscale = std::max(gscale, hz);
-#ifdef LIFTMPC_QP_TRACE
-    std::fprintf(stderr, "ip it %d rd %.3e rp %.3e mu %.3e cmax %.3e lmax %.3e\n", it, rdn, rpn, mu, cmax, lmax);
-#endif
     if (rdn <= kIpTol * dscale && rpn <= kIpTol * bscale && cmax <= kIpTol * dscale) {
+      status = QpStatus::OPTIMAL;
+      best_is_current = true;
+      break;
+    }
+    // The normal equations lose accuracy as D = Lam / S spans more orders of
+    // magnitude: keep the best iterate, return it when the iteration stalls or
+    // breaks down and it is good enough.
+    const double merit = std::max({rdn / dscale, rpn / bscale, cmax / dscale});
+    if (merit < best_merit) {
+      best_merit = merit;
+      best_it = it;
+      best_is_current = true;
+      zbest_ = z;
+      sbest_.head(p_) = s_.head(p_);
+      lambest_.head(p_) = lam_.head(p_);
+      if (ne_ > 0) nubest_.head(ne_) = nu_.head(ne_);
+    } else {
+      best_is_current = false;
+    }
+    if (merit <= kIpPolishTry && polish(data, b, z, yb, yA, kIpPolishTol * dscale)) {
+      info.iterations = it;
+      info.active_constraints = polished_active();
+      return QpStatus::OPTIMAL;
+    }
+    const bool acceptable = best_merit <= kIpAcceptTol;
+    if (acceptable && it - best_it >= 4) {
       status = QpStatus::OPTIMAL;
       break;
     }
-    // Good enough to return if the factorization breaks down from here on
-    // (D = Lam / S spans many orders of magnitude near the solution).
-    const bool acceptable = rdn <= kIpAcceptTol * dscale && rpn <= kIpAcceptTol * bscale && cmax <= kIpAcceptTol * dscale;
     if (lmax > kIpInfeasibleLam * dscale && rpn > std::sqrt(kIpTol) * bscale) {
       status = QpStatus::INFEASIBLE;
       break;
@@ -285,8 +396,23 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
     // Corrector.
     for (int i = 0; i < p_; ++i) rc_[i] = s_[i] * lam_[i] + ds_[i] * dlam_[i] - sigma * mu;
     solve_newton(data);
-    const double amax = std::min(max_step(s_, ds_, p_), max_step(lam_, dlam_, p_));
-    const double a = std::min(1.0, kFractionToBoundary * amax);
+    double amax = std::min(max_step(s_, ds_, p_), max_step(lam_, dlam_, p_));
+    if (amax < 0.5 * a_aff) {
+      // The second-order term hurts (it can make the iteration cycle): centered step without it.
+      for (int i = 0; i < p_; ++i) rc_[i] = s_[i] * lam_[i] - std::max(sigma, 0.1) * mu;
+      solve_newton(data);
+      amax = std::min(max_step(s_, ds_, p_), max_step(lam_, dlam_, p_));
+    }
+    double a = std::min(1.0, kFractionToBoundary * amax);
+    // Safeguard: Mehrotra's second-order term can raise the complementarity
+    // (and make the iteration cycle); backtrack until mu decreases.
+    for (int bt = 0; bt < 20 && rpn <= 1e-6 * bscale; ++bt) {
+      double mu_new = 0;
+      for (int i = 0; i < p_; ++i) mu_new += (s_[i] + a * ds_[i]) * (lam_[i] + a * dlam_[i]);
+      mu_new = p_ > 0 ? mu_new / p_ : 0;
+      if (mu_new <= (1 - 0.01 * a) * mu) break;
+      a *= 0.5;
+    }
     z.noalias() += a * dz_;
     for (int i = 0; i < p_; ++i) {
       s_[i] += a * ds_[i];
@@ -296,6 +422,12 @@ QpStatus InteriorPointSolver::solve(const QpData& data, const QpBounds& b, const
   }
   info.iterations = it;
   if (status != QpStatus::OPTIMAL) return status;
+  if (!best_is_current) {
+    z = zbest_;
+    s_.head(p_) = sbest_.head(p_);
+    lam_.head(p_) = lambest_.head(p_);
+    if (ne_ > 0) nu_.head(ne_) = nubest_.head(ne_);
+  }
 
   yb.setZero();
   yA.setZero();

@@ -76,6 +76,14 @@ struct QpBounds {
   double up(int k, int n) const { return k < n ? ub[k] : ubA[k - n]; }
 };
 
+/// qp_kkt_residual() with caller-provided scratch wn (n), wm (m): allocation free (dense_qp.cpp).
+double kkt_residual_ws(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+                       const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& lb,
+                       const Eigen::Ref<const Eigen::VectorXd>& ub, const Eigen::Ref<const Eigen::VectorXd>& lbA,
+                       const Eigen::Ref<const Eigen::VectorXd>& ubA, const Eigen::Ref<const Eigen::VectorXd>& z,
+                       const Eigen::Ref<const Eigen::VectorXd>& y_b, const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                       Eigen::VectorXd& wn, Eigen::VectorXd& wm);
+
 /// Goldfarb-Idnani dual active-set method (active_set.cpp).
 class ActiveSetSolver {
  public:
@@ -135,6 +143,16 @@ class InteriorPointSolver {
   Eigen::VectorXd eb_, nu_, dnu_, re_;
   Eigen::VectorXd rd_, rhs_, dz_, Gz_, Az_, drow_, wrow_, tmpn_, tmpe_;
   Eigen::MatrixXd K_, E_, M_, S_;
+  // Polishing (active set guessed from the interior point: lam_i > s_i).
+  Eigen::MatrixXd P_;  ///< rows c_k' J0 of the guessed active set
+  Eigen::VectorXd zbest_, lambest_, nubest_, sbest_, pz_, pyb_, pyA_, py_, pw_, pwm_;
+  std::vector<int> pk_;
+
+  /// Equality-constrained solve on the active set guessed from (s, lam); writes
+  /// z, yb, yA and returns true if the result is primal and dual feasible with a
+  /// KKT residual <= tol.
+  bool polish(const QpData& data, const QpBounds& b, Eigen::VectorXd& z, Eigen::VectorXd& yb,
+              Eigen::VectorXd& yA, double tol);
 
   void apply_Gt(const QpData& data, const Eigen::VectorXd& v, Eigen::VectorXd& out);  ///< out -= G' v
   void compute_G(const QpData& data, const Eigen::VectorXd& x, Eigen::VectorXd& out);   ///< out = G x (no -b)
