@@ -46,12 +46,16 @@ using namespace std::chrono_literals;
 // 7400 + 250 * domain .. + 249) and (b) participant segments created since
 // `since` and at least one second old. Used after a SIGKILL (Fast DDS cannot
 // clean up for a killed process). Returns the number of files removed.
+// Mappings held by this process do not count: Fast DDS caches the segments of
+// remote (also dead) participants process-wide, and unlinking a name leaves
+// existing mappings valid. Call it when this process has no live participant.
 inline std::set<std::string> shm_files_in_use() {
+  const std::string self = std::to_string(getpid());
   std::set<std::string> used;
   DIR* proc = opendir("/proc");
   if (!proc) return used;
   while (dirent* d = readdir(proc)) {
-    if (d->d_name[0] < '0' || d->d_name[0] > '9') continue;
+    if (d->d_name[0] < '0' || d->d_name[0] > '9' || self == d->d_name) continue;
     const std::string base = std::string("/proc/") + d->d_name;
     std::ifstream maps(base + "/maps");
     std::string line;
