@@ -119,6 +119,9 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   uint64_t next_sub_id = 1;
 
   std::mutex take_sol_mu, take_status_mu;
+  // Serializes definition writes and unregistrations (both compute the key with
+  // the type support's shared key buffer; Participant::write covers writes only).
+  std::mutex def_mu;
   msg::RtiSolution sol_msg;  // reused (take_sol_mu)
   msg::OcpStatus status_msg; // reused (take_status_mu)
 
@@ -264,7 +267,13 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     waiter.after_ns = dds_now_ns();
     status_waiters.push_back(&waiter);
     lk.unlock();
-    const bool written = part->write(w, sample);
+    bool written;
+    if (w == def_w) {
+      std::lock_guard<std::mutex> g(def_mu);
+      written = part->write(w, sample);
+    } else {
+      written = part->write(w, sample);
+    }
     lk.lock();
     bool ok = written && wait_until(lk, deadline, [&] { return waiter.done; });
     status_waiters.erase(std::find(status_waiters.begin(), status_waiters.end(), &waiter));
@@ -440,9 +449,19 @@ OcpStatus Client::remove(const std::string& ocp_id, Milliseconds timeout) {
   if (ocp_id.empty()) throw Error("remove: ocp_id: must not be empty");
   msg::OcpRemoval m;
   dds::to_removal_msg(ocp_id, m);
-  return impl_->request_status("remove", ocp_id, impl_->rem_w, &m,
-                               {OcpStatusCode::REMOVED, OcpStatusCode::REJECTED, OcpStatusCode::FAILED},
-                               /*need_match=*/true, timeout);
+  OcpStatus st = impl_->request_status("remove", ocp_id, impl_->rem_w, &m,
+                                       {OcpStatusCode::REMOVED, OcpStatusCode::REJECTED, OcpStatusCode::FAILED},
+                                       /*need_match=*/true, timeout);
+  if (st.code == OcpStatusCode::REMOVED) {
+    // Drop this client's definition of the id from the (transient-local) writer
+    // history, so that a service started later does not define it again.
+    // Unregistering (not disposing) does not make a running service remove anything.
+    msg::OcpDefinition key;
+    key.id(ocp_id);
+    std::lock_guard<std::mutex> g(impl_->def_mu);
+    (void)impl_->def_w->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+  }
+  return st;
 }
 
 uint64_t Client::next_sequence(const std::string& ocp_id) {

@@ -249,17 +249,36 @@ TEST(ClientService, SubscribeReceivesSolutionsUntilCancelled) {
 
 TEST(ClientService, RemoveThenSolveIsUnknownOcp) {
   const std::string dir = test_dir();
-  Service svc(176, dir);
   lc::Client c(176, udp());
-  ASSERT_EQ(c.define(delta_robot("robot"), 20s).code, OcpStatusCode::ACCEPTED);
-  ASSERT_EQ(c.solve(estimate("robot", 1), 10s).status, SolveStatus::SUCCESS);
-  const auto rm = c.remove("robot", 10s);
-  EXPECT_EQ(rm.code, OcpStatusCode::REMOVED) << rm.message;
-  EXPECT_EQ(rm.ocp_id, "robot");
-  const auto sol = c.solve(estimate("robot", 2), 10s);
-  EXPECT_EQ(sol.sequence, 2u);
-  EXPECT_EQ(sol.status, SolveStatus::UNKNOWN_OCP);
-  EXPECT_NE(sol.message.find("robot"), std::string::npos) << sol.message;
+  {
+    Service svc(176, dir);
+    ASSERT_EQ(c.define(delta_robot("robot"), 20s).code, OcpStatusCode::ACCEPTED);
+    ASSERT_EQ(c.define(delta_robot("kept"), 20s).code, OcpStatusCode::ACCEPTED);
+    ASSERT_EQ(c.solve(estimate("robot", 1), 10s).status, SolveStatus::SUCCESS);
+    const auto rm = c.remove("robot", 10s);
+    EXPECT_EQ(rm.code, OcpStatusCode::REMOVED) << rm.message;
+    EXPECT_EQ(rm.ocp_id, "robot");
+    const auto sol = c.solve(estimate("robot", 2), 10s);
+    EXPECT_EQ(sol.sequence, 2u);
+    EXPECT_EQ(sol.status, SolveStatus::UNKNOWN_OCP);
+    EXPECT_NE(sol.message.find("robot"), std::string::npos) << sol.message;
+  }
+  // A service started later receives the client's live definitions (transient
+  // local) but not the removed one.
+  fs::create_directories(dir + "/2");
+  Service svc2(176, dir + "/2");
+  SolveStatus kept = SolveStatus::NOT_READY;
+  uint64_t seq = 10;
+  for (int i = 0; i < 100 && kept != SolveStatus::SUCCESS; ++i) {
+    try {
+      kept = c.solve(estimate("kept", seq++), 2s).status;
+    } catch (const lc::TimeoutError&) {
+    }
+    if (kept != SolveStatus::SUCCESS) std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_EQ(kept, SolveStatus::SUCCESS) << "the restarted service did not get the live definition";
+  EXPECT_EQ(c.solve(estimate("robot", 3), 10s).status, SolveStatus::UNKNOWN_OCP)
+      << "the removed definition came back with the new service";
 }
 
 // ----------------------------------------------------------------------------- the CLI
