@@ -8,6 +8,8 @@
 // RTI; the table gives the median and minimum over repetitions, per interval,
 // with the paper's Table 1 operation count and the GFLOP/s it implies. The
 // model Jacobian alone (S Ns residual_jacobian calls) is timed for reference.
+#include <time.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -20,6 +22,16 @@
 #include "machine.hpp"
 
 using namespace liftmpc;
+
+namespace {
+// CPU time of the calling thread: on a shared, loaded machine the wall-clock
+// median includes time slices lost to other processes; this does not.
+double thread_cpu_us() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+}  // namespace
 
 int liftmpc_bench_integrators(int argc, char** argv) {
   bool json = false;
@@ -76,7 +88,7 @@ int liftmpc_bench_integrators(int argc, char** argv) {
   struct Row {
     std::string scheme;
     int S, Ns;
-    double median_us, min_us, flops, gflops, rti20_us, model_us;
+    double median_us, min_us, cpu_us, flops, gflops, rti20_us, model_us;
   };
   std::vector<Row> rows;
   const IntegratorScheme schemes[] = {
@@ -116,23 +128,26 @@ int liftmpc_bench_integrators(int argc, char** argv) {
       for (int k = 0; k < N; ++k)
         for (int it = 0; it < 5; ++it)
           in->integrate(x.data(), u.data(), nullptr, mems[k], phi.data(), d.data());
-      std::vector<double> t;
+      std::vector<double> t, tc;
       t.reserve(reps);
+      tc.reserve(reps);
       bool ok = true;
       for (int r = 0; r < reps; ++r) {
-        const double t0 = bench::now_us();
+        const double t0 = bench::now_us(), c0 = thread_cpu_us();
         for (int k = 0; k < N; ++k) {
           in->lift(mems[k], dx.data(), du.data());
           ok &= in->integrate(x.data(), u.data(), nullptr, mems[k], phi.data(), d.data()).ok();
         }
         t.push_back((bench::now_us() - t0) / N);
+        tc.push_back((thread_cpu_us() - c0) / N);
       }
       if (!ok) {
         std::fprintf(stderr, "integration failed for %s\n", to_string(sc));
         return 1;
       }
       const auto sm = bench::summarize(t);
-      Row row{to_string(sc), S, Ns, sm.median, sm.min, in->table1_flops(),
+      const double cpu = bench::summarize(tc).median;
+      Row row{to_string(sc), S, Ns, sm.median, sm.min, cpu, in->table1_flops(),
               in->table1_flops() / (sm.median * 1e3), sm.median * N, model_us};
       rows.push_back(row);
     }
@@ -145,9 +160,9 @@ int liftmpc_bench_integrators(int argc, char** argv) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       std::printf("    {\"scheme\": \"%s\", \"S\": %d, \"Ns\": %d, \"median_us\": %.3f, "
-                  "\"min_us\": %.3f, \"table1_flops\": %.0f, \"gflops\": %.3f, "
+                  "\"min_us\": %.3f, \"cpu_median_us\": %.3f, \"table1_flops\": %.0f, \"gflops\": %.3f, "
                   "\"per_20_intervals_us\": %.1f, \"model_jacobians_us\": %.3f}%s\n",
-                  r.scheme.c_str(), r.S, r.Ns, r.median_us, r.min_us, r.flops, r.gflops,
+                  r.scheme.c_str(), r.S, r.Ns, r.median_us, r.min_us, r.cpu_us, r.flops, r.gflops,
                   r.rti20_us, r.model_us, i + 1 < rows.size() ? "," : "");
     }
     std::printf("  ]\n}\n");
@@ -156,11 +171,11 @@ int liftmpc_bench_integrators(int argc, char** argv) {
   std::printf("Integrators on the delta robot (nx=18, nz=3, nu=3), Ts = 0.02, %d reps x %d intervals\n",
               reps, N);
   std::printf("machine: %s\n\n", machine.c_str());
-  std::printf("| S, Ns | scheme     | median us/interval | min us | x20 intervals us | Table 1 flops | GFLOP/s | model Jacobians us |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::printf("| S, Ns | scheme | median us/interval | min us | CPU median us | x20 intervals us | Table 1 flops | GFLOP/s (Table 1 / median) | model Jacobians us |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
   for (const auto& r : rows)
-    std::printf("| %d, %d | %-10s | %8.2f | %8.2f | %8.1f | %10.0f | %6.2f | %6.2f |\n", r.S, r.Ns,
-                r.scheme.c_str(), r.median_us, r.min_us, r.rti20_us, r.flops, r.gflops,
-                r.model_us);
+    std::printf("| %d, %d | %-10s | %8.2f | %8.2f | %8.2f | %8.1f | %10.0f | %6.2f | %6.2f |\n", r.S,
+                r.Ns, r.scheme.c_str(), r.median_us, r.min_us, r.cpu_us, r.rti20_us, r.flops,
+                r.gflops, r.model_us);
   return 0;
 }
