@@ -25,29 +25,23 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     for (const auto& b : tr_.blocks) {
       if (b.complex) {
         clu_.emplace_back(nk_);
-        Cr_.emplace_back(Mat::Zero(nk_, nk_));
-        Ci_.emplace_back(Mat::Zero(nk_, nk_));
       } else {
         rlu_.emplace_back(nk_);
-        Rinv_.emplace_back(Mat::Zero(nk_, nk_));
       }
     }
     Mr_.setZero(nk_, nk_);
     Mc_.setZero(nk_, nk_);
-    Cinv_.setZero(nk_, nk_);
-    I_.setIdentity(nk_, nk_);
-    Ic_.setIdentity(nk_, nk_);
     rhat_.setZero(n_ * (1 + nw_));
     y_.setZero(n_ * (1 + nw_));
-    swap_.setZero(nk_, 2 * (1 + nw_));
+    crhs_.setZero(nk_, 1 + nw_);
+    csol_.setZero(nk_, 1 + nw_);
   }
 
  protected:
   bool factorize_approx() override {
     // Real eigenvalue gamma: LU of gamma/h H + J (real). Pair alpha +- i beta:
     // LU of (alpha + i beta)/h H + J in complex arithmetic (eq. 18 and the
-    // complex form of Hairer & Wanner). The small nk x nk inverses are formed
-    // once per call so that each stage solve is a matrix product.
+    // complex form of Hairer & Wanner).
     int ir = 0, ic = 0;
     for (const auto& b : tr_.blocks) {
       if (b.complex) {
@@ -56,16 +50,12 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
         Mc_.imag() = (b.beta / h_) * H(0);
         clu_[ic].compute(Mc_);
         if (!pivots_ok(clu_[ic])) return false;
-        Cinv_.noalias() = clu_[ic].solve(Ic_);  // (inverse() would allocate)
-        Cr_[ic] = Cinv_.real();
-        Ci_[ic] = Cinv_.imag();
         ++ic;
       } else {
         Mr_ = (b.alpha / h_) * H(0);
         Mr_.leftCols(nx_) += Fx(0);
         rlu_[ir].compute(Mr_);
         if (!pivots_ok(rlu_[ir])) return false;
-        Rinv_[ir].noalias() = rlu_[ir].solve(I_);
         ++ir;
       }
     }
@@ -82,18 +72,15 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     for (const auto& b : tr_.blocks) {
       const Eigen::Index o = b.index * blk;
       if (b.complex) {
-        // (Cr + i Ci)(a + i b) with [a b] adjacent: [y_i y_i+1] = Cr [a b] + Ci [-b a].
-        Eigen::Map<const Mat> ab(rhat_.data() + o, nk_, 2 * m);
-        swap_.leftCols(m) = -ab.rightCols(m);
-        swap_.rightCols(m) = ab.leftCols(m);
-        Eigen::Map<Mat> Y(y_.data() + o, nk_, 2 * m);
-        Y.noalias() = Cr_[ic] * ab;
-        Y.noalias() += Ci_[ic] * swap_;
-        ++ic;
+        // ((alpha + i beta)/h H + J)(y_i + i y_i+1) = r^_i + i r^_i+1, complex LU.
+        crhs_.real() = Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
+        crhs_.imag() = Eigen::Map<const Mat>(rhat_.data() + o + blk, nk_, m);
+        csol_.noalias() = clu_[ic++].solve(crhs_);
+        Eigen::Map<Mat>(y_.data() + o, nk_, m) = csol_.real();
+        Eigen::Map<Mat>(y_.data() + o + blk, nk_, m) = csol_.imag();
       } else {
         Eigen::Map<Mat>(y_.data() + o, nk_, m).noalias() =
-            Rinv_[ir] * Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
-        ++ir;
+            rlu_[ir++].solve(Eigen::Map<const Mat>(rhat_.data() + o, nk_, m));
       }
     }
     // y = (V (x) I) y^
@@ -107,11 +94,9 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   Mat Vt_;  ///< V^T
   std::vector<Eigen::PartialPivLU<Mat>> rlu_;
   std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> clu_;
-  std::vector<Mat> Rinv_, Cr_, Ci_;
-  Mat Mr_, I_;
-  Eigen::MatrixXcd Mc_, Cinv_, Ic_;
+  Mat Mr_;
+  Eigen::MatrixXcd Mc_, crhs_, csol_;
   Vec rhat_, y_;
-  Mat swap_;
 };
 
 }  // namespace
