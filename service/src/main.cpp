@@ -37,6 +37,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e9));
   app.add_option("--queue", opts.queue_capacity, "pending estimates per OCP before NOT_READY answers")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--worker-nice", opts.worker_nice,
+                 "nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
+      ->check(CLI::Range(0, 19));
   CLI11_PARSE(app, argc, argv);
   liftmpc::dds::parse_transport(transport, &opts.participant.transport);
 

@@ -16,6 +16,10 @@
 #include <thread>
 #include <unordered_map>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/ocp_solver.hpp"
@@ -221,6 +225,10 @@ struct Service::Impl {
   }
 
   void worker_loop() {
+    // Preparation is background work: a higher nice value lets the latency-
+    // critical threads (DDS receive/listener threads, here and in the clients)
+    // preempt it on a small machine. Raising one's own nice value is always allowed.
+    if (opts.worker_nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), opts.worker_nice);
     for (;;) {
       std::shared_ptr<OcpEntry> e;
       std::function<void()> job;

@@ -1,0 +1,465 @@
+// liftmpc-bench dds [--json [FILE|-]] [--samples N] [--period-us P] [--service PATH]
+//                   [--domain D] [--transport shm|udp|both-separately]
+//
+// Round-trip latency of one RTI step through a real liftmpc-service process
+// (estimate out -> solution in, delta robot OCP) against
+//   - the solver called in-process on the same OCP (feedback() wall time), and
+//   - a raw Fast DDS echo: a second process (this binary, --echo-server) that
+//     answers each StateEstimate with an RtiSolution of the same size as the
+//     service's, from its DataReaderListener,
+// measured in the same run, over shared memory and over UDP loopback. The
+// service and the echo run at the same time on two domains and are measured in
+// alternating blocks of 100 samples, so both see the same machine load.
+// Estimates are paced (--period-us, default 2000 us) so that the service's
+// preparation of the next sample has finished, as in a control loop.
+// Only loopback transports are used (liftmpc_dds's defaults).
+#if __has_include("liftmpc/dds/participant.hpp") && __has_include("liftmpc/ocp_solver.hpp") && \
+    __has_include("liftmpc/problems.hpp")
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "liftmpc/dds/convert.hpp"
+#include "liftmpc/dds/participant.hpp"
+#include "liftmpc/msg/liftmpc.h"
+#include "liftmpc/ocp_solver.hpp"
+#include "liftmpc/problems.hpp"
+#include "machine.hpp"
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace ldds = liftmpc::dds;
+using liftmpc::bench::now_us;
+using liftmpc::bench::summarize;
+using liftmpc::bench::Summary;
+using namespace std::chrono_literals;
+
+liftmpc::OcpDefinition bench_ocp() {
+  liftmpc::OcpDefinition d = liftmpc::problems::delta_robot(liftmpc::IntegratorScheme::EXACT_LIFTED, 4, 1);
+  d.id = "bench_robot";
+  return d;
+}
+
+liftmpc::StateEstimate bench_estimate(uint64_t seq) {
+  liftmpc::StateEstimate e;
+  e.ocp_id = "bench_robot";
+  e.sequence = seq;
+  e.stamp_ns = static_cast<int64_t>(seq);
+  e.x0 = liftmpc::problems::delta_robot_equilibrium_state();
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.05 * static_cast<double>(seq) + i);
+  return e;
+}
+
+std::string self_exe() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return {};
+  buf[n] = 0;
+  return buf;
+}
+
+std::string find_service(const std::string& given) {
+  if (!given.empty()) return given;
+  const std::string exe = self_exe();
+  const std::string dir = exe.substr(0, exe.rfind('/'));
+  for (const std::string& c : {dir + "/../service/liftmpc-service", dir + "/liftmpc-service"}) {
+    if (access(c.c_str(), X_OK) == 0) return c;
+  }
+  return "liftmpc-service";
+}
+
+pid_t spawn(const std::vector<std::string>& args, bool quiet) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (quiet) {
+      const int fd = open("/dev/null", O_WRONLY);
+      if (fd >= 0) dup2(fd, 2);
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execvp(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void stop_child(pid_t pid) {
+  if (pid <= 0) return;
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 500; ++i) {
+    int st;
+    if (waitpid(pid, &st, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(10ms);
+  }
+  kill(pid, SIGKILL);
+  int st;
+  waitpid(pid, &st, 0);
+}
+
+// ---------------------------------------------------------------- echo server
+struct EchoServer : fdds::DataReaderListener {
+  ldds::Participant* p = nullptr;
+  fdds::DataWriter* w = nullptr;
+  liftmpc::msg::StateEstimate in;
+  liftmpc::msg::RtiSolution out;
+  void on_data_available(fdds::DataReader* r) override {
+    fdds::SampleInfo info;
+    while (ldds::ok(r->take_next_sample(&in, &info))) {
+      if (!info.valid_data) continue;
+      out.ocp_id(in.ocp_id());
+      out.sequence(in.sequence());
+      out.stamp_ns(in.stamp_ns());
+      p->write(w, &out);
+    }
+  }
+};
+
+int run_echo_server(int domain, ldds::Transport t, int nu, int nU, int nX) {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  ldds::ParticipantOptions o;
+  o.domain_id = domain;
+  o.transport = t;
+  o.name = "liftmpc-bench-echo";
+  std::string err;
+  auto p = ldds::Participant::create(o, &err);
+  if (!p) {
+    std::fprintf(stderr, "echo: %s\n", err.c_str());
+    return 2;
+  }
+  EchoServer echo;
+  echo.p = p.get();
+  echo.out.u0().assign(nu, 0.5);
+  echo.out.U().assign(nU, 0.25);
+  echo.out.X().assign(nX, 0.125);
+  echo.w = p->create_writer(ldds::TopicId::SOLUTION);
+  fdds::DataReader* r = p->create_reader(ldds::TopicId::ESTIMATE, &echo);
+  if (!echo.w || !r) return 2;
+  int sig = 0;
+  sigwait(&set, &sig);
+  p.reset();
+  return 0;
+}
+
+// ---------------------------------------------------------------- bench client
+struct BenchClient : fdds::DataReaderListener {
+  std::unique_ptr<ldds::Participant> p;
+  fdds::DataWriter* def_w = nullptr;
+  fdds::DataWriter* est_w = nullptr;
+  fdds::DataReader* sol_r = nullptr;
+  fdds::DataReader* status_r = nullptr;
+  liftmpc::msg::RtiSolution sol;
+  liftmpc::msg::OcpStatus status;
+  std::mutex m;
+  std::condition_variable cv;
+  uint64_t last_seq = 0;
+  int last_status_code = -1;
+  std::size_t last_u_size = 0, last_x_size = 0;
+  int32_t last_solve_status = 0;
+
+  bool init(int domain, ldds::Transport t, bool with_definition) {
+    ldds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.transport = t;
+    o.name = "liftmpc-bench-client";
+    std::string err;
+    p = ldds::Participant::create(o, &err);
+    if (!p) {
+      std::fprintf(stderr, "bench client: %s\n", err.c_str());
+      return false;
+    }
+    est_w = p->create_writer(ldds::TopicId::ESTIMATE);
+    sol_r = p->create_reader(ldds::TopicId::SOLUTION, this);
+    if (with_definition) {
+      def_w = p->create_writer(ldds::TopicId::DEFINITION);
+      status_r = p->create_reader(ldds::TopicId::STATUS, this);
+    }
+    return est_w && sol_r;
+  }
+  ~BenchClient() override { p.reset(); }
+
+  void on_data_available(fdds::DataReader* r) override {
+    fdds::SampleInfo info;
+    if (r == sol_r) {
+      while (ldds::ok(r->take_next_sample(&sol, &info))) {
+        if (!info.valid_data) continue;
+        std::lock_guard<std::mutex> l(m);
+        last_seq = sol.sequence();
+        last_u_size = sol.U().size();
+        last_x_size = sol.X().size();
+        last_solve_status = sol.status();
+      }
+    } else {
+      while (ldds::ok(r->take_next_sample(&status, &info))) {
+        if (!info.valid_data) continue;
+        std::lock_guard<std::mutex> l(m);
+        last_status_code = status.code();
+      }
+    }
+    cv.notify_all();
+  }
+
+  bool wait_matched(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      fdds::PublicationMatchedStatus pm;
+      fdds::SubscriptionMatchedStatus sm;
+      est_w->get_publication_matched_status(pm);
+      sol_r->get_subscription_matched_status(sm);
+      if (pm.current_count > 0 && sm.current_count > 0) return true;
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  }
+
+  // One round trip: returns the latency in us, or -1 when not answered in 1 s.
+  double round_trip(liftmpc::msg::StateEstimate& e) {
+    const uint64_t seq = e.sequence();
+    const double t0 = now_us();
+    p->write(est_w, &e);
+    std::unique_lock<std::mutex> l(m);
+    if (!cv.wait_for(l, 1s, [&] { return last_seq >= seq; })) return -1;
+    return now_us() - t0;
+  }
+};
+
+struct Row {
+  std::string name;
+  Summary s;
+  std::size_t lost = 0;
+};
+
+void print_row(const Row& r) {
+  std::printf("  %-28s %9.1f %9.1f %9.1f %9.1f %8zu %5zu\n", r.name.c_str(), r.s.median, r.s.p99, r.s.max, r.s.min,
+              r.s.samples, r.lost);
+}
+
+std::string json_row(const Row& r) {
+  std::ostringstream s;
+  s << "{\"name\": \"" << r.name << "\", \"median_us\": " << r.s.median << ", \"p99_us\": " << r.s.p99
+    << ", \"max_us\": " << r.s.max << ", \"min_us\": " << r.s.min << ", \"samples\": " << r.s.samples
+    << ", \"lost\": " << r.lost << "}";
+  return s.str();
+}
+
+}  // namespace
+
+int liftmpc_bench_dds(int argc, char** argv) {
+  std::string json_path, service_path, transports = "shm,udp";
+  int samples = 1000, period_us = 2000, domain = 210;
+  bool echo_mode = false;
+  std::string echo_transport = "shm";
+  int echo_sizes[3] = {0, 0, 0};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+    if (a == "--json") {
+      json_path = (i + 1 < argc && argv[i + 1][0] != '-') ? next() : "-";
+      if (json_path.empty()) json_path = "-";
+    } else if (a == "--samples") {
+      samples = std::max(10, std::atoi(next().c_str()));
+    } else if (a == "--period-us") {
+      period_us = std::max(0, std::atoi(next().c_str()));
+    } else if (a == "--service") {
+      service_path = next();
+    } else if (a == "--domain") {
+      domain = std::atoi(next().c_str());
+    } else if (a == "--transport") {
+      transports = next();
+    } else if (a == "--echo-server") {  // internal: the echo process
+      echo_mode = true;
+      echo_transport = next();
+      for (int& v : echo_sizes) v = std::atoi(next().c_str());
+    } else {
+      std::fprintf(stderr,
+                   "usage: liftmpc-bench dds [--json [FILE|-]] [--samples N] [--period-us P] [--service PATH]\n"
+                   "                         [--domain D (uses D..D+3)] [--transport shm,udp]\n");
+      return 2;
+    }
+  }
+  if (domain < 0 || domain + 3 > 232) {
+    std::fprintf(stderr, "--domain: %d..%d must lie in 0..232\n", domain, domain + 3);
+    return 2;
+  }
+  if (echo_mode) {
+    ldds::Transport t;
+    if (!ldds::parse_transport(echo_transport, &t)) return 2;
+    return run_echo_server(domain, t, echo_sizes[0], echo_sizes[1], echo_sizes[2]);
+  }
+
+  // ---------------------------------------------------------------- in-process
+  const liftmpc::OcpDefinition def = bench_ocp();
+  std::string err;
+  auto solver = liftmpc::OcpSolver::create(def, &err);
+  if (!solver) {
+    std::fprintf(stderr, "dds bench: %s\n", err.c_str());
+    return 1;
+  }
+  const liftmpc::OcpDimensions dims = solver->dims();
+  std::vector<Row> rows;
+  {
+    liftmpc::RtiSolution sol;
+    std::vector<double> fb, prep;
+    for (int k = 0; k < samples + 50; ++k) {
+      const liftmpc::StateEstimate e = bench_estimate(k + 1);
+      const double t0 = now_us();
+      solver->feedback(e, sol);
+      const double t1 = now_us();
+      solver->prepare(true);
+      const double t2 = now_us();
+      if (k >= 50) {
+        fb.push_back(t1 - t0);
+        prep.push_back(t2 - t1);
+      }
+    }
+    rows.push_back({"in-process feedback()", summarize(fb), 0});
+    rows.push_back({"in-process prepare() (info)", summarize(prep), 0});
+  }
+  const int nU = dims.N * dims.nu, nX = (dims.N + 1) * dims.nx;
+
+  const std::string service = find_service(service_path);
+  const std::string self = self_exe();
+  std::vector<std::string> tlist;
+  {
+    std::stringstream ss(transports);
+    std::string t;
+    while (std::getline(ss, t, ',')) tlist.push_back(t);
+  }
+  double overhead[2] = {0, 0};
+  std::vector<std::string> overhead_names;
+  std::vector<double> overhead_values, overhead_total;
+  int dom = domain;
+  for (const std::string& tname : tlist) {
+    ldds::Transport t;
+    if (!ldds::parse_transport(tname, &t) || t == ldds::Transport::CONFIGURED) {
+      std::fprintf(stderr, "--transport: '%s' (expected shm, udp or both)\n", tname.c_str());
+      return 2;
+    }
+    const int d_service = dom++, d_echo = dom++;
+    const pid_t svc = spawn({service, "--domain", std::to_string(d_service), "--transport", tname,
+                             "--stats-period", "0"}, true);
+    const pid_t echo = spawn({self, "dds", "--domain", std::to_string(d_echo), "--echo-server", tname,
+                              std::to_string(dims.nu), std::to_string(nU), std::to_string(nX)}, true);
+    BenchClient sc, ec;
+    bool ok = sc.init(d_service, t, true) && ec.init(d_echo, t, false);
+    if (ok) ok = sc.wait_matched(20s) && ec.wait_matched(20s);
+    if (ok) {
+      liftmpc::msg::OcpDefinition dm;
+      ldds::to_msg(def, dm);
+      sc.p->write(sc.def_w, &dm);
+      std::unique_lock<std::mutex> l(sc.m);
+      ok = sc.cv.wait_for(l, 30s, [&] { return sc.last_status_code >= 0; }) &&
+           sc.last_status_code == static_cast<int>(liftmpc::OcpStatusCode::ACCEPTED);
+    }
+    if (!ok) {
+      std::fprintf(stderr, "dds bench: the service (%s) or the echo did not come up on %s\n", service.c_str(),
+                   tname.c_str());
+      stop_child(svc);
+      stop_child(echo);
+      return 1;
+    }
+    std::vector<double> rs, re;
+    std::size_t lost_s = 0, lost_e = 0;
+    liftmpc::msg::StateEstimate em;
+    uint64_t seq_s = 0, seq_e = 0;
+    const int warmup = 50, block = 100;
+    auto run = [&](BenchClient& c, uint64_t& seq, std::vector<double>* out, std::size_t* lost, int n) {
+      for (int k = 0; k < n; ++k) {
+        ldds::to_msg(bench_estimate(++seq), em);
+        const double t0 = now_us();
+        const double rt = c.round_trip(em);
+        if (out) {
+          if (rt < 0) ++*lost;
+          else out->push_back(rt);
+        }
+        const double rest = period_us - (now_us() - t0);
+        if (rest > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(rest)));
+      }
+    };
+    run(sc, seq_s, nullptr, nullptr, warmup);
+    run(ec, seq_e, nullptr, nullptr, warmup);
+    if (sc.last_u_size != static_cast<std::size_t>(nU) || sc.last_x_size != static_cast<std::size_t>(nX) ||
+        ec.last_u_size != sc.last_u_size || ec.last_x_size != sc.last_x_size || sc.last_solve_status != 0) {
+      std::fprintf(stderr, "dds bench: unexpected answer sizes/status (service U %zu X %zu status %d, echo U %zu X %zu)\n",
+                   sc.last_u_size, sc.last_x_size, sc.last_solve_status, ec.last_u_size, ec.last_x_size);
+    }
+    for (int done = 0; done < samples; done += block) {
+      const int n = std::min(block, samples - done);
+      run(sc, seq_s, &rs, &lost_s, n);
+      run(ec, seq_e, &re, &lost_e, n);
+    }
+    stop_child(svc);
+    stop_child(echo);
+    const Row a{"liftmpc-service (" + tname + ")", summarize(rs), lost_s};
+    const Row b{"raw DDS echo (" + tname + ")", summarize(re), lost_e};
+    rows.push_back(a);
+    rows.push_back(b);
+    overhead_names.push_back(tname);
+    overhead_total.push_back(a.s.median - b.s.median);
+    overhead_values.push_back(a.s.median - b.s.median - rows[0].s.median);  // rows[0]: feedback
+  }
+  (void)overhead;
+
+  std::printf("liftmpc-bench dds: delta robot (exact lifted, S=4, Ns=1, N=%d, nx=%d, nu=%d), %d samples every %d us\n",
+              dims.N, dims.nx, dims.nu, samples, period_us);
+  std::printf("machine: %s\n", liftmpc::bench::machine_description().c_str());
+  std::printf("solution sample: u0 %d + U %d + X %d doubles; estimate: x0 %d doubles\n\n", dims.nu, nU, nX, dims.nx);
+  std::printf("  %-28s %9s %9s %9s %9s %8s %5s\n", "round trip [us]", "median", "p99", "max", "min", "samples", "lost");
+  for (const Row& r : rows) print_row(r);
+  std::printf("\n");
+  for (std::size_t i = 0; i < overhead_names.size(); ++i) {
+    std::printf("  %s: service - echo = %.1f us at the median; minus the in-process feedback = %.1f us (target <= 20)\n",
+                overhead_names[i].c_str(), overhead_total[i], overhead_values[i]);
+  }
+  if (!json_path.empty()) {
+    std::ostringstream js;
+    js << "{\n  \"benchmark\": \"dds\",\n  \"machine\": \"" << liftmpc::bench::machine_description()
+       << "\",\n  \"samples\": " << samples << ",\n  \"period_us\": " << period_us << ",\n  \"ocp\": {\"model\": \"delta_robot\", \"scheme\": \"exact\", \"stages\": 4, \"N\": "
+       << dims.N << ", \"nx\": " << dims.nx << ", \"nu\": " << dims.nu << "},\n  \"rows\": [\n";
+    for (std::size_t i = 0; i < rows.size(); ++i) js << "    " << json_row(rows[i]) << (i + 1 < rows.size() ? ",\n" : "\n");
+    js << "  ],\n  \"overhead\": [\n";
+    for (std::size_t i = 0; i < overhead_names.size(); ++i) {
+      js << "    {\"transport\": \"" << overhead_names[i] << "\", \"service_minus_echo_median_us\": " << overhead_total[i]
+         << ", \"service_minus_echo_minus_feedback_median_us\": " << overhead_values[i] << "}"
+         << (i + 1 < overhead_names.size() ? ",\n" : "\n");
+    }
+    js << "  ]\n}\n";
+    if (json_path == "-") {
+      std::printf("%s", js.str().c_str());
+    } else {
+      std::ofstream(json_path) << js.str();
+      std::printf("\nwrote %s\n", json_path.c_str());
+    }
+  }
+  return 0;
+}
+
+#else  // the DDS libraries or the solver are not built
+
+#include <cstdio>
+int liftmpc_bench_dds(int, char**) {
+  std::fprintf(stderr, "liftmpc-bench dds: built without liftmpc_dds / liftmpc_solver\n");
+  return 1;
+}
+
+#endif
