@@ -557,8 +557,10 @@ TEST(IntegratorDeltaRobot, ConstraintDriftAfterOneSecondIsSmall) {
                 "nacelle moved %.3f m\n",
                 to_string(sc), cmax, gmax, moved);
     EXPECT_GT(moved, 0.01);  // it does move
-    EXPECT_LT(cmax, 1e-9);
-    EXPECT_LT(gmax, 1e-8);
+    // Measured (Release, this machine): max |c| ~ 8e-16 m^2, max |G^T v| ~ 2e-17 m^2/s,
+    // i.e. round-off level; asserted with a margin of ~1000.
+    EXPECT_LT(cmax, 1e-12);
+    EXPECT_LT(gmax, 1e-13);
   }
 }
 
