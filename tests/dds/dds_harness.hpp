@@ -297,6 +297,12 @@ class TestClient : public fdds::DataReaderListener {
     std::lock_guard<std::mutex> l(m_);
     return solutions_;
   }
+  /// 1-based arrival index of a solution (0 = not received).
+  std::size_t arrival(const std::string& id, uint64_t seq) {
+    std::lock_guard<std::mutex> l(m_);
+    auto it = order_.find({id, seq});
+    return it == order_.end() ? 0 : it->second;
+  }
   std::size_t solutions_received() {
     std::lock_guard<std::mutex> l(m_);
     return received_;
@@ -326,6 +332,7 @@ class TestClient : public fdds::DataReaderListener {
         dds::from_msg(m, s);
         std::lock_guard<std::mutex> l(m_);
         ++received_;
+        order_[{s.ocp_id, s.sequence}] = received_;
         solutions_[{s.ocp_id, s.sequence}] = std::move(s);
       }
     } else {
@@ -353,6 +360,7 @@ class TestClient : public fdds::DataReaderListener {
   std::condition_variable cv_;
   std::map<std::string, std::vector<OcpStatus>> statuses_;
   std::map<std::pair<std::string, uint64_t>, RtiSolution> solutions_;
+  std::map<std::pair<std::string, uint64_t>, std::size_t> order_;
   std::size_t received_ = 0;
 };
 

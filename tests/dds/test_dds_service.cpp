@@ -362,3 +362,39 @@ TEST_F(ServiceTest, BadEstimatesGetErrorSolutionsAndServiceKeepsServing) {
   EXPECT_EQ(s.status, SolveStatus::UNKNOWN_OCP);
   EXPECT_TRUE(service_.alive());
 }
+
+TEST_F(ServiceTest, SlowOcpDoesNotDelayOthers) {
+  start_service(136, {"--threads", "2"});
+  TestClient c(136);
+  ASSERT_TRUE(c.wait_service());
+  // Slow: a long chain horizon in SQP mode (each feedback iterates to the tolerance).
+  OcpDefinition slow = chain("slow", 5);
+  slow.N = 120;
+  slow.options.mode = SolverMode::SQP;
+  slow.options.max_sqp_iterations = 30;
+  slow.options.sqp_tolerance = 1e-14;
+  define_ok(c, slow);
+  const OcpDefinition fast = robot("fast");
+  define_ok(c, fast);
+  for (uint64_t k = 1; k <= 3; ++k) EXPECT_EQ(c.solve(estimate_for(fast, k)).status, SolveStatus::SUCCESS);
+
+  StateEstimate se = chain_estimate("slow", 5, 1);
+  for (double& v : se.x0) v += 0.05;  // far from the iterate: the SQP needs many iterations
+  c.send(se);
+  std::this_thread::sleep_for(5ms);  // the slow feedback is running on a worker now
+  const auto t0 = std::chrono::steady_clock::now();
+  for (uint64_t k = 10; k < 15; ++k) {
+    const RtiSolution s = c.solve(estimate_for(fast, k));
+    EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+  }
+  const double fast_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  RtiSolution slow_sol;
+  ASSERT_TRUE(c.wait_solution("slow", 1, &slow_sol, 40s));
+  const double slow_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  // The five fast answers arrived before the slow one (which was sent first).
+  EXPECT_LT(c.arrival("fast", 14), c.arrival("slow", 1))
+      << "fast answers took " << fast_ms << " ms, the slow one " << slow_ms << " ms (feedback "
+      << slow_sol.stats.feedback_us << " us)";
+  std::cerr << "slow feedback " << slow_sol.stats.feedback_us << " us, fast answers " << fast_ms << " ms\n";
+  EXPECT_GT(slow_sol.stats.feedback_us, 5.0 * 1000) << "the slow OCP was not slow; the test proves nothing";
+}
