@@ -27,6 +27,6 @@ add_library(liftmpc_dds STATIC ${_gen_src} ${_gen_hdr} src/convert.cpp src/parti
 add_library(liftmpc::dds ALIAS liftmpc_dds)
 target_include_directories(liftmpc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(liftmpc_dds SYSTEM PUBLIC ${_gen_root})
-target_link_libraries(liftmpc_dds PUBLIC liftmpc_types fastrtps fastcdr)
+target_link_libraries(liftmpc_dds PUBLIC liftmpc_types fastrtps fastcdr PRIVATE tinyxml2::tinyxml2)
 # Where the shipped XML profiles live (tests, docs).
 set(LIFTMPC_PROFILES_DIR ${PROJECT_SOURCE_DIR}/profiles CACHE INTERNAL "shipped Fast DDS XML profiles")

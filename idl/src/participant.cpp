@@ -8,6 +8,9 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <filesystem>
+#include <tinyxml2.h>
+#include <cstring>
+#include <functional>
 #include <set>
 
 #include "liftmpc/msg/liftmpcPubSubTypes.h"
@@ -74,6 +77,27 @@ bool load_profile_file_once(const std::string& file, std::string* why) {
   }
   loaded.insert(key);
   return true;
+}
+
+// The profile_name of the participant marked is_default_profile="true" in an
+// XML profile file ("" when there is none). Fast DDS 2.9 does not apply the
+// default participant profile of a file loaded with load_XML_profiles_file to
+// get_default_participant_qos(), so the name is looked up and used explicitly.
+std::string default_participant_profile(const std::string& file) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) return {};
+  std::function<std::string(const tinyxml2::XMLElement*)> walk = [&](const tinyxml2::XMLElement* e) -> std::string {
+    for (; e != nullptr; e = e->NextSiblingElement()) {
+      if (std::strcmp(e->Name(), "participant") == 0 && e->Attribute("is_default_profile", "true") &&
+          e->Attribute("profile_name")) {
+        return e->Attribute("profile_name");
+      }
+      const std::string inner = walk(e->FirstChildElement());
+      if (!inner.empty()) return inner;
+    }
+    return {};
+  };
+  return walk(doc.FirstChildElement());
 }
 
 }  // namespace
@@ -166,11 +190,13 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   // Base QoS: the named profile, else the (XML) default. Never copy
   // PARTICIPANT_QOS_DEFAULT: that would ignore the XML default profile.
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
-  if (!options.participant_profile.empty() &&
-      !ok(factory->get_participant_qos_from_profile(options.participant_profile, qos))) {
-    return fail("participant_profile: no participant profile named '" + options.participant_profile + "' in '" +
-                options.profile_file + "'");
+  std::string profile = options.participant_profile;
+  if (profile.empty() && !options.profile_file.empty()) profile = default_participant_profile(options.profile_file);
+  if (!profile.empty() && !ok(factory->get_participant_qos_from_profile(profile, qos))) {
+    return fail("participant_profile: no participant profile named '" + profile + "' in '" + options.profile_file +
+                "'");
   }
+  p->participant_profile_ = profile;
   qos.name(options.name);
 
   if (options.transport != Transport::CONFIGURED) {
@@ -297,6 +323,7 @@ std::string Participant::describe() const {
   std::string s = "domain " + std::to_string(options_.domain_id) + ", transport " + to_string(options_.transport);
   s += options_.transport == Transport::CONFIGURED ? " (as configured)" : " (loopback only)";
   s += ", profile " + (options_.profile_file.empty() ? std::string("none") : options_.profile_file);
+  if (!participant_profile_.empty()) s += " (participant profile " + participant_profile_ + ")";
   return s;
 }
 

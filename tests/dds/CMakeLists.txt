@@ -1,5 +1,5 @@
 # DDS tests: real participants on loopback, each test on its own domain id
-# (contract: 120-125, service: 130-139).
+# (contract: 120-126, service: 130-139).
 if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_ocp)
   return()
 endif()

@@ -211,10 +211,11 @@ class ServiceProcess {
 // ------------------------------------------------------------------ raw DDS test client
 class TestClient : public fdds::DataReaderListener {
  public:
-  explicit TestClient(int domain, dds::Transport transport = dds::Transport::BOTH) {
+  explicit TestClient(int domain, dds::Transport transport = dds::Transport::BOTH, const std::string& profile = "") {
     dds::ParticipantOptions o;
     o.domain_id = domain;
     o.transport = transport;
+    o.profile_file = profile;
     o.name = "liftmpc-test-client";
     std::string err;
     part_ = dds::Participant::create(o, &err);

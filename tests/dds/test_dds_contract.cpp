@@ -330,13 +330,20 @@ void echo_through(int domain, liftmpc::dds::Transport t, const std::string& prof
   std::string err;
   auto server = liftmpc::dds::Participant::create(o, &err);
   ASSERT_TRUE(server) << err;
+  // Whatever the configuration, nothing is bound outside 127.0.0.1.
+  for (const auto& a : own_udp_local_addresses()) {
+    ASSERT_EQ(a, "0100007F") << "a UDP socket is bound outside 127.0.0.1 (hex " << a << ")";
+  }
+  if (t == liftmpc::dds::Transport::SHM || profile.find("shm.xml") != std::string::npos) {
+    EXPECT_TRUE(own_udp_local_addresses().empty()) << "shared memory only, yet UDP sockets exist";
+  }
   EchoListener echo;
   echo.p = server.get();
   echo.w = server->create_writer(liftmpc::dds::TopicId::SOLUTION);
   ASSERT_TRUE(echo.w);
   ASSERT_TRUE(server->create_reader(liftmpc::dds::TopicId::ESTIMATE, &echo));
 
-  liftmpc::ddstest::TestClient client(domain, t);
+  liftmpc::ddstest::TestClient client(domain, t, profile);
   ASSERT_TRUE(client.wait_service(10s, false)) << "no match on domain " << domain;
   StateEstimate e;
   e.ocp_id = "echo";
@@ -364,8 +371,6 @@ TEST_F(DdsTransport, EchoOverUdpLoopback) { echo_through(123, liftmpc::dds::Tran
 TEST_F(DdsTransport, EchoWithShippedUdpProfile) {
   // CONFIGURED: the transports come from the file (UDPv4 on 127.0.0.1 only).
   echo_through(124, liftmpc::dds::Transport::CONFIGURED, std::string(LIFTMPC_PROFILES_DIR) + "/loopback_udp.xml");
-  const auto addrs = own_udp_local_addresses();
-  for (const auto& a : addrs) EXPECT_EQ(a, "0100007F");
 }
 
 TEST(DdsContract, ShippedProfilesGiveTheDocumentedEndpointQos) {
@@ -391,4 +396,8 @@ TEST(DdsContract, ShippedProfilesGiveTheDocumentedEndpointQos) {
       EXPECT_EQ(c.history().depth, d.history().depth);
     }
   }
+}
+
+TEST_F(DdsTransport, EchoWithShippedShmProfile) {
+  echo_through(126, liftmpc::dds::Transport::CONFIGURED, std::string(LIFTMPC_PROFILES_DIR) + "/shm.xml");
 }

@@ -149,6 +149,7 @@ class Participant {
  private:
   Participant() = default;
   ParticipantOptions options_;
+  std::string participant_profile_;  // the XML participant profile used ("" = none)
   bool xml_loaded_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
