@@ -280,6 +280,10 @@ bool OcpSolver::Impl::setup(const OcpDefinition& d_in, std::string* error) {
   Ac.setZero(mqp, nqp);
   QpOptions qo;
   qo.max_iterations = def.options.max_qp_iterations;
+  // Follow the previous sample's active set (factorized in the preparation
+  // phase): the feedback solve then needs ~2 active-set changes instead of ~12
+  // (docs/qp.md).
+  qo.warm_start = true;
   qp = std::make_unique<DenseQpSolver>(nqp, mqp, qo);
 
   dxf.setZero(nx, N + 1);
@@ -400,10 +404,11 @@ void OcpSolver::Impl::condense() {
     }
   }
   // G_{k,j}: rows of stage k at (k-1)*nx; G_{j+1,j} = B_j, G_{k+1,j} = A_k G_{k,j}.
-  for (int j = 0; j < N; ++j) {
-    G.block(j * nx, j * nu, nx, nu) = dphi[j].rightCols(nu);
-    for (int k = j + 1; k < N; ++k)
-      G.block(k * nx, j * nu, nx, nu).noalias() = dphi[k].leftCols(nx) * G.block((k - 1) * nx, j * nu, nx, nu);
+  // One product per stage over all earlier columns: G_{k+1,0:k} = A_k G_{k,0:k}.
+  for (int k = 0; k < N; ++k) {
+    if (k >= 1)
+      G.block(k * nx, 0, nx, k * nu).noalias() = dphi[k].leftCols(nx) * G.block((k - 1) * nx, 0, nx, k * nu);
+    G.block(k * nx, k * nu, nx, nu) = dphi[k].rightCols(nu);
   }
   // Off-diagonal Hessian blocks H_ij = M_i G_{i,j}, i > j (G_{i,j} at row block i-1).
   for (int i = 1; i < N; ++i) {
