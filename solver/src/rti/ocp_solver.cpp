@@ -124,6 +124,7 @@ struct OcpSolver::Impl {
   bool prepared = false;
   bool have_trajectory = false;
   bool dirty = false;          // references/parameters changed since the last preparation
+  bool pending_lift = false;   // the last step's lifting update is still to be applied
   std::string prep_error;
   double cost_value = 0;
   double last_prep_us = 0, last_int_us = 0, last_cond_us = 0;
@@ -139,6 +140,7 @@ struct OcpSolver::Impl {
   // ---------------------------------------------------------------- phases
   void prepare(bool shift);
   void shift_horizon();
+  void apply_pending_lift();
   bool linearize();       // integrate + cost derivatives
   void evaluate_cost(bool derivatives);
   void condense();
@@ -308,6 +310,7 @@ bool OcpSolver::Impl::setup(const OcpDefinition& d_in, std::string* error) {
 void OcpSolver::Impl::initialize_trajectory(const double* x0) {
   for (int k = 0; k <= N; ++k) X.col(k) = Eigen::Map<const VectorXd>(x0, nx);
   for (auto& m : mems) m.initialized = false;
+  pending_lift = false;
   have_trajectory = true;
 }
 
@@ -432,8 +435,15 @@ void OcpSolver::Impl::condense() {
   }
 }
 
+void OcpSolver::Impl::apply_pending_lift() {
+  if (!pending_lift) return;
+  for (int k = 0; k < N; ++k) integrator->lift(mems[k], dX.col(k).data(), dU.data() + k * nu);
+  pending_lift = false;
+}
+
 void OcpSolver::Impl::prepare(bool shift) {
   const auto t0 = Clock::now();
+  apply_pending_lift();
   if (shift) shift_horizon();
   prepared = false;
   if (!have_trajectory) {
@@ -537,11 +547,11 @@ SolveStatus OcpSolver::Impl::feedback_x0(const double* x0p, bool apply) {
     if (!dX.allFinite() || !dU.allFinite()) {
       status = SolveStatus::NUMERICAL_ERROR;
     } else if (apply) {
-      for (int k = 0; k < N; ++k) {
-        integrator->lift(mems[k], dX.col(k).data(), dU.data() + k * nu);
-        U.col(k) += dU.segment(k * nu, nu);
-      }
+      for (int k = 0; k < N; ++k) U.col(k) += dU.segment(k * nu, nu);
       X += dX;
+      // The lifting update (eq. 11) is not needed for u0: it runs at the start
+      // of the next preparation.
+      pending_lift = true;
       last_step_inf = std::max(dX.cwiseAbs().maxCoeff(), dU.cwiseAbs().maxCoeff());
     }
   }
@@ -636,12 +646,14 @@ void OcpSolver::set_iterate(const Eigen::Ref<const Eigen::MatrixXd>& X, const Ei
   impl_->X = X;
   impl_->U = U;
   for (auto& m : impl_->mems) m.initialized = false;
+  impl_->pending_lift = false;
   impl_->have_trajectory = true;
   impl_->prepare(false);
 }
 
 void OcpSolver::prepare(bool shift) {
   if (impl_->def.options.mode == SolverMode::SQP) {
+    impl_->apply_pending_lift();
     if (shift) impl_->shift_horizon();
     return;  // SQP mode prepares inside each iteration
   }
