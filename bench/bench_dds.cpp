@@ -334,6 +334,21 @@ int liftmpc_bench_dds(int argc, char** argv) {
     }
     rows.push_back({"in-process feedback()", summarize(fb), 0});
     rows.push_back({"in-process prepare() (info)", summarize(prep), 0});
+    // Paced like the DDS runs: prepare, then wait until the next period before
+    // the feedback (as a control loop does; the caches cool down meanwhile).
+    std::vector<double> fbp;
+    const int paced = std::min(samples, 400);
+    for (int k = 0; k < paced; ++k) {
+      const liftmpc::StateEstimate e = bench_estimate(samples + 100 + k);
+      const double t0 = now_us();
+      solver->feedback(e, sol);
+      const double t1 = now_us();
+      solver->prepare(true);
+      fbp.push_back(t1 - t0);
+      const double rest = period_us - (now_us() - t0);
+      if (rest > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(rest)));
+    }
+    rows.push_back({"in-process feedback(), paced", summarize(fbp), 0});
   }
   const int nU = dims.N * dims.nu, nX = (dims.N + 1) * dims.nx;
 
@@ -416,7 +431,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
     rows.push_back(b);
     overhead_names.push_back(tname);
     overhead_total.push_back(a.s.median - b.s.median);
-    overhead_values.push_back(a.s.median - b.s.median - rows[0].s.median);  // rows[0]: feedback
+    overhead_values.push_back(a.s.median - b.s.median - rows[2].s.median);  // rows[2]: paced feedback
   }
   (void)overhead;
 
@@ -428,7 +443,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
   for (const Row& r : rows) print_row(r);
   std::printf("\n");
   for (std::size_t i = 0; i < overhead_names.size(); ++i) {
-    std::printf("  %s: service - echo = %.1f us at the median; minus the in-process feedback = %.1f us (target <= 20)\n",
+    std::printf("  %s: service - echo = %.1f us at the median; minus the paced in-process feedback = %.1f us\n",
                 overhead_names[i].c_str(), overhead_total[i], overhead_values[i]);
   }
   if (!json_path.empty()) {
