@@ -455,7 +455,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
     js << "  ],\n  \"overhead\": [\n";
     for (std::size_t i = 0; i < overhead_names.size(); ++i) {
       js << "    {\"transport\": \"" << overhead_names[i] << "\", \"service_minus_echo_median_us\": " << overhead_total[i]
-         << ", \"service_minus_echo_minus_feedback_median_us\": " << overhead_values[i] << "}"
+         << ", \"service_minus_echo_minus_paced_feedback_median_us\": " << overhead_values[i] << "}"
          << (i + 1 < overhead_names.size() ? ",\n" : "\n");
     }
     js << "  ]\n}\n";
