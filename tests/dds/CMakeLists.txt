@@ -3,7 +3,7 @@
 if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_ocp)
   return()
 endif()
-liftmpc_add_test(test_dds_contract SOURCES test_dds_contract.cpp LIBS liftmpc_dds liftmpc_ocp)
+liftmpc_add_test(test_dds_contract SOURCES test_dds_contract.cpp LIBS liftmpc_dds liftmpc_ocp liftmpc_test_alloc)
 target_compile_definitions(test_dds_contract PRIVATE LIFTMPC_PROFILES_DIR="${PROJECT_SOURCE_DIR}/profiles")
 
 if(TARGET liftmpc-service AND TARGET liftmpc_solver)

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "alloc_counter.hpp"
 #include "dds_harness.hpp"
 #include "liftmpc/msg/liftmpcPubSubTypes.h"
 #include "liftmpc/problems.hpp"
@@ -400,4 +401,35 @@ TEST(DdsContract, ShippedProfilesGiveTheDocumentedEndpointQos) {
 
 TEST_F(DdsTransport, EchoWithShippedShmProfile) {
   echo_through(126, liftmpc::dds::Transport::CONFIGURED, std::string(LIFTMPC_PROFILES_DIR) + "/shm.xml");
+}
+
+TEST(DdsContract, HotPathConversionsDoNotAllocateOnceSized) {
+  // The service's per-sample conversions: estimate msg -> plain, solution plain -> msg.
+  StateEstimate e;
+  e.ocp_id = "a_rather_long_ocp_identifier_beyond_sso";
+  e.x0.assign(18, 0.5);
+  msg::StateEstimate em;
+  liftmpc::dds::to_msg(e, em);
+  RtiSolution s;
+  s.ocp_id = e.ocp_id;
+  s.u0.assign(3, 1.0);
+  s.U.assign(60, 1.0);
+  s.X.assign(378, 1.0);
+  s.message = "qp: QP_MAX_ITERATIONS";
+  msg::RtiSolution sm;
+  StateEstimate dst;
+  liftmpc::dds::from_msg(em, dst);  // sizes the destinations once
+  liftmpc::dds::to_msg(s, sm);
+  liftmpc::test::AllocationCounter counter;
+  for (int k = 0; k < 100; ++k) {
+    em.sequence(static_cast<uint64_t>(k));
+    em.x0()[0] = k;
+    liftmpc::dds::from_msg(em, dst);
+    s.sequence = static_cast<uint64_t>(k);
+    s.message = k % 2 ? "" : "qp: QP_MAX_ITERATIONS";
+    liftmpc::dds::to_msg(s, sm);
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(dst.x0[0], 99.0);
+  EXPECT_EQ(sm.sequence(), 99u);
 }

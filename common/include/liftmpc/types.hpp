@@ -3,7 +3,7 @@
 //
 // These structs carry no Eigen and no DDS types. The IDL (idl/liftmpc.idl)
 // mirrors them field by field; the conversion lives in one place
-// (service/include/liftmpc/dds_convert.hpp) that the service and the client share.
+// (idl/include/liftmpc/dds/convert.hpp) that the service and the client share.
 //
 // Conventions
 // - Matrices are dense, row-major: element (r, c) is data[r * cols + c].
