@@ -122,7 +122,10 @@ class ServiceProcess {
   ServiceProcess& operator=(const ServiceProcess&) = delete;
   ~ServiceProcess() {
     if (running()) kill9();
+    if (!log_path_.empty() && !keep_log_) unlink(log_path_.c_str());
   }
+  /// Keep the log file after destruction (the fixture does so for failed tests).
+  void keep_log() { keep_log_ = true; }
 
   /// Starts `binary --domain D <extra...>` with stderr+stdout to a log file.
   void start(const std::string& binary, int domain, const std::vector<std::string>& extra = {}) {
@@ -204,6 +207,7 @@ class ServiceProcess {
 
  private:
   pid_t pid_ = -1;
+  bool keep_log_ = false;
   int exit_status_ = 0;
   std::string log_path_;
 };

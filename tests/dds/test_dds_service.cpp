@@ -69,7 +69,10 @@ class ServiceTest : public ::testing::Test {
       EXPECT_TRUE(service_.alive()) << "liftmpc-service died";
       EXPECT_EQ(service_.stop(), 0) << "liftmpc-service did not stop cleanly on SIGTERM";
     }
-    if (HasFailure()) std::cerr << "---- service log ----\n" << service_.log() << "---------------------\n";
+    if (HasFailure()) {
+      std::cerr << "---- service log (" << service_.log_path() << ") ----\n" << service_.log() << "----\n";
+      service_.keep_log();
+    }
     if (domain_ >= 0) liftmpc::ddstest::cleanup_shm(domain_, start_time_);
   }
   OcpStatus define_ok(TestClient& c, const OcpDefinition& d) {
