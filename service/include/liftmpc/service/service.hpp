@@ -47,7 +47,7 @@ namespace liftmpc::service {
 struct ServiceOptions {
   dds::ParticipantOptions participant;  ///< domain, transport, XML profile, depth
   int threads = 0;                      ///< worker threads; 0 = max(2, hardware threads)
-  double inline_feedback_limit_us = 1000;  ///< feedback runs in the listener below this; 0 = never
+  double inline_feedback_limit_us = 250;  ///< feedback runs in the listener below this; 0 = never
   int queue_capacity = 64;              ///< pending estimates per OCP; beyond: NOT_READY answers
   int worker_nice = 5;                  ///< nice value added to the worker threads (0 = unchanged)
   /// Log sink, one line per call (no trailing newline). Empty = std::cerr.
