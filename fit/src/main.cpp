@@ -1,5 +1,6 @@
 // liftmpc-fit: offline parameter estimation and Gauss-Newton cost verification.
 // Usage: liftmpc-fit --help (and docs/fit.md).
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -13,6 +14,8 @@
 #include "liftmpc/fit/identify.hpp"
 #ifdef LIFTMPC_FIT_HAVE_VERIFY
 #include "liftmpc/fit/verify.hpp"
+#include "liftmpc/json.hpp"
+#include "liftmpc/problems.hpp"
 #endif
 
 namespace {
@@ -28,7 +31,9 @@ const char* kUsage =
     "                       [--init INIT.json] [--segment N=25] [--stages 3] [--steps 1]\n"
     "                       [--sigma S] [--continuity-weight 1e3] [--max-iterations 100] [--full-report]\n"
     "      output-error fit over multiple-shooting segments; FIT.json has \"model_parameters\".\n"
-    "  liftmpc-fit verify --ocp OCP.json [--x0 a,b,...] [--check-iterations 2] [--perturb 0]\n"
+    "  liftmpc-fit verify (--ocp OCP.json | --problem delta_robot|chain3|chain4|chain5)\n"
+    "                     [--target x,y,z (delta_robot)] [--x0 a,b,...] [--check-iterations 2]\n"
+    "                     [--perturb 0] [--write-ocp FILE]\n"
     "      checks the solver's least-squares cost, Jacobians and Gauss-Newton blocks against\n"
     "      Ceres, then solves the OCP with Ceres and compares it with the solver's SQP solution.\n"
     "      Exit status 0: all checks passed, 1: a check failed, 2: bad input.\n";
@@ -232,9 +237,10 @@ int cmd_identify(int argc, char** argv) {
 int cmd_verify(int argc, char** argv) {
   Args a;
   std::string err;
-  if (!parse_args(argc, argv, {"--ocp", "--x0", "--check-iterations", "--perturb"}, {}, &a, &err))
+  if (!parse_args(argc, argv, {"--ocp", "--problem", "--target", "--x0", "--check-iterations", "--perturb", "--write-ocp"}, {},
+                  &a, &err))
     return usage_error(err);
-  if (!a.has("--ocp")) return usage_error("verify: --ocp is required");
+  if (a.has("--ocp") == a.has("--problem")) return usage_error("verify: give one of --ocp and --problem");
   liftmpc::fit::VerifyOptions o;
   long long ci = o.check_iterations;
   if (!to_int(a, "--check-iterations", &ci, &err) || !to_double(a, "--perturb", &o.perturbation, &err))
@@ -249,10 +255,49 @@ int cmd_verify(int argc, char** argv) {
     }
   }
   liftmpc::OcpDefinition def;
-  std::string text;
-  if (!read_file(a.kv["--ocp"], &text, &err) || !liftmpc::fit::parse_ocp_json(text, a.kv["--ocp"], &def, &err)) {
-    std::cerr << "liftmpc-fit verify: " << err << "\n";
-    return 2;
+  if (a.has("--ocp")) {
+    std::string text;
+    if (!read_file(a.kv["--ocp"], &text, &err) || !liftmpc::fit::parse_ocp_json(text, a.kv["--ocp"], &def, &err)) {
+      std::cerr << "liftmpc-fit verify: " << err << "\n";
+      return 2;
+    }
+  } else {
+    // Built-in instances: the delta robot moving from rest at the center to
+    // (0.03, 0.02, -0.55) with the constraint outputs c1..c3 added to the cost,
+    // and the chain of masses from the benchmark's x0.
+    const std::string pb = a.kv["--problem"];
+    if (pb == "delta_robot") {
+      std::array<double, 3> target = {0.005, 0.005, -0.565};
+      if (a.has("--target")) {
+        const auto v = split_list(a.kv["--target"]);
+        if (v.size() != 3) return usage_error("--target: expected x,y,z");
+        for (int i = 0; i < 3; ++i) target[i] = std::strtod(v[i].c_str(), nullptr);
+      }
+      def = liftmpc::problems::delta_robot(liftmpc::IntegratorScheme::EXACT_LIFTED, 2, 1, target);
+      def.id = "delta_robot_c";
+      auto& c = def.cost;
+      const int ny0 = c.W.rows;
+      liftmpc::Matrix W(ny0 + 3, ny0 + 3);
+      for (int i = 0; i < ny0; ++i) W(i, i) = c.W(i, i);
+      for (int i = 0; i < 3; ++i) W(ny0 + i, ny0 + i) = 10.0;
+      c.W = W;
+      c.outputs = {"c1", "c2", "c3"};
+      c.yref.resize(ny0 + 3, 0.0);
+    } else if (pb == "chain3" || pb == "chain4" || pb == "chain5") {
+      const int nm = pb[5] - '0';
+      def = liftmpc::problems::chain(nm);
+      if (o.x0.empty()) o.x0 = liftmpc::problems::chain_x0(nm);
+    } else {
+      return usage_error("--problem: unknown problem '" + pb + "' (delta_robot, chain3, chain4, chain5)");
+    }
+  }
+  if (a.has("--write-ocp")) {
+    liftmpc::OcpDefinition out = def;
+    if (!o.x0.empty()) out.x_init = o.x0;  // so that the file alone reproduces the run
+    if (!write_file(a.kv["--write-ocp"], liftmpc::to_json(out) + "\n", &err)) {
+      std::cerr << "liftmpc-fit verify: " << err << "\n";
+      return 2;
+    }
   }
   liftmpc::fit::VerifyReport rep;
   if (!liftmpc::fit::run_verification(def, o, &rep, &err)) {
