@@ -255,6 +255,25 @@ class TestClient : public fdds::DataReaderListener {
     return false;
   }
 
+  /// Round trip of a "ping" estimate (ocp id "__ping__": the service answers
+  /// UNKNOWN_OCP, an echo echoes it), repeated until one is answered. Matching
+  /// as seen from this side does not prove the other side matched us yet, and a
+  /// VOLATILE reader drops what was written before it matched the writer.
+  bool ping(std::chrono::milliseconds timeout = 15s) {
+    const auto deadline = Clock::now() + timeout;
+    StateEstimate e;
+    e.ocp_id = kPing;
+    e.x0 = {0.0};
+    while (Clock::now() < deadline) {
+      e.sequence = ++ping_seq_;
+      send(e);
+      std::unique_lock<std::mutex> l(m_);
+      if (cv_.wait_for(l, 200ms, [&] { return pings_ > 0; })) return true;
+    }
+    return false;
+  }
+  static constexpr const char* kPing = "__ping__";
+
   void define(const OcpDefinition& def) {
     msg::OcpDefinition m;
     dds::to_msg(def, m);
@@ -336,6 +355,10 @@ class TestClient : public fdds::DataReaderListener {
         RtiSolution s;
         dds::from_msg(m, s);
         std::lock_guard<std::mutex> l(m_);
+        if (s.ocp_id == kPing) {
+          ++pings_;
+          continue;
+        }
         ++received_;
         order_[{s.ocp_id, s.sequence}] = received_;
         solutions_[{s.ocp_id, s.sequence}] = std::move(s);
@@ -367,6 +390,8 @@ class TestClient : public fdds::DataReaderListener {
   std::map<std::pair<std::string, uint64_t>, RtiSolution> solutions_;
   std::map<std::pair<std::string, uint64_t>, std::size_t> order_;
   std::size_t received_ = 0;
+  std::size_t pings_ = 0;
+  uint64_t ping_seq_ = 0;
 };
 
 }  // namespace liftmpc::ddstest

@@ -346,6 +346,7 @@ void echo_through(int domain, liftmpc::dds::Transport t, const std::string& prof
 
   liftmpc::ddstest::TestClient client(domain, t, profile);
   ASSERT_TRUE(client.wait_service(10s, false)) << "no match on domain " << domain;
+  ASSERT_TRUE(client.ping(10s)) << "the echo never answered on domain " << domain;
   StateEstimate e;
   e.ocp_id = "echo";
   e.x0 = {1.0, 2.0, 3.0};

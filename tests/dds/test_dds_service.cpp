@@ -94,6 +94,7 @@ TEST_F(ServiceTest, DefineAcceptedAndSolutionsEqualInProcessSolver) {
   start_service(130);
   TestClient c(130);
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   const OcpDefinition def = robot("robot");
   const OcpStatus st = define_ok(c, def);
 
@@ -136,6 +137,7 @@ TEST_F(ServiceTest, TwentyOcpsInterleavedEveryEstimateAnswered) {
   start_service(131, {"--threads", "2"});
   TestClient c(131);
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   std::vector<OcpDefinition> defs;
   std::vector<int> chain_nm;
   const IntegratorScheme schemes[] = {IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED,
@@ -196,6 +198,7 @@ TEST_F(ServiceTest, LateServiceReceivesEarlierDefinitions) {
   ASSERT_TRUE(c.wait_status(b.id, &st, 30s));
   EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   const RtiSolution s = c.solve(estimate_for(a, 1));
   EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
   const RtiSolution s2 = c.solve(chain_estimate(b.id, 3, 2));
@@ -206,6 +209,7 @@ TEST_F(ServiceTest, ServiceKilledAndRestartedMidRun) {
   start_service(133);
   TestClient c(133);
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   const OcpDefinition def = robot("survivor");
   define_ok(c, def);
   for (uint64_t k = 1; k <= 5; ++k) EXPECT_EQ(c.solve(estimate_for(def, k)).status, SolveStatus::SUCCESS);
@@ -241,6 +245,7 @@ TEST_F(ServiceTest, BadDefinitionsRejectedWithTheFieldWhileValidOnesKeepRunning)
   start_service(134);
   TestClient c(134);
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   const OcpDefinition good = robot("good");
   define_ok(c, good);
   uint64_t seq = 0;
@@ -308,6 +313,7 @@ TEST_F(ServiceTest, BadEstimatesGetErrorSolutionsAndServiceKeepsServing) {
   start_service(135);
   TestClient c(135);
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   const OcpDefinition good = robot("good");
   const OcpStatus st = define_ok(c, good);
   uint64_t seq = 0;
@@ -370,6 +376,7 @@ TEST_F(ServiceTest, SlowOcpDoesNotDelayOthers) {
   start_service(136, {"--threads", "2"});
   TestClient c(136);
   ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
   // Slow: a long chain horizon in SQP mode (each feedback iterates to the tolerance).
   OcpDefinition slow = chain("slow", 5);
   slow.N = 120;
