@@ -82,6 +82,8 @@ struct ModelInfo {
 class ModelWorkspace {
  public:
   virtual ~ModelWorkspace() = default;
+  /// Scratch of the default Model::residual_directional (sized on its first use).
+  std::vector<double> fallback_jacobian;
 };
 
 /// Runtime interface of a model. Matrices are column-major (Eigen's default).
@@ -109,6 +111,40 @@ class Model {
   virtual void residual_jacobian(const double* xdot, const double* x, const double* z,
                                  const double* u, const double* p, double* f, double* jac,
                                  ModelWorkspace& ws) const = 0;
+  /// f and ndir directional derivatives (forward mode):
+  ///   df = f_xdot dxdot + f_x dx + f_z dz + f_u du   (nk x ndir, column-major, ld nk).
+  /// Seed matrices are column-major with ndir columns and leading dimensions nx, nx, nz, nu;
+  /// nullptr means a zero seed. This is the product residual_jacobian * [dxdot; dx; dz; du]
+  /// without forming the Jacobian. The default implementation does form it (into
+  /// ws.fallback_jacobian, which allocates on its first use); ModelAdapter overrides it
+  /// with ceil(ndir / Stride) Jet passes on the seeds and does not allocate.
+  virtual void residual_directional(const double* xdot, const double* x, const double* z,
+                                    const double* u, const double* p, int ndir,
+                                    const double* dxdot, const double* dx, const double* dz,
+                                    const double* du, double* f, double* df,
+                                    ModelWorkspace& ws) const {
+    const int nx_ = nx(), nz_ = nz(), nu_ = nu(), nk_ = nk();
+    auto& J = ws.fallback_jacobian;
+    if (J.size() < static_cast<std::size_t>(nk_) * n_jac_cols())
+      J.resize(static_cast<std::size_t>(nk_) * n_jac_cols());
+    residual_jacobian(xdot, x, z, u, p, f, J.data(), ws);
+    const double* seeds[4] = {dxdot, dx, dz, du};
+    const int rows[4] = {nx_, nx_, nz_, nu_};
+    for (int d = 0; d < ndir; ++d) {
+      double* out = df + static_cast<std::size_t>(d) * nk_;
+      std::fill(out, out + nk_, 0.0);
+      int c = 0;
+      for (int b = 0; b < 4; ++b) {
+        for (int i = 0; i < rows[b]; ++i, ++c) {
+          if (seeds[b] == nullptr) continue;
+          const double s = seeds[b][i + static_cast<std::size_t>(d) * rows[b]];
+          if (s == 0.0) continue;
+          const double* col = J.data() + static_cast<std::size_t>(c) * nk_;
+          for (int r = 0; r < nk_; ++r) out[r] += col[r] * s;
+        }
+      }
+    }
+  }
   /// All ny outputs y(x, u, p).
   virtual void outputs(const double* x, const double* u, const double* p, double* y) const = 0;
   /// Outputs and their Jacobian ny x (nx + nu), column-major, leading dimension ny.
@@ -181,6 +217,48 @@ class ModelAdapter final : public Model {
     }
     for (int r = 0; r < nk_; ++r) f[r] = ws.out[r].a;
     if (nc == 0) functor_.residual(xdot, x, z, u, p, f);
+  }
+
+  void residual_directional(const double* xdot, const double* x, const double* z,
+                            const double* u, const double* p, int ndir, const double* dxdot,
+                            const double* dx, const double* dz, const double* du, double* f,
+                            double* df, ModelWorkspace& wsb) const override {
+    auto& ws = static_cast<Workspace&>(wsb);
+    const int nx_ = nx(), nz_ = nz(), nu_ = nu(), nk_ = nk();
+    if (ndir <= 0) {
+      functor_.residual(xdot, x, z, u, p, f);
+      return;
+    }
+    Jet* in = ws.in.data();
+    // Value parts once; the derivative parts are overwritten by every pass.
+    for (int i = 0; i < nx_; ++i) in[i].a = xdot[i];
+    for (int i = 0; i < nx_; ++i) in[nx_ + i].a = x[i];
+    for (int i = 0; i < nz_; ++i) in[2 * nx_ + i].a = z[i];
+    for (int i = 0; i < nu_; ++i) in[2 * nx_ + nz_ + i].a = u[i];
+    auto seed = [](Jet* dst, const double* s, int n, int c0, int cn) {
+      for (int i = 0; i < n; ++i) {
+        auto& v = dst[i].v;
+        if (s == nullptr) {
+          v.setZero();
+          continue;
+        }
+        for (int j = 0; j < cn; ++j) v[j] = s[i + static_cast<std::size_t>(c0 + j) * n];
+        for (int j = cn; j < Stride; ++j) v[j] = 0.0;
+      }
+    };
+    for (int c0 = 0; c0 < ndir; c0 += Stride) {
+      const int cn = std::min(Stride, ndir - c0);
+      seed(in, dxdot, nx_, c0, cn);
+      seed(in + nx_, dx, nx_, c0, cn);
+      seed(in + 2 * nx_, dz, nz_, c0, cn);
+      seed(in + 2 * nx_ + nz_, du, nu_, c0, cn);
+      functor_.residual(in, in + nx_, in + 2 * nx_, in + 2 * nx_ + nz_, p, ws.out.data());
+      for (int j = 0; j < cn; ++j) {
+        double* col = df + static_cast<std::size_t>(c0 + j) * nk_;
+        for (int r = 0; r < nk_; ++r) col[r] = ws.out[r].v[j];
+      }
+    }
+    for (int r = 0; r < nk_; ++r) f[r] = ws.out[r].a;
   }
 
   void outputs(const double* x, const double* u, const double* p, double* y) const override {

@@ -65,6 +65,10 @@ class CollocationIntegrator : public Integrator {
   /// stages of one step, at the stage values given by xprev and Kj.
   void eval_stages(const double* xprev, const double* Kj, const double* u, const double* p,
                    bool with_jac);
+  /// xs_ = stage state of stage r: xprev + h sum_s a_rs k_s.
+  void stage_state(const double* xprev, const double* Kj, int r);
+  /// Residual of stage r at (k_r, xs_, Z_r) into f_ and, with_jac, its re-ordered Jacobian.
+  void eval_stage(const double* Kj, int r, const double* u, const double* p, bool with_jac);
 
   // Blocks of the re-ordered stage Jacobian.
   auto H(int r) { return jac_.block(0, r * nc_, nk_, nk_); }
@@ -105,7 +109,14 @@ class LiftedIntegrator : public CollocationIntegrator {
                    CollocationTableau tab)
       : CollocationIntegrator(model, s, Ts, std::move(tab)) {
     dx_.setZero(nx_);
-    stk_.setZero(nk_ + nx_, nw_);
+    // Seeds of the directional derivatives of (12b): direction 0 is (0, dx^{j-1}, 0, 0),
+    // directions 1..nw are (k^w_r, X^w_r, Z^w_r, [0 I]); the u seeds are constant.
+    sk_.setZero(nx_, 1 + nw_);
+    sx_.setZero(nx_, 1 + nw_);
+    sz_.setZero(nz_, 1 + nw_);
+    su_.setZero(nu_, 1 + nw_);
+    for (int i = 0; i < nu_; ++i) su_(i, 1 + nx_ + i) = 1.0;
+    df_.setZero(nk_, 1 + nw_);
     rhsb_.setZero(n_ * (1 + nw_));
     solb_.setZero(n_ * (1 + nw_));
   }
@@ -136,10 +147,15 @@ class LiftedIntegrator : public CollocationIntegrator {
   virtual bool factorize_approx() { return false; }
   /// sol_ = M^{-1} rhs_ (all 1 + nw columns).
   virtual void solve_approx() {}
+  /// Stages of step 1 whose full Jacobian factorize_approx() needs (the first ones):
+  /// INEXACT_REUSE all S, Simplified / Single Newton only stage 1. The inexact
+  /// right-hand sides (12b) never need Jacobians (directional derivatives).
+  virtual int jacobian_stages_step1() const { return S_; }
 
  private:
   Vec dx_;  ///< x^{j-1}(K~) - x^{j-1}(K bar)
-  Mat stk_;  ///< (nk + nx) x nw: [K^w of the stage; stage state sensitivity] (inexact schemes)
+  Mat sk_, sx_, sz_, su_;  ///< seeds (xdot, x, z, u) x (1 + nw) of residual_directional
+  Mat df_;                 ///< nk x (1 + nw) directional derivatives (non-blocked layout)
 };
 
 std::unique_ptr<Integrator> make_standard(const Model&, const IntegratorSettings&, double,

@@ -152,25 +152,33 @@ IntegratorResult CollocationIntegrator::check_inputs(const double* x, const doub
   return r;
 }
 
+void CollocationIntegrator::stage_state(const double* xprev, const double* Kj, int r) {
+  xs_ = MapC(xprev, nx_);
+  for (int s = 0; s < S_; ++s) xs_.noalias() += hA_(r, s) * MapC(Kj + s * nk_, nx_);
+}
+
+void CollocationIntegrator::eval_stage(const double* Kj, int r, const double* u, const double* p,
+                                       bool with_jac) {
+  const double* kr = Kj + r * nk_;
+  double* fr = f_.data() + r * nk_;
+  if (!with_jac) {
+    model_.residual(kr, xs_.data(), kr + nx_, u, p, fr);
+    return;
+  }
+  model_.residual_jacobian(kr, xs_.data(), kr + nx_, u, p, fr, jac_raw_.data(), *ws_);
+  // [xdot | x | z | u] -> [xdot | z | x | u]
+  auto Jr = jac_.middleCols(r * nc_, nc_);
+  Jr.leftCols(nx_) = jac_raw_.leftCols(nx_);
+  if (nz_ > 0) Jr.middleCols(nx_, nz_) = jac_raw_.middleCols(2 * nx_, nz_);
+  Jr.middleCols(nk_, nx_) = jac_raw_.middleCols(nx_, nx_);
+  if (nu_ > 0) Jr.rightCols(nu_) = jac_raw_.rightCols(nu_);
+}
+
 void CollocationIntegrator::eval_stages(const double* xprev, const double* Kj, const double* u,
                                         const double* p, bool with_jac) {
-  const MapC xp(xprev, nx_);
   for (int r = 0; r < S_; ++r) {
-    xs_ = xp;
-    for (int s = 0; s < S_; ++s) xs_.noalias() += hA_(r, s) * MapC(Kj + s * nk_, nx_);
-    const double* kr = Kj + r * nk_;
-    double* fr = f_.data() + r * nk_;
-    if (!with_jac) {
-      model_.residual(kr, xs_.data(), kr + nx_, u, p, fr);
-      continue;
-    }
-    model_.residual_jacobian(kr, xs_.data(), kr + nx_, u, p, fr, jac_raw_.data(), *ws_);
-    // [xdot | x | z | u] -> [xdot | z | x | u]
-    auto Jr = jac_.middleCols(r * nc_, nc_);
-    Jr.leftCols(nx_) = jac_raw_.leftCols(nx_);
-    if (nz_ > 0) Jr.middleCols(nx_, nz_) = jac_raw_.middleCols(2 * nx_, nz_);
-    Jr.middleCols(nk_, nx_) = jac_raw_.middleCols(nx_, nx_);
-    if (nu_ > 0) Jr.rightCols(nu_) = jac_raw_.rightCols(nu_);
+    stage_state(xprev, Kj, r);
+    eval_stage(Kj, r, u, p, with_jac);
   }
 }
 
@@ -213,24 +221,41 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
   for (int j = 0; j < Ns_; ++j) {
     double* Kj = mem.K.data() + j * n_;
     auto Kwj = mem.Kw.middleRows(j * n_, n_);
-    eval_stages(xprev_.data(), Kj, u, p, true);
     const bool blk = blocked_ && !exact;
+    const int njac = exact ? S_ : (j == 0 ? jacobian_stages_step1() : 0);
     for (int r = 0; r < S_; ++r) {
+      stage_state(xprev_.data(), Kj, r);
+      if (r < njac) eval_stage(Kj, r, u, p, true);
       StageMap R = rhs_stage(blk, r);
-      R.col(0) = f_.segment(r * nk_, nk_);
-      R.col(0).noalias() += Fx(r) * dx_;
       if (exact) {
-        R.rightCols(nw_).noalias() = Fx(r) * Xw_;
-      } else {
-        // dG/dw + dG/dK K^w of eq. (12b), with the exact stage Jacobians:
-        // [H_r Fx_r] [K^w_r ; X^w_{j-1} + h sum_s a_rs k^w_s].
-        stk_.topRows(nk_) = Kwj.middleRows(r * nk_, nk_);
-        auto Xs = stk_.bottomRows(nx_);
-        Xs = Xw_;
-        for (int s = 0; s < S_; ++s) Xs += hA_(r, s) * Kwj.middleRows(s * nk_, nx_);
-        R.rightCols(nw_).noalias() = jac_.block(0, r * nc_, nk_, nk_ + nx_) * stk_;
+        R.col(0) = f_.segment(r * nk_, nk_);
+        if (j > 0) {
+          R.col(0).noalias() += Fx(r) * dx_;
+          R.rightCols(nw_).noalias() = Fx(r) * Xw_;
+          if (nu_ > 0) R.rightCols(nu_) += Fu(r);
+        } else {  // X^w = [I 0]: the columns are [Fx_r Fu_r]
+          R.rightCols(nw_) = jac_.block(0, r * nc_ + nk_, nk_, nw_);
+        }
+        continue;
       }
-      if (nu_ > 0) R.rightCols(nu_) += Fu(r);
+      // Eq. (12a)/(12b): f_r + Fx_r dx^{j-1} and dG/dw + dG/dK K^w =
+      // H_r K^w_r + Fx_r (X^w_{j-1} + h sum_s a_rs k^w_s) + Fu_r [0 I], as 1 + nw
+      // forward directional derivatives of the model (no Jacobian, no product).
+      const auto Kwr = Kwj.middleRows(r * nk_, nk_);
+      sk_.rightCols(nw_) = Kwr.topRows(nx_);
+      if (nz_ > 0) sz_.rightCols(nw_) = Kwr.bottomRows(nz_);
+      sx_.col(0) = dx_;
+      auto Xs = sx_.rightCols(nw_);
+      Xs = Xw_;
+      for (int s = 0; s < S_; ++s) Xs.noalias() += hA_(r, s) * Kwj.middleRows(s * nk_, nx_);
+      const double* kr = Kj + r * nk_;
+      double* fr = f_.data() + r * nk_;
+      double* df = blk ? R.data() : df_.data();
+      model_.residual_directional(kr, xs_.data(), kr + nx_, u, p, 1 + nw_, sk_.data(),
+                                  sx_.data(), nz_ > 0 ? sz_.data() : nullptr,
+                                  nu_ > 0 ? su_.data() : nullptr, fr, df, *ws_);
+      if (!blk) R = df_;
+      R.col(0) += f_.segment(r * nk_, nk_);
     }
     for (int r = 0; r < S_; ++r) xprev_.noalias() += hb_[r] * MapC(Kj + r * nk_, nx_);
     if (exact) {

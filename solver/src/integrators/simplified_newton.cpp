@@ -38,6 +38,8 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   }
 
  protected:
+  int jacobian_stages_step1() const override { return 1; }  // H(0), Fx(0)
+
   bool factorize_approx() override {
     // Real eigenvalue gamma: LU of gamma/h H + J (real). Pair alpha +- i beta:
     // LU of (alpha + i beta)/h H + J in complex arithmetic (eq. 18 and the

@@ -31,6 +31,8 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
   }
 
  protected:
+  int jacobian_stages_step1() const override { return 1; }  // H(0), Fx(0)
+
   bool factorize_approx() override {
     // One LU of g H + J (nk x nk), turned into its explicit inverse: applying a
     // 21 x 21 inverse is one matrix product per stage, much faster than the
