@@ -40,6 +40,19 @@ bool pivots_ok(const LU& lu) {
   return m.rows() == 0 || (mx > 0.0 && mn > 1e-13 * mx);
 }
 
+/// In-place inverse of the n x n column-major matrix A (leading dimension lda)
+/// by Gauss-Jordan elimination with row partial pivoting; piv (n ints) and
+/// col (n doubles) are scratch. The pivots are those of LU with partial
+/// pivoting (U_kk), tested as in pivots_ok; false (A destroyed) if one is zero.
+/// For the small nk x nk matrices of the Simplified / Single Newton schemes
+/// this is several times faster than Eigen's PartialPivLU + solve(I) (~1 us
+/// vs ~6.5 us for 21 x 21, measured in one run; the triangular solves of
+/// dynamic-size Eigen are slow at these sizes), and applying the inverse is one GEMM.
+bool gauss_jordan_inverse(int n, double* A, int lda, int* piv, double* col);
+/// The same for the complex matrix Ar + i Ai (split storage, both lda).
+bool gauss_jordan_inverse_complex(int n, double* Ar, double* Ai, int lda, int* piv,
+                                  double* colr, double* coli);
+
 inline bool all_finite(const double* v, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return false;

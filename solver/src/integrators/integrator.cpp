@@ -3,6 +3,8 @@
 // the lifted Newton-type step of Algorithm 2).
 #include <cmath>
 #include <cstdio>
+#include <cstddef>
+#include <utility>
 
 #include "collocation_integrator.hpp"
 
@@ -150,6 +152,108 @@ IntegratorResult CollocationIntegrator::check_inputs(const double* x, const doub
     return r;
   }
   return r;
+}
+
+namespace {
+inline bool pivot_range_ok(double mx, double mn) { return mx > 0.0 && mn > 1e-13 * mx; }
+}  // namespace
+
+bool gauss_jordan_inverse(int n, double* A, int lda, int* piv, double* col) {
+  double mx = 0.0, mn = INFINITY;
+  for (int k = 0; k < n; ++k) {
+    double* __restrict ck = A + static_cast<std::ptrdiff_t>(k) * lda;
+    int p = k;
+    double best = std::abs(ck[k]);
+    for (int i = k + 1; i < n; ++i)
+      if (std::abs(ck[i]) > best) best = std::abs(ck[i]), p = i;
+    if (!std::isfinite(best) || best == 0.0) return false;
+    mx = std::max(mx, best);
+    mn = std::min(mn, best);
+    piv[k] = p;
+    if (p != k)
+      for (int j = 0; j < n; ++j) std::swap(A[k + static_cast<std::ptrdiff_t>(j) * lda],
+                                            A[p + static_cast<std::ptrdiff_t>(j) * lda]);
+    const double d = 1.0 / ck[k];
+    double* __restrict c = col;
+    for (int i = 0; i < n; ++i) c[i] = ck[i];
+    c[k] = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (j == k) continue;
+      double* __restrict cj = A + static_cast<std::ptrdiff_t>(j) * lda;
+      const double a = cj[k] * d;
+      for (int i = 0; i < n; ++i) cj[i] -= c[i] * a;
+      cj[k] = a;
+    }
+    for (int i = 0; i < n; ++i) ck[i] = -c[i] * d;
+    ck[k] = d;
+  }
+  // Undo the row interchanges as column interchanges of the inverse, in reverse.
+  for (int k = n - 1; k >= 0; --k)
+    if (piv[k] != k)
+      for (int i = 0; i < n; ++i) std::swap(A[i + static_cast<std::ptrdiff_t>(k) * lda],
+                                            A[i + static_cast<std::ptrdiff_t>(piv[k]) * lda]);
+  return n == 0 || pivot_range_ok(mx, mn);
+}
+
+bool gauss_jordan_inverse_complex(int n, double* Ar, double* Ai, int lda, int* piv, double* colr,
+                                  double* coli) {
+  double mx = 0.0, mn = INFINITY;
+  for (int k = 0; k < n; ++k) {
+    const std::ptrdiff_t ok = static_cast<std::ptrdiff_t>(k) * lda;
+    double* __restrict ckr = Ar + ok;
+    double* __restrict cki = Ai + ok;
+    int p = k;
+    double best = std::hypot(ckr[k], cki[k]);
+    for (int i = k + 1; i < n; ++i) {
+      const double a = std::hypot(ckr[i], cki[i]);
+      if (a > best) best = a, p = i;
+    }
+    if (!std::isfinite(best) || best == 0.0) return false;
+    mx = std::max(mx, best);
+    mn = std::min(mn, best);
+    piv[k] = p;
+    if (p != k)
+      for (int j = 0; j < n; ++j) {
+        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(j) * lda;
+        std::swap(Ar[k + o], Ar[p + o]);
+        std::swap(Ai[k + o], Ai[p + o]);
+      }
+    // d = 1 / (pr + i pi)
+    const double pr = ckr[k], pi = cki[k], q = pr * pr + pi * pi;
+    const double dr = pr / q, di = -pi / q;
+    double* __restrict cr = colr;
+    double* __restrict ci = coli;
+    for (int i = 0; i < n; ++i) cr[i] = ckr[i], ci[i] = cki[i];
+    cr[k] = ci[k] = 0.0;
+    for (int j = 0; j < n; ++j) {
+      if (j == k) continue;
+      const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(j) * lda;
+      double* __restrict cjr = Ar + o;
+      double* __restrict cji = Ai + o;
+      const double ar = cjr[k] * dr - cji[k] * di, ai = cjr[k] * di + cji[k] * dr;
+      for (int i = 0; i < n; ++i) {
+        cjr[i] -= cr[i] * ar - ci[i] * ai;
+        cji[i] -= cr[i] * ai + ci[i] * ar;
+      }
+      cjr[k] = ar;
+      cji[k] = ai;
+    }
+    for (int i = 0; i < n; ++i) {
+      ckr[i] = -(cr[i] * dr - ci[i] * di);
+      cki[i] = -(cr[i] * di + ci[i] * dr);
+    }
+    ckr[k] = dr;
+    cki[k] = di;
+  }
+  for (int k = n - 1; k >= 0; --k)
+    if (piv[k] != k)
+      for (int i = 0; i < n; ++i) {
+        std::swap(Ar[i + static_cast<std::ptrdiff_t>(k) * lda],
+                  Ar[i + static_cast<std::ptrdiff_t>(piv[k]) * lda]);
+        std::swap(Ai[i + static_cast<std::ptrdiff_t>(k) * lda],
+                  Ai[i + static_cast<std::ptrdiff_t>(piv[k]) * lda]);
+      }
+  return n == 0 || pivot_range_ok(mx, mn);
 }
 
 void CollocationIntegrator::stage_state(const double* xprev, const double* Kj, int r) {

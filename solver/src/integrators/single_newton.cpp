@@ -6,6 +6,8 @@
 //   y = (W (x) I) y^,
 // i.e. one LU of the nk x nk matrix g H + J and S sequential solves.
 // S = 1: A~ = A (1x1), so the scheme is the exact Newton matrix of step 1.
+#include <vector>
+
 #include "collocation_integrator.hpp"
 
 namespace liftmpc::detail {
@@ -20,11 +22,10 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
     g_ = sn_.gamma / h_;
     Pt_ = (g_ * (Mat::Identity(S_, S_) - sn_.E) * sn_.Winv).transpose();
     Wt_ = sn_.W.transpose();
-    slu_ = Eigen::PartialPivLU<Mat>(nk_);
-    Ms_.setZero(nk_, nk_);
     Minv_.setZero(nk_, nk_);
-    MinvHg_.setZero(nk_, nk_);
-    I_.setIdentity(nk_, nk_);
+    MinvFx_.setZero(nk_, nx_);
+    piv_.assign(static_cast<std::size_t>(nk_), 0);
+    col_.setZero(nk_);
     rhat_.setZero(n_ * (1 + nw_));
     y_.setZero(n_ * (1 + nw_));
     acc_.setZero(nk_, 1 + nw_);
@@ -34,16 +35,14 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
   int jacobian_stages_step1() const override { return 1; }  // H(0), Fx(0)
 
   bool factorize_approx() override {
-    // One LU of g H + J (nk x nk), turned into its explicit inverse: applying a
-    // 21 x 21 inverse is one matrix product per stage, much faster than the
-    // triangular solves with 22 right-hand sides it replaces (same flop count).
-    Ms_ = g_ * H(0);
-    Ms_.leftCols(nx_) += Fx(0);
-    slu_.compute(Ms_);
-    if (!pivots_ok(slu_)) return false;
-    Minv_.noalias() = slu_.solve(I_);  // (inverse() would allocate)
-    MinvHg_.noalias() = Minv_ * H(0);
-    MinvHg_ *= g_;
+    // The explicit inverse of g H + J (nk x nk) by Gauss-Jordan (same pivots
+    // as LU with partial pivoting): applying it is one matrix product per
+    // stage, much faster than triangular solves with 1 + nw right-hand sides.
+    Minv_ = g_ * H(0);
+    Minv_.leftCols(nx_) += Fx(0);
+    if (!gauss_jordan_inverse(nk_, Minv_.data(), nk_, piv_.data(), col_.data())) return false;
+    // The E coupling needs M^-1 g H = M^-1 (M - J) = I - [M^-1 Fx, 0]: only nx columns.
+    MinvFx_.noalias() = Minv_ * Fx(0);
     return true;
   }
 
@@ -53,13 +52,16 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
     Eigen::Map<Mat>(rhat_.data(), blk, S_).noalias() =
         Eigen::Map<const Mat>(rhsb_.data(), blk, S_) * Pt_;
     // y^_i = M^-1 r^_i + M^-1 g H sum_{l<i} E_il y^_l   (eq. 20, sequential)
+    //      = M^-1 r^_i + acc_i - [M^-1 Fx 0] acc_i,      acc_i = sum_{l<i} E_il y^_l.
     Eigen::Map<Mat>(y_.data(), nk_, (1 + nw_) * S_).noalias() =
         Minv_ * Eigen::Map<const Mat>(rhat_.data(), nk_, (1 + nw_) * S_);
     for (int i = 1; i < S_; ++i) {
       acc_ = sn_.E(i, 0) * Eigen::Map<const Mat>(y_.data(), nk_, 1 + nw_);
       for (int l = 1; l < i; ++l)
         acc_ += sn_.E(i, l) * Eigen::Map<const Mat>(y_.data() + l * blk, nk_, 1 + nw_);
-      Eigen::Map<Mat>(y_.data() + i * blk, nk_, 1 + nw_).noalias() += MinvHg_ * acc_;
+      auto yi = Eigen::Map<Mat>(y_.data() + i * blk, nk_, 1 + nw_);
+      yi += acc_;
+      yi.noalias() -= MinvFx_ * acc_.topRows(nx_);
     }
     // y = (W (x) I) y^
     Eigen::Map<Mat>(solb_.data(), blk, S_).noalias() =
@@ -71,8 +73,10 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
   double g_ = 0.0;
   Mat Pt_;  ///< (gamma/h (I - E) inv(W))^T
   Mat Wt_;  ///< W^T
-  Eigen::PartialPivLU<Mat> slu_;
-  Mat Ms_, Minv_, MinvHg_, I_;
+  Mat Minv_;    ///< (g H + J)^-1
+  Mat MinvFx_;  ///< (g H + J)^-1 Fx
+  std::vector<int> piv_;
+  Vec col_;
   Vec rhat_, y_;
   Mat acc_;
 };
