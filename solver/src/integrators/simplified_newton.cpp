@@ -6,7 +6,6 @@
 // i.e. one real nk x nk system (gamma/h H + J) per real eigenvalue and one
 // complex nk x nk system ((alpha + i beta)/h H + J) per complex pair.
 // The same transformed solves give K~ (12a) and K~^w (12b).
-#include <complex>
 #include <vector>
 
 #include "collocation_integrator.hpp"
@@ -22,42 +21,45 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     blocked_ = true;
     Tt_ = (tr_.Lambda * tr_.Vinv / h_).transpose();
     Vt_ = tr_.V.transpose();
-    for (const auto& b : tr_.blocks) {
-      if (b.complex) {
-        clu_.emplace_back(nk_);
-      } else {
-        rlu_.emplace_back(nk_);
-      }
-    }
-    Mr_.setZero(nk_, nk_);
-    Mc_.setZero(nk_, nk_);
+    int nr = 0, nc = 0;
+    for (const auto& b : tr_.blocks) (b.complex ? nc : nr)++;
+    Rinv_.assign(static_cast<std::size_t>(nr), Mat::Zero(nk_, nk_));
+    Cr_.assign(static_cast<std::size_t>(nc), Mat::Zero(nk_, nk_));
+    Ci_.assign(static_cast<std::size_t>(nc), Mat::Zero(nk_, nk_));
+    piv_.assign(static_cast<std::size_t>(nk_), 0);
+    colr_.setZero(nk_);
+    coli_.setZero(nk_);
     rhat_.setZero(n_ * (1 + nw_));
     y_.setZero(n_ * (1 + nw_));
-    crhs_.setZero(nk_, 1 + nw_);
-    csol_.setZero(nk_, 1 + nw_);
   }
 
  protected:
   int jacobian_stages_step1() const override { return 1; }  // H(0), Fx(0)
 
   bool factorize_approx() override {
-    // Real eigenvalue gamma: LU of gamma/h H + J (real). Pair alpha +- i beta:
-    // LU of (alpha + i beta)/h H + J in complex arithmetic (eq. 18 and the
-    // complex form of Hairer & Wanner).
+    // Real eigenvalue gamma: inverse of gamma/h H + J. Pair alpha +- i beta:
+    // inverse of (alpha + i beta)/h H + J in complex arithmetic (eq. 18 and the
+    // complex form of Hairer & Wanner), split real / imaginary storage. Both by
+    // Gauss-Jordan (pivots as LU with partial pivoting): applying an explicit
+    // inverse is a matrix product, much faster than Eigen's triangular solves
+    // at these sizes (and the Gauss-Jordan inverse is cheaper than LU + solve(I)).
     int ir = 0, ic = 0;
     for (const auto& b : tr_.blocks) {
       if (b.complex) {
-        Mc_.real() = (b.alpha / h_) * H(0);
-        Mc_.real().leftCols(nx_) += Fx(0);
-        Mc_.imag() = (b.beta / h_) * H(0);
-        clu_[ic].compute(Mc_);
-        if (!pivots_ok(clu_[ic])) return false;
+        Mat& R = Cr_[ic];
+        Mat& I = Ci_[ic];
+        R = (b.alpha / h_) * H(0);
+        R.leftCols(nx_) += Fx(0);
+        I = (b.beta / h_) * H(0);
+        if (!gauss_jordan_inverse_complex(nk_, R.data(), I.data(), nk_, piv_.data(),
+                                          colr_.data(), coli_.data()))
+          return false;
         ++ic;
       } else {
-        Mr_ = (b.alpha / h_) * H(0);
-        Mr_.leftCols(nx_) += Fx(0);
-        rlu_[ir].compute(Mr_);
-        if (!pivots_ok(rlu_[ir])) return false;
+        Mat& R = Rinv_[ir];
+        R = (b.alpha / h_) * H(0);
+        R.leftCols(nx_) += Fx(0);
+        if (!gauss_jordan_inverse(nk_, R.data(), nk_, piv_.data(), colr_.data())) return false;
         ++ir;
       }
     }
@@ -74,15 +76,19 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     for (const auto& b : tr_.blocks) {
       const Eigen::Index o = b.index * blk;
       if (b.complex) {
-        // ((alpha + i beta)/h H + J)(y_i + i y_i+1) = r^_i + i r^_i+1, complex LU.
-        crhs_.real() = Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
-        crhs_.imag() = Eigen::Map<const Mat>(rhat_.data() + o + blk, nk_, m);
-        csol_.noalias() = clu_[ic++].solve(crhs_);
-        Eigen::Map<Mat>(y_.data() + o, nk_, m) = csol_.real();
-        Eigen::Map<Mat>(y_.data() + o + blk, nk_, m) = csol_.imag();
+        // y_i + i y_i+1 = (Cr + i Ci)(r^_i + i r^_i+1)
+        const auto rr = Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
+        const auto ri = Eigen::Map<const Mat>(rhat_.data() + o + blk, nk_, m);
+        auto yr = Eigen::Map<Mat>(y_.data() + o, nk_, m);
+        auto yi = Eigen::Map<Mat>(y_.data() + o + blk, nk_, m);
+        yr.noalias() = Cr_[ic] * rr;
+        yr.noalias() -= Ci_[ic] * ri;
+        yi.noalias() = Cr_[ic] * ri;
+        yi.noalias() += Ci_[ic] * rr;
+        ++ic;
       } else {
         Eigen::Map<Mat>(y_.data() + o, nk_, m).noalias() =
-            rlu_[ir++].solve(Eigen::Map<const Mat>(rhat_.data() + o, nk_, m));
+            Rinv_[ir++] * Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
       }
     }
     // y = (V (x) I) y^
@@ -94,10 +100,10 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   SimplifiedNewtonTransform tr_;
   Mat Tt_;  ///< (Lambda inv(V) / h)^T
   Mat Vt_;  ///< V^T
-  std::vector<Eigen::PartialPivLU<Mat>> rlu_;
-  std::vector<Eigen::PartialPivLU<Eigen::MatrixXcd>> clu_;
-  Mat Mr_;
-  Eigen::MatrixXcd Mc_, crhs_, csol_;
+  std::vector<Mat> Rinv_;       ///< (gamma/h H + J)^-1 per real eigenvalue
+  std::vector<Mat> Cr_, Ci_;    ///< ((alpha + i beta)/h H + J)^-1 per complex pair
+  std::vector<int> piv_;
+  Vec colr_, coli_;
   Vec rhat_, y_;
 };
 
