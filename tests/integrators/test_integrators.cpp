@@ -617,6 +617,58 @@ TEST(IntegratorBadInput, SingularNewtonMatrixIsReported) {
   }
 }
 
+/// x1' = lambda x1, x2' = -x2: linear, so Gauss collocation gives the (S, S)
+/// Pade approximant R(lambda h) of exp exactly.
+struct LinearPair {
+  static ModelInfo make_info(const double*) {
+    ModelInfo i;
+    i.name = "linear_pair";
+    i.nx = 2;
+    i.nz = 0;
+    i.nu = 1;
+    i.parameters = {ParameterInfo{"lambda", 0.0, ParameterKind::PHYSICAL, "x1' = lambda x1"}};
+    return i;
+  }
+  explicit LinearPair(const double* p) : lambda(p[0]) {}
+  double lambda;
+  template <class T, class P>
+  void residual(const T* xd, const T* x, const T*, const T* u, const P*, T* f) const {
+    f[0] = xd[0] - lambda * x[0] - 0.0 * u[0];
+    f[1] = xd[1] + x[1];
+  }
+};
+TEST(IntegratorExactNewton, SingularDiagonalBlockFallsBackToPivotedLu) {
+  // S = 2, Ts = 1, lambda = 1 / a_11 = 4: the first diagonal block of the
+  // collocation matrix (1 - h a_11 lambda in the x1 row) is singular, the
+  // whole matrix is not (R(4) = (1 + 2 + 16/12) / (1 - 2 + 16/12) = 13). The
+  // block LU must detect the zero pivot and use the pivoted LU instead.
+  const double Ts = 1.0;
+  CollocationTableau tab;
+  std::string err;
+  ASSERT_TRUE(gauss_legendre_tableau(2, &tab, &err)) << err;
+  const double lambda = 1.0 / (Ts * tab.A(0, 0));
+  const double z = lambda * Ts;
+  const double R = (1 + z / 2 + z * z / 12) / (1 - z / 2 + z * z / 12);
+  EXPECT_NEAR(R, 13.0, 1e-9);
+  ModelAdapter<LinearPair> m({lambda});
+  for (auto sc : {IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED,
+                  IntegratorScheme::INEXACT_REUSE}) {
+    auto in = make(m, sc, 2, 1, Ts, 3);
+    ASSERT_TRUE(in);
+    auto mem = in->make_memory();
+    const double x[2] = {0.7, 1.0}, u[1] = {0.0};
+    double phi[2], d[6];
+    for (int it = 0; it < 3; ++it) {
+      const auto r = in->integrate(x, u, nullptr, mem, phi, d);
+      ASSERT_TRUE(r.ok()) << to_string(sc) << ": " << r.message;
+    }
+    EXPECT_NEAR(phi[0], R * x[0], 1e-9 * R) << to_string(sc);
+    EXPECT_NEAR(d[0], R, 1e-9 * R) << to_string(sc);  // dphi1/dx1
+    const double z2 = -Ts, R2 = (1 + z2 / 2 + z2 * z2 / 12) / (1 - z2 / 2 + z2 * z2 / 12);
+    EXPECT_NEAR(phi[1], R2 * x[1], 1e-12) << to_string(sc);
+  }
+}
+
 TEST(IntegratorAllocation, IntegrateAndLiftDoNotAllocate) {
   auto m = delta_robot();
   ASSERT_TRUE(m);

@@ -18,6 +18,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "liftmpc/collocation.hpp"
 #include "liftmpc/integrator.hpp"
@@ -90,8 +91,14 @@ class CollocationIntegrator : public Integrator {
 
   /// D_ = dg^j/dK^j (eq. 14) from the current stage Jacobians.
   void assemble_exact();
-  /// LU of D_ into lu_; false if a pivot is zero.
+  /// Factorizes D_ (overwritten); false if a pivot is zero. Block LU over the
+  /// S x S stage blocks (nk x nk) with Gauss-Jordan inverses (partial pivoting
+  /// inside) of the diagonal Schur-complement blocks, all updates as small GEMMs;
+  /// if a diagonal block has a zero pivot, D_ is re-assembled and factorized by
+  /// Eigen's PartialPivLU (pivoting across blocks) instead.
   bool factorize_exact();
+  /// x = D^{-1} b for m columns (column-major, leading dimensions ldb / ldx; x may be b).
+  void solve_exact(const double* b, int ldb, double* x, int ldx, int m);
 
   int S_, Ns_, nx_, nz_, nu_, nk_, nw_, n_, nc_;
   double h_;
@@ -104,7 +111,12 @@ class CollocationIntegrator : public Integrator {
   Vec f_;        ///< S nk residuals of the current step
   Vec xs_;       ///< nx stage state
   Mat D_;        ///< S nk x S nk
-  Eigen::PartialPivLU<Mat> lu_;
+  Eigen::PartialPivLU<Mat> lu_;  ///< fallback factorization (use_lu_)
+  bool use_lu_ = false;
+  std::vector<Mat> Dinv_;        ///< inverses of the diagonal blocks of the block LU
+  std::vector<int> piv_;         ///< Gauss-Jordan scratch
+  Vec col_, col2_;               ///< Gauss-Jordan scratch
+  Mat tmp_;                      ///< nk x (1 + nw)
   Vec xprev_;    ///< x^{j-1}
   Mat Xw_;       ///< nx x nw: d x^{j-1} / dw
   Mat rhs_;      ///< S nk x (1 + nw)

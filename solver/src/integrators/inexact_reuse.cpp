@@ -17,7 +17,7 @@ class InexactReuseIntegrator final : public LiftedIntegrator {
     assemble_exact();
     return factorize_exact();
   }
-  void solve_approx() override { sol_.noalias() = lu_.solve(rhs_); }
+  void solve_approx() override { solve_exact(rhs_.data(), n_, sol_.data(), n_, 1 + nw_); }
 };
 
 }  // namespace

@@ -119,6 +119,11 @@ CollocationIntegrator::CollocationIntegrator(const Model& model, const Integrato
   xs_.setZero(nx_);
   D_.setZero(n_, n_);
   lu_ = Eigen::PartialPivLU<Mat>(n_);
+  Dinv_.assign(static_cast<std::size_t>(S_), Mat::Zero(nk_, nk_));
+  piv_.assign(static_cast<std::size_t>(nk_), 0);
+  col_.setZero(nk_);
+  col2_.setZero(nk_);
+  tmp_.setZero(nk_, 1 + nw_);
   xprev_.setZero(nx_);
   Xw_.setZero(nx_, nw_);
   rhs_.setZero(n_, 1 + nw_);
@@ -302,8 +307,57 @@ void CollocationIntegrator::assemble_exact() {
 }
 
 bool CollocationIntegrator::factorize_exact() {
+  // Right-looking block LU without pivoting across the stage blocks: for the
+  // collocation matrix (eq. 14) the diagonal blocks H_r + h a_rr [Fx_r 0] and
+  // their Schur complements are the well-conditioned ones (I (x) H as h -> 0).
+  // Speed (84 x 84, delta robot S = 4, one run): ~2x faster than PartialPivLU
+  // for the factorization and its solves (Eigen's dynamic-size LU / TRSM are
+  // slow at these sizes, the 21 x 21 GEMMs are fast).
+  use_lu_ = false;
+  bool ok = true;
+  for (int k = 0; k < S_ && ok; ++k) {
+    Mat& Dk = Dinv_[k];
+    Dk = D_.block(k * nk_, k * nk_, nk_, nk_);
+    ok = gauss_jordan_inverse(nk_, Dk.data(), nk_, piv_.data(), col_.data());
+    if (!ok) break;
+    for (int i = k + 1; i < S_; ++i) {
+      auto Lik = D_.block(i * nk_, k * nk_, nk_, nk_);
+      tmp_.leftCols(nk_) = Lik;
+      Lik.noalias() = tmp_.leftCols(nk_) * Dk;
+      for (int j = k + 1; j < S_; ++j)
+        D_.block(i * nk_, j * nk_, nk_, nk_).noalias() -= Lik * D_.block(k * nk_, j * nk_, nk_, nk_);
+    }
+  }
+  if (ok) return true;
+  assemble_exact();
+  use_lu_ = true;
   lu_.compute(D_);
   return pivots_ok(lu_);
+}
+
+void CollocationIntegrator::solve_exact(const double* b, int ldb, double* x, int ldx, int m) {
+  using CMapS = Eigen::Map<const Mat, 0, Eigen::OuterStride<>>;
+  using MapS = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
+  MapS X(x, n_, m, Eigen::OuterStride<>(ldx));
+  if (use_lu_) {
+    X = lu_.solve(CMapS(b, n_, m, Eigen::OuterStride<>(ldb)));
+    return;
+  }
+  if (x != b) X = CMapS(b, n_, m, Eigen::OuterStride<>(ldb));
+  // Forward: X_i -= L_ik X_k (unit block lower triangle).
+  for (int k = 0; k < S_; ++k)
+    for (int i = k + 1; i < S_; ++i)
+      X.middleRows(i * nk_, nk_).noalias() -=
+          D_.block(i * nk_, k * nk_, nk_, nk_) * X.middleRows(k * nk_, nk_);
+  // Backward: X_k = inv(U_kk) (X_k - sum_{j>k} U_kj X_j).
+  for (int k = S_ - 1; k >= 0; --k) {
+    auto Xk = X.middleRows(k * nk_, nk_);
+    for (int j = k + 1; j < S_; ++j)
+      Xk.noalias() -= D_.block(k * nk_, j * nk_, nk_, nk_) * X.middleRows(j * nk_, nk_);
+    auto T = tmp_.leftCols(m);
+    T = Xk;
+    Xk.noalias() = Dinv_[k] * T;
+  }
 }
 
 IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, const double* p,
@@ -368,7 +422,7 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
         mem.initialized = false;
         return {IntegratorStatus::SINGULAR_MATRIX, "collocation Newton matrix: zero pivot"};
       }
-      sol_.noalias() = lu_.solve(rhs_);
+      solve_exact(rhs_.data(), n_, sol_.data(), n_, 1 + nw_);
     } else {
       if (j == 0 && !factorize_approx()) {
         mem.initialized = false;

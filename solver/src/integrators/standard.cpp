@@ -40,7 +40,7 @@ class StandardIntegrator final : public CollocationIntegrator {
         } else {
           eval_stages(xprev_.data(), Kj, u, p, false);
         }
-        delta_.noalias() = lu_.solve(f_);
+        solve_exact(f_.data(), n_, delta_.data(), n_, 1);
         K -= delta_;
       }
       // Fresh Jacobian at K^[L] for eq. (8).
@@ -52,7 +52,7 @@ class StandardIntegrator final : public CollocationIntegrator {
         R.noalias() = Fx(r) * Xw_;
         if (nu_ > 0) R.rightCols(nu_) += Fu(r);
       }
-      Kw_.noalias() = lu_.solve(rhs_.rightCols(nw_));
+      solve_exact(rhs_.data() + n_, n_, Kw_.data(), n_, nw_);
       for (int r = 0; r < S_; ++r) {
         xprev_.noalias() += hb_[r] * K.segment(r * nk_, nx_);
         Xw_.noalias() -= hb_[r] * Kw_.middleRows(r * nk_, nx_);
