@@ -292,16 +292,31 @@ void CollocationIntegrator::eval_stages(const double* xprev, const double* Kj, c
 }
 
 void CollocationIntegrator::assemble_exact() {
+  // Block (r, s) = delta_rs H_r + h a_rs [Fx_r 0], written column by column
+  // (plain loops over the nk rows: the Eigen block expressions were ~9 % of
+  // EXACT_LIFTED's time at nk = 21).
+  const std::ptrdiff_t ld = n_;
   for (int r = 0; r < S_; ++r) {
+    const double* Hr = jac_.data() + static_cast<std::ptrdiff_t>(r) * nc_ * nk_;
+    const double* Fxr = Hr + static_cast<std::ptrdiff_t>(nk_) * nk_;
     for (int s = 0; s < S_; ++s) {
-      auto B = D_.block(r * nk_, s * nk_, nk_, nk_);
-      if (r == s) {
-        B = H(r);
-      } else {
-        B.rightCols(nz_).setZero();
-        B.leftCols(nx_).setZero();
+      double* B = D_.data() + static_cast<std::ptrdiff_t>(s) * nk_ * ld + r * nk_;
+      const double a = hA_(r, s);
+      for (int c = 0; c < nk_; ++c) {
+        double* __restrict col = B + c * ld;
+        const double* h = Hr + static_cast<std::ptrdiff_t>(c) * nk_;
+        const double* fx = Fxr + static_cast<std::ptrdiff_t>(c) * nk_;
+        if (c < nx_) {
+          if (r == s)
+            for (int i = 0; i < nk_; ++i) col[i] = h[i] + a * fx[i];
+          else
+            for (int i = 0; i < nk_; ++i) col[i] = a * fx[i];
+        } else if (r == s) {
+          for (int i = 0; i < nk_; ++i) col[i] = h[i];
+        } else {
+          for (int i = 0; i < nk_; ++i) col[i] = 0.0;
+        }
       }
-      B.leftCols(nx_) += hA_(r, s) * Fx(r);
     }
   }
 }
