@@ -7,7 +7,9 @@
 // preparation's worth) with a small lifting step dw before each call, as in
 // RTI; the table gives the median and minimum over repetitions, per interval,
 // with the paper's Table 1 operation count and the GFLOP/s it implies. The
-// model Jacobian alone (S Ns residual_jacobian calls) is timed for reference.
+// model Jacobian alone (S Ns residual_jacobian calls) and the directional
+// derivatives alone (S Ns residual_directional calls, 1 + nw directions) are
+// timed for reference.
 #include <time.h>
 
 #include <cstdio>
@@ -88,7 +90,7 @@ int liftmpc_bench_integrators(int argc, char** argv) {
   struct Row {
     std::string scheme;
     int S, Ns;
-    double median_us, min_us, cpu_us, flops, gflops, rti20_us, model_us;
+    double median_us, min_us, cpu_us, flops, gflops, rti20_us, model_us, dir_us;
   };
   std::vector<Row> rows;
   const IntegratorScheme schemes[] = {
@@ -109,6 +111,25 @@ int liftmpc_bench_integrators(int argc, char** argv) {
         t.push_back((bench::now_us() - t0) / N);
       }
       model_us = bench::summarize(t).median;
+    }
+    // Directional derivatives alone (the inexact schemes' eq. 12b): S Ns calls
+    // of residual_directional with 1 + nw directions per interval.
+    double dir_us = 0;
+    {
+      auto ws = model->make_workspace();
+      const int nz = model->nz(), nd = 1 + nx + nu;
+      std::vector<double> xd(nx, 0.01), z(nz, 0.1), f(model->nk()), df(model->nk() * nd);
+      std::vector<double> sk(nx * nd, 0.3), sx(nx * nd, -0.2), sz(nz * nd, 0.1), su(nu * nd, 0.0);
+      std::vector<double> t;
+      for (int r = 0; r < std::max(reps / 4, 50); ++r) {
+        const double t0 = bench::now_us();
+        for (int k = 0; k < N * S * Ns; ++k)
+          model->residual_directional(xd.data(), x.data(), z.data(), u.data(),
+                                      model->parameters().data(), nd, sk.data(), sx.data(),
+                                      sz.data(), su.data(), f.data(), df.data(), *ws);
+        t.push_back((bench::now_us() - t0) / N);
+      }
+      dir_us = bench::summarize(t).median;
     }
     for (auto sc : schemes) {
       if (!only.empty() && only != to_string(sc)) continue;
@@ -148,7 +169,7 @@ int liftmpc_bench_integrators(int argc, char** argv) {
       const auto sm = bench::summarize(t);
       const double cpu = bench::summarize(tc).median;
       Row row{to_string(sc), S, Ns, sm.median, sm.min, cpu, in->table1_flops(),
-              in->table1_flops() / (sm.median * 1e3), sm.median * N, model_us};
+              in->table1_flops() / (sm.median * 1e3), sm.median * N, model_us, dir_us};
       rows.push_back(row);
     }
   }
@@ -161,9 +182,10 @@ int liftmpc_bench_integrators(int argc, char** argv) {
       const auto& r = rows[i];
       std::printf("    {\"scheme\": \"%s\", \"S\": %d, \"Ns\": %d, \"median_us\": %.3f, "
                   "\"min_us\": %.3f, \"cpu_median_us\": %.3f, \"table1_flops\": %.0f, \"gflops\": %.3f, "
-                  "\"per_20_intervals_us\": %.1f, \"model_jacobians_us\": %.3f}%s\n",
+                  "\"per_20_intervals_us\": %.1f, \"model_jacobians_us\": %.3f, "
+                  "\"model_directional_us\": %.3f}%s\n",
                   r.scheme.c_str(), r.S, r.Ns, r.median_us, r.min_us, r.cpu_us, r.flops, r.gflops,
-                  r.rti20_us, r.model_us, i + 1 < rows.size() ? "," : "");
+                  r.rti20_us, r.model_us, r.dir_us, i + 1 < rows.size() ? "," : "");
     }
     std::printf("  ]\n}\n");
     return 0;
@@ -171,11 +193,11 @@ int liftmpc_bench_integrators(int argc, char** argv) {
   std::printf("Integrators on the delta robot (nx=18, nz=3, nu=3), Ts = 0.02, %d reps x %d intervals\n",
               reps, N);
   std::printf("machine: %s\n\n", machine.c_str());
-  std::printf("| S, Ns | scheme | median us/interval | min us | CPU median us | x20 intervals us | Table 1 flops | GFLOP/s (Table 1 / median) | model Jacobians us |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::printf("| S, Ns | scheme | median us/interval | min us | CPU median us | x20 intervals us | Table 1 flops | GFLOP/s (Table 1 / median) | model Jacobians us | model directional us |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
   for (const auto& r : rows)
-    std::printf("| %d, %d | %-10s | %8.2f | %8.2f | %8.2f | %8.1f | %10.0f | %6.2f | %6.2f |\n", r.S,
-                r.Ns, r.scheme.c_str(), r.median_us, r.min_us, r.cpu_us, r.rti20_us, r.flops,
-                r.gflops, r.model_us);
+    std::printf("| %d, %d | %-10s | %8.2f | %8.2f | %8.2f | %8.1f | %10.0f | %6.2f | %6.2f | %6.2f |\n",
+                r.S, r.Ns, r.scheme.c_str(), r.median_us, r.min_us, r.cpu_us, r.rti20_us, r.flops,
+                r.gflops, r.model_us, r.dir_us);
   return 0;
 }
