@@ -39,16 +39,6 @@ Transport parse_transport(const std::string& name) {
   throw std::invalid_argument("transport: unknown value '" + name + "' (expected both, shm, udp or profile)");
 }
 
-const char* to_string(Transport t) {
-  switch (t) {
-    case Transport::BOTH: return "both";
-    case Transport::SHM: return "shm";
-    case Transport::UDP: return "udp";
-    case Transport::CONFIGURED: return "profile";
-  }
-  return "unknown";
-}
-
 namespace {
 
 dds::Transport to_dds(Transport t) {
@@ -60,6 +50,13 @@ dds::Transport to_dds(Transport t) {
   }
   return dds::Transport::BOTH;
 }
+
+}  // namespace
+
+/// The names are the participant helper's (one spelling for the CLI, the service and the client).
+const char* to_string(Transport t) { return dds::to_string(to_dds(t)); }
+
+namespace {
 
 /// Wall-clock time as Fast DDS stamps samples (source_timestamp), in ns.
 int64_t dds_now_ns() {
