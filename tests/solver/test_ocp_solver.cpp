@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "alloc_counter.hpp"
+#include "liftmpc/closed_loop.hpp"
 #include "liftmpc/integrator.hpp"
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
@@ -97,6 +98,18 @@ TEST(OcpSolver, FeedbackAndPrepareDoNotAllocate) {
   test::AllocationCounter counter;
   for (int i = 0; i < 5; ++i) {
     solver->feedback(x0, sol);
+    solver->prepare();
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  // The service's path: an estimate carrying references and parameters (the
+  // same values each sample, so no re-preparation).
+  StateEstimate est = delta_robot_estimate(def, def.x_init, {0.05, 0.05, -0.55}, 1);
+  solver->feedback(est, sol);
+  solver->prepare();
+  counter.reset();
+  for (int i = 0; i < 5; ++i) {
+    est.sequence = 2 + i;
+    solver->feedback(est, sol);
     solver->prepare();
   }
   EXPECT_EQ(counter.count(), 0u);
