@@ -105,18 +105,6 @@ bool to_int(const Args& a, const std::string& k, long long* v, std::string* err)
   return true;
 }
 
-bool read_file(const std::string& path, std::string* text, std::string* err) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    *err = path + ": cannot open file";
-    return false;
-  }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  *text = ss.str();
-  return true;
-}
-
 bool write_file(const std::string& path, const std::string& text, std::string* err) {
   std::ofstream f(path, std::ios::binary);
   if (!f || !(f << text)) {
@@ -156,7 +144,7 @@ int cmd_simulate(int argc, char** argv) {
   o.seed = static_cast<uint64_t>(seed);
   std::string text;
   liftmpc::fit::ParameterSet ps;
-  if (!read_file(a.kv["--params"], &text, &err) || !liftmpc::fit::parse_parameter_json(text, a.kv["--params"], &ps, &err)) {
+  if (!liftmpc::read_text_file(a.kv["--params"], &text, &err) || !liftmpc::fit::parse_parameter_json(text, a.kv["--params"], &ps, &err)) {
     std::cerr << "liftmpc-fit simulate: " << err << "\n";
     return 2;
   }
@@ -202,7 +190,7 @@ int cmd_identify(int argc, char** argv) {
   if (a.has("--init")) {
     std::string text;
     liftmpc::fit::ParameterSet ps;
-    if (!read_file(a.kv["--init"], &text, &err) || !liftmpc::fit::parse_parameter_json(text, a.kv["--init"], &ps, &err)) {
+    if (!liftmpc::read_text_file(a.kv["--init"], &text, &err) || !liftmpc::fit::parse_parameter_json(text, a.kv["--init"], &ps, &err)) {
       std::cerr << "liftmpc-fit identify: " << err << "\n";
       return 2;
     }
@@ -257,7 +245,7 @@ int cmd_verify(int argc, char** argv) {
   liftmpc::OcpDefinition def;
   if (a.has("--ocp")) {
     std::string text;
-    if (!read_file(a.kv["--ocp"], &text, &err) || !liftmpc::fit::parse_ocp_json(text, a.kv["--ocp"], &def, &err)) {
+    if (!liftmpc::read_text_file(a.kv["--ocp"], &text, &err) || !liftmpc::fit::parse_ocp_json(text, a.kv["--ocp"], &def, &err)) {
       std::cerr << "liftmpc-fit verify: " << err << "\n";
       return 2;
     }

@@ -112,7 +112,6 @@ struct OcpSolver::Impl {
   MatrixXd Ac;                 // mqp x nqp
   std::vector<ConstraintRow> rows;
   MatrixXd Dx, Du;             // nd x nx, nd x nu
-  std::vector<int> ubx_idx;    // bounded control components (for box)
   VectorXd lbu, ubu;           // nu (inf where not bounded)
 
   // Feedback workspace.
