@@ -226,3 +226,108 @@ TEST(OcpSolver, InfeasibleQpIsReportedAndTheIterateKept) {
   EXPECT_EQ(solver->feedback(Eigen::Map<const Eigen::VectorXd>(x0.data(), 18), sol), SolveStatus::QP_INFEASIBLE);
   EXPECT_EQ((solver->X() - X_before).cwiseAbs().maxCoeff(), 0.0);
 }
+
+namespace {
+
+/// A few RTI samples of the delta robot from a perturbed start; the solutions.
+std::vector<RtiSolution> run_rti(const OcpDefinition& def, const ExecutionOptions& exec, int samples) {
+  std::string err;
+  auto solver = OcpSolver::create(def, exec, &err);
+  EXPECT_TRUE(solver) << err;
+  std::vector<RtiSolution> out;
+  if (!solver) return out;
+  Eigen::VectorXd x0 = Eigen::Map<const Eigen::VectorXd>(def.x_init.data(), static_cast<Eigen::Index>(def.x_init.size()));
+  for (int i = 0; i < samples; ++i) {
+    RtiSolution sol = solver->make_solution();
+    x0(3) += 0.002;  // a moving estimate
+    solver->feedback(x0, sol);
+    solver->prepare();
+    out.push_back(sol);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(OcpSolver, PreparationThreadsGiveBitIdenticalResults) {
+  for (IntegratorScheme scheme : {IntegratorScheme::SINGLE_NEWTON, IntegratorScheme::EXACT_LIFTED}) {
+    OcpDefinition def = problems::delta_robot(scheme, 4, 1, {0.05, 0.05, -0.55});
+    ExecutionOptions serial;
+    const std::vector<RtiSolution> ref = run_rti(def, serial, 6);
+    for (int threads : {2, 3}) {
+      ExecutionOptions par;
+      par.threads = threads;
+      const std::vector<RtiSolution> got = run_rti(def, par, 6);
+      ASSERT_EQ(got.size(), ref.size());
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        EXPECT_EQ(got[i].status, ref[i].status);
+        EXPECT_TRUE(got[i].U == ref[i].U) << "threads=" << threads << " sample " << i;  // bitwise
+        EXPECT_TRUE(got[i].X == ref[i].X) << "threads=" << threads << " sample " << i;
+        EXPECT_EQ(got[i].stats.cost, ref[i].stats.cost);
+        EXPECT_EQ(got[i].stats.kkt_residual, ref[i].stats.kkt_residual);
+      }
+    }
+  }
+}
+
+TEST(OcpSolver, ThreadsOptionIsValidatedAndReported) {
+  OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1);
+  std::string err;
+  ExecutionOptions e;
+  e.threads = 0;
+  EXPECT_FALSE(OcpSolver::create(def, e, &err));
+  EXPECT_NE(err.find("threads"), std::string::npos) << err;
+  e.threads = 2;
+  auto s = OcpSolver::create(def, e, &err);
+  ASSERT_TRUE(s) << err;
+  EXPECT_EQ(s->threads(), 2);
+}
+
+TEST(OcpSolver, MadeSolutionIsSizedAndFeedbackIntoItDoesNotAllocate) {
+  OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1, {0.05, 0.05, -0.55});
+  for (int threads : {1, 2}) {
+    ExecutionOptions e;
+    e.threads = threads;
+    std::string err;
+    auto solver = OcpSolver::create(def, e, &err);
+    ASSERT_TRUE(solver) << err;
+    RtiSolution sol = solver->make_solution();
+    EXPECT_EQ(sol.u0.size(), 3u);
+    EXPECT_EQ(sol.U.size(), static_cast<std::size_t>(def.N) * 3);
+    EXPECT_EQ(sol.X.size(), static_cast<std::size_t>(def.N + 1) * 18);
+    StateEstimate est = delta_robot_estimate(def, def.x_init, {0.05, 0.05, -0.55}, 1);
+    est.ocp_id = def.id;
+    solver->feedback(est, sol);  // the references change once: re-preparation
+    solver->prepare();
+    // The calling thread's allocations (with threads = 2 it runs half of the
+    // intervals itself; the helper runs the same code).
+    test::AllocationCounter counter;
+    for (int i = 0; i < 5; ++i) {
+      est.sequence = 2 + i;
+      solver->feedback(est, sol);
+      solver->prepare();
+    }
+    EXPECT_EQ(counter.count(), 0u) << "threads=" << threads;
+    EXPECT_EQ(sol.status, SolveStatus::SUCCESS) << sol.message;
+  }
+}
+
+TEST(OcpSolver, StageTermsAreTheCostThePreparationUsed) {
+  // One cost assembly: the verification access reproduces the stored
+  // Gauss-Newton terms (J' W J, J' W r) and the objective at the iterate.
+  OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1, {0.05, 0.05, -0.55});
+  std::string err;
+  auto solver = OcpSolver::create(def, &err);
+  ASSERT_TRUE(solver) << err;
+  solver->prepare(false);
+  double total = 0;
+  for (int k = 0; k <= def.N; ++k) {
+    const OcpSolver::StageTerms t = solver->stage_terms(k);
+    const Eigen::MatrixXd Q = t.J.transpose() * t.W * t.J;
+    const Eigen::VectorXd q = t.J.transpose() * t.W * t.r;
+    EXPECT_LE((Q - t.Q).lpNorm<Eigen::Infinity>(), 1e-9 * (1 + Q.lpNorm<Eigen::Infinity>())) << k;
+    EXPECT_LE((q - t.q).lpNorm<Eigen::Infinity>(), 1e-9 * (1 + q.lpNorm<Eigen::Infinity>())) << k;
+    total += 0.5 * t.r.dot(t.W * t.r);
+  }
+  EXPECT_NEAR(total, solver->cost(), 1e-10 * (1 + total));
+}

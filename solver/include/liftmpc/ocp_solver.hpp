@@ -1,5 +1,13 @@
-// The RTI solver: direct multiple shooting, generalized Gauss-Newton, full
-// condensing and a dense QP, with any of the five lifted integrators.
+// The RTI solver: direct multiple shooting, generalized Gauss-Newton, and
+// either full condensing + a dense QP (short horizons) or a Riccati-based
+// interior point method on the stage-wise QP (long horizons, linear in N),
+// with any of the five lifted integrators. Parts (solver/src/rti/):
+//   ocp_layout       sizes, options, the constraint rows
+//   stage_cost       the least-squares cost (one assembly for prepare and stage_terms)
+//   shooting_memory  iterate, lifted memories, linearization per interval
+//   qp_path          the QP interface; condensed_path.cpp, riccati_path.cpp
+//   prep_pool        threads for the preparation (ExecutionOptions::threads)
+//   solution_builder sizing and filling RtiSolution
 //
 // Usage (RTI):
 //   std::string err;
@@ -14,9 +22,10 @@
 // (each iteration a prepare + feedback without shift) and prepare() only shifts.
 //
 // Thread safety: one OcpSolver per thread (or serialize calls); distinct
-// solvers are independent. prepare() and feedback() do not allocate after
-// create() as long as the RtiSolution passed in keeps its vectors (the first
-// call sizes them).
+// solvers are independent (each owns its preparation threads, if any).
+// prepare() and feedback() do not allocate after create() when the
+// RtiSolution passed in comes from make_solution() (or keeps the vectors a
+// previous call sized).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,9 +38,31 @@ namespace liftmpc {
 
 class Model;
 
+/// Which QP path the RTI solver uses (docs/qp.md, docs/ocp.md).
+enum class QpSolverKind {
+  AUTO = 0,  ///< by the measured crossover: DENSE for short horizons, RICCATI for long ones
+  DENSE,     ///< full condensing + dense active set (warm started; O(N^2..N^3))
+  RICCATI,   ///< Riccati-based primal-dual interior point on the stage-wise QP (O(N))
+};
+const char* to_string(QpSolverKind k);
+
+/// How a solver runs (not part of the OCP's mathematics: results do not depend
+/// on it, up to the QP tolerance between the QP paths).
+struct ExecutionOptions {
+  QpSolverKind qp_solver = QpSolverKind::AUTO;
+  /// Threads for the preparation phase (integration + linearization per interval),
+  /// 1 = the calling thread only. Results are bit-identical for every value.
+  int threads = 1;
+};
+
+/// The horizon from which AUTO picks RICCATI, for (nx, nu) (measured: docs/qp.md).
+int riccati_crossover_N(int nx, int nu);
+
 class OcpSolver {
  public:
   static std::unique_ptr<OcpSolver> create(const OcpDefinition& def, std::string* error);
+  static std::unique_ptr<OcpSolver> create(const OcpDefinition& def, const ExecutionOptions& exec,
+                                           std::string* error);
   ~OcpSolver();
   OcpSolver(const OcpSolver&) = delete;
   OcpSolver& operator=(const OcpSolver&) = delete;
@@ -39,6 +70,13 @@ class OcpSolver {
   const OcpDefinition& definition() const;
   const OcpDimensions& dims() const;
   const Model& model() const;
+  /// The QP path in use (AUTO resolved) and the preparation threads.
+  QpSolverKind qp_solver() const;
+  int threads() const;
+
+  /// A solution with every buffer sized for this OCP (u0, U, X) and capacity
+  /// reserved for the id and messages: feedback() into it never allocates.
+  RtiSolution make_solution() const;
 
   /// Preparation phase. With `shift` (the default after a feedback) the
   /// trajectory and the lifted variables move one interval forward first.

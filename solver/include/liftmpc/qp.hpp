@@ -78,7 +78,8 @@ class DenseQpSolver {
   /// Human-readable reason for the last non-OPTIMAL status of set_hessian()/set_constraints()/solve(),
   /// naming the offending field ("H(3,2) is NaN", "lb(4) > ub(4)", ...); "" after success.
   const char* last_message() const;
-  /// Options can be changed between solves (e.g. the method); sizes cannot.
+  /// Options can be changed between solves (e.g. the method); sizes cannot. The interior
+  /// point workspace is allocated only when that method is selected (here or at construction).
   void set_options(const QpOptions& options);
   const QpOptions& options() const;
 

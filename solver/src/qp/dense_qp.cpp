@@ -39,7 +39,8 @@ struct DenseQpSolver::Impl {
   QpOptions options;
   qp_detail::QpData data;
   qp_detail::ActiveSetSolver as;
-  qp_detail::InteriorPointSolver ip;
+  qp_detail::InteriorPointSolver ip;  ///< sized only when the method is selected (ensure_method_workspace)
+  bool ip_sized = false;
   Eigen::VectorXd z, yb, yA, Hz, wm;
   char message[160] = {0};
 
@@ -48,6 +49,14 @@ struct DenseQpSolver::Impl {
     std::snprintf(message, sizeof(message), fmt, args...);
   }
   void ok() { message[0] = 0; }
+
+  /// The interior point workspace (O(n^2 + m n)) exists only once the method is selected.
+  void ensure_method_workspace() {
+    if (options.method == QpMethod::INTERIOR_POINT && !ip_sized) {
+      ip.resize(data.n, data.m);
+      ip_sized = true;
+    }
+  }
 
   void after_preparation() {
     if (options.warm_start && options.method == QpMethod::ACTIVE_SET) {
@@ -67,7 +76,7 @@ DenseQpSolver::DenseQpSolver(int n, int m, const QpOptions& options) : impl_(nul
   impl_->options = options;
   impl_->data.resize(n, m);
   impl_->as.resize(n, m);
-  impl_->ip.resize(n, m);
+  impl_->ensure_method_workspace();
   impl_->z.setZero(n);
   impl_->yb.setZero(n);
   impl_->yA.setZero(m);
@@ -88,6 +97,7 @@ const char* DenseQpSolver::last_message() const { return impl_->message; }
 const QpOptions& DenseQpSolver::options() const { return impl_->options; }
 void DenseQpSolver::set_options(const QpOptions& options) {
   impl_->options = options;
+  impl_->ensure_method_workspace();  // allocates when switching to the interior point method
   impl_->after_preparation();
 }
 
