@@ -26,6 +26,9 @@ if(NOT LIFTMPC_PORTABLE)
 endif()
 
 include(GNUInstallDirs)
+# install() rules without COMPONENT belong to the runtime package (binaries, share/).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
+include(cmake/version.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -43,7 +46,7 @@ if(LIFTMPC_BUILD_TESTS)
 endif()
 
 # Each folder owns one part; a folder without a CMakeLists.txt is skipped.
-set(_parts common models solver idl service client fit)
+set(_parts common models solver idl service client fit python)
 if(LIFTMPC_BUILD_BENCH)
   list(APPEND _parts bench)
 endif()
@@ -55,3 +58,15 @@ foreach(dir ${_parts})
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# ---------------------------------------------------------------------------
+# Version, SDK install rules, Debian package (docs/sdk.md, docs/packaging.md)
+# ---------------------------------------------------------------------------
+target_link_libraries(liftmpc_types INTERFACE liftmpc_version)
+foreach(t liftmpc-fit liftmpc-bench)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE liftmpc_version)
+  endif()
+endforeach()
+include(cmake/install.cmake)
+include(cmake/package.cmake)

@@ -1,5 +1,5 @@
-# liftmpc::client (consumer library of liftmpc-service), the liftmpc-client CLI,
-# and the install rules + package config (find_package(liftmpc) -> liftmpc::client).
+# liftmpc::client (consumer library of liftmpc-service) and the liftmpc-client CLI
+# (install rules and the package config: cmake/install.cmake).
 if(NOT LIFTMPC_BUILD_DDS)
   return()
 endif()
@@ -42,46 +42,10 @@ if(CLI11_FOUND AND TARGET liftmpc_json)
   if(_have_closed_loop)
     target_compile_definitions(liftmpc-client PRIVATE LIFTMPC_CLIENT_CLOSED_LOOP=1)
   endif()
-  install(TARGETS liftmpc-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT liftmpc_client)
+  install(TARGETS liftmpc-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 else()
   message(STATUS "liftmpc-client: CLI disabled (needs CLI11 and liftmpc_json)")
 endif()
 
-# --- install + package config ----------------------------------------------------
-# Component liftmpc_client: the library, what it links (liftmpc_dds, liftmpc_types),
-# the public headers, the CLI and the package config.
-include(CMakePackageConfigHelpers)
-set(_cfg_dir ${CMAKE_INSTALL_LIBDIR}/cmake/liftmpc)
-set_target_properties(liftmpc_types PROPERTIES EXPORT_NAME types)
-set_target_properties(liftmpc_dds PROPERTIES EXPORT_NAME dds)
-# liftmpc_dds (idl/) names its include folders as plain build-tree paths; an
-# exported target may only carry them as BUILD_INTERFACE entries. Consumers of
-# the installed package never include the DDS headers (client.hpp hides them),
-# so the installed liftmpc::dds needs no include folder at all.
-foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-  get_target_property(_dirs liftmpc_dds ${_prop})
-  if(_dirs)
-    set(_wrapped "")
-    foreach(_d IN LISTS _dirs)
-      if(_d MATCHES "^\\$<")
-        list(APPEND _wrapped "${_d}")
-      else()
-        list(APPEND _wrapped "$<BUILD_INTERFACE:${_d}>")
-      endif()
-    endforeach()
-    set_property(TARGET liftmpc_dds PROPERTY ${_prop} "${_wrapped}")
-  endif()
-endforeach()
-install(TARGETS liftmpc_client liftmpc_dds liftmpc_types EXPORT liftmpcTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT liftmpc_client
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT liftmpc_client
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES include/liftmpc/client.hpp ${PROJECT_SOURCE_DIR}/common/include/liftmpc/types.hpp
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/liftmpc COMPONENT liftmpc_client)
-install(EXPORT liftmpcTargets NAMESPACE liftmpc:: DESTINATION ${_cfg_dir} COMPONENT liftmpc_client)
-configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/liftmpcConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/liftmpcConfig.cmake INSTALL_DESTINATION ${_cfg_dir})
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/liftmpcConfigVersion.cmake
-  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/liftmpcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/liftmpcConfigVersion.cmake
-  DESTINATION ${_cfg_dir} COMPONENT liftmpc_client)
+# Install rules and the package config (liftmpc::client and the other SDK
+# components): cmake/install.cmake.

@@ -1,4 +1,4 @@
-# Installs the liftmpc_client component of BUILD_DIR into PREFIX, then configures,
+# Installs the liftmpc_types, liftmpc_dds and liftmpc_client components of BUILD_DIR into PREFIX, then configures,
 # builds and runs client/example against it (find_package(liftmpc) via
 # CMAKE_PREFIX_PATH only). The example, with no service on DOMAIN_ID, must report
 # a clean timeout (exit code 3).
@@ -15,6 +15,8 @@ function(run)
   endif()
   set(run_out "${out}" PARENT_SCOPE)
 endfunction()
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} --component liftmpc_types)
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} --component liftmpc_dds)
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} --component liftmpc_client)
 foreach(f include/liftmpc/client.hpp include/liftmpc/types.hpp)
   if(NOT EXISTS ${PREFIX}/${f})
