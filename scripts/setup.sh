@@ -9,6 +9,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   gnuplot-nox
+  dpkg-dev
+  pybind11-dev python3-dev python3-numpy
 )
 missing=()
 for p in "${packages[@]}"; do
