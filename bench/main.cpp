@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "liftmpc/version.hpp"
+
 struct BenchCommand {
   const char* name;
   int (*run)(int argc, char** argv);
@@ -10,6 +12,10 @@ struct BenchCommand {
 #include "bench_commands.inc"
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {  // the project's one version
+    std::printf("%s\n", liftmpc::version_line("liftmpc-bench").c_str());
+    return 0;
+  }
   if (argc >= 2) {
     for (const auto& c : kCommands) {
       if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 1, argv + 1);

@@ -3,11 +3,13 @@
 //   liftmpc-client [--domain D] [--profile XML] [--transport both|shm|udp|profile] <command>
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
-//     watch --ocp ID [--count N]    prints solutions as they arrive (one JSON per line)
+//     watch --ocp ID [--count N] [--seconds S]   prints solutions as they arrive (one JSON per line)
 //     remove --ocp ID               removes an OCP; prints the status
 //     closed-loop [...]             the delta-robot closed-loop demo (see --help)
 //
-// Exit codes: 0 ok, 1 the service rejected / failed / timed out, 2 usage or input error.
+// Every command takes --help (defaults shown) and --version.
+// Exit codes: 0 ok, 1 the service rejected / failed / timed out (watch: no solution
+// arrived), 2 usage or input error.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
@@ -22,6 +24,7 @@
 
 #include "liftmpc/client.hpp"
 #include "liftmpc/json.hpp"
+#include "liftmpc/version.hpp"
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
 #include "closed_loop.hpp"
 #endif
@@ -70,14 +73,20 @@ liftmpc::IntegratorScheme parse_scheme(const std::string& s) {
 
 int main(int argc, char** argv) {
   namespace lc = liftmpc::client;
-  CLI::App app{"liftmpc-client: define OCPs on liftmpc-service, solve, watch, remove, closed-loop demo"};
+  CLI::App app{"liftmpc-client: define OCPs on liftmpc-service, solve, watch, remove, closed-loop demo",
+               "liftmpc-client"};
   app.require_subcommand(1);
+  const std::string version = liftmpc::version_line("liftmpc-client");
+  app.set_version_flag("--version", version, "print the version and exit");
+  app.option_defaults()->always_capture_default();
+  app.footer("Exit codes: 0 ok, 1 the service rejected / failed / timed out (watch: no solution arrived), "
+             "2 usage or input error. Docs: docs/client.md.");
   int domain = 0;
   std::string profile;
   std::string transport = "both";
   int timeout_ms = 5000;
   app.add_option("--domain", domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
-  app.add_option("--profile", profile, "Fast DDS XML profile file")->check(CLI::ExistingFile);
+  app.add_option("--profile", profile, "Fast DDS XML profile file (default: none)")->check(CLI::ExistingFile);
   app.add_option("--transport", transport,
                  "both (shm + UDP on 127.0.0.1), shm, udp (127.0.0.1) or profile (as the XML profile says)")
       ->check(CLI::IsMember({"both", "shm", "udp", "profile"}))
@@ -94,7 +103,7 @@ int main(int argc, char** argv) {
   uint64_t seq = 0;
   solve->add_option("--ocp", ocp_id, "OCP id")->required();
   solve->add_option("--x0", x0_text, "initial state, comma separated")->required();
-  auto* seq_opt = solve->add_option("--seq", seq, "sequence number (default: the next automatic one)");
+  auto* seq_opt = solve->add_option("--seq", seq, "sequence number (default: the next automatic one)")->default_str("");
 
   auto* watch = app.add_subcommand("watch", "print the solutions of an OCP as they arrive (Ctrl-C stops)");
   int watch_count = 0;
@@ -114,6 +123,7 @@ int main(int argc, char** argv) {
                                     "writes closed_loop.csv and closed_loop.png");
   closed->add_option("--ocp", cl.ocp_id, "OCP id")->capture_default_str();
   closed->add_option("--scheme", scheme, "OCP integrator: standard, exact, reuse, simplified, single")
+      ->check(CLI::IsMember({"standard", "exact", "reuse", "simplified", "single"}))
       ->capture_default_str();
   closed->add_option("--stages", cl.stages, "OCP integrator stages S")->capture_default_str();
   closed->add_option("--steps", cl.steps, "OCP integrator steps N_s")->capture_default_str();
@@ -126,14 +136,22 @@ int main(int argc, char** argv) {
   closed->add_option("--out", cl.out_dir, "output directory")->capture_default_str();
   closed->add_option("--progress-every", cl.progress_every, "samples between progress lines (0: per target)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
-  closed->add_flag("!--no-plot", cl.plot, "skip gnuplot");
+  closed->add_flag("!--no-plot", cl.plot, "skip gnuplot")->default_str("");
   closed->add_flag("--realtime", cl.realtime, "pace the loop at Ts");
   closed->add_flag("--keep-ocp", cl.keep_ocp, "do not remove the OCP at the end");
 #endif
 
+  for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("--version", version, "print the version and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // "A subcommand is required" hides an unknown option before it: name that one.
+    if (dynamic_cast<const CLI::RequiredError*>(&e) && app.remaining_size(true) > 0) {
+      std::cerr << "The following arguments were not expected:";
+      for (const std::string& r : app.remaining(true)) std::cerr << ' ' << r;
+      std::cerr << "\nRun with --help for more information.\n";
+      return 2;
+    }
     const int rc = app.exit(e);  // prints the message (or --help)
     return rc == 0 ? 0 : 2;      // usage errors: exit code 2 (CLI11's own codes vary)
   }
@@ -187,21 +205,46 @@ int main(int argc, char** argv) {
       std::cerr << "[watch] domain " << domain << ", OCP " << (ocp_id.empty() ? "(all)" : ocp_id)
                 << ": waiting for solutions (Ctrl-C stops)" << std::endl;
       const auto t0 = std::chrono::steady_clock::now();
+      const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+      bool warned_no_service = false;
       while (!g_stop.load()) {
         if (watch_count > 0 && received.load() >= watch_count) break;
-        if (watch_seconds > 0 &&
-            std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(watch_seconds))
-          break;
+        if (watch_seconds > 0 && elapsed() > watch_seconds) break;
+        if (!warned_no_service && elapsed() * 1000.0 > timeout_ms) {
+          warned_no_service = true;
+          if (received.load() == 0 && !c.wait_for_service(lc::Milliseconds(0)))
+            std::cerr << "[watch] warning: no liftmpc-service matched on domain " << domain << " (transport "
+                      << transport << ") within " << timeout_ms
+                      << " ms: is it running, on the same domain and transport?" << std::endl;
+        }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       sub.cancel();
-      std::cerr << "[watch] " << received.load() << " solutions" << std::endl;
+      const int n = received.load();
+      std::cerr << "[watch] " << n << " solutions in " << elapsed() << " s" << std::endl;
+      if (n == 0 && !c.wait_for_service(lc::Milliseconds(0))) {
+        if (!warned_no_service)
+          std::cerr << "[watch] warning: no solution arrived and no liftmpc-service matched on domain " << domain
+                    << " (transport " << transport << "): is it running, on the same domain and transport?"
+                    << std::endl;
+        return 1;
+      }
+      if (n == 0) {
+        std::cerr << "[watch] warning: no solution"
+                  << (ocp_id.empty() ? std::string(" of any OCP") : " for OCP '" + ocp_id + "'")
+                  << " arrived. watch shows the answers to estimates that some client sends: is the OCP "
+                     "defined (liftmpc-client define) and driven (solve, closed-loop, a controller)?"
+                  << std::endl;
+        return 1;
+      }
       return 0;
     }
     if (remove->parsed()) {
       lc::Client c(domain, opts);
       const liftmpc::OcpStatus st = c.remove(ocp_id, timeout);
       std::cout << liftmpc::to_json(st) << std::endl;
+      if (st.code == liftmpc::OcpStatusCode::REMOVED && !st.message.empty())
+        std::cerr << "liftmpc-client remove: warning: " << st.message << std::endl;
       return st.code == liftmpc::OcpStatusCode::REMOVED ? 0 : 1;
     }
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP

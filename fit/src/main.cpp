@@ -12,6 +12,7 @@
 
 #include "liftmpc/fit/data.hpp"
 #include "liftmpc/fit/identify.hpp"
+#include "liftmpc/version.hpp"
 #ifdef LIFTMPC_FIT_HAVE_VERIFY
 #include "liftmpc/fit/verify.hpp"
 #include "liftmpc/json.hpp"
@@ -304,6 +305,10 @@ int main(int argc, char** argv) {
   const std::string cmd = argv[1];
   if (cmd == "--help" || cmd == "-h" || cmd == "help") {
     std::cout << kUsage;
+    return 0;
+  }
+  if (cmd == "--version") {  // the project's one version (liftmpc/version.hpp)
+    std::cout << liftmpc::version_line("liftmpc-fit") << "\n";
     return 0;
   }
   if (cmd == "simulate") return cmd_simulate(argc, argv);

@@ -4,7 +4,9 @@
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
 //                   [--depth K] [--inline-limit-us T] [--queue Q]
 //
-// Stops cleanly on SIGINT / SIGTERM (exit code 0). Log lines go to stderr.
+// Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr.
+// Exit codes: 0 stopped by SIGINT / SIGTERM (or --help, --version), 1 could not start
+// (participant, profile, endpoints: the message says why), 2 usage error (bad option).
 #include <CLI/CLI.hpp>
 
 #include <csignal>
@@ -14,14 +16,20 @@
 #include <pthread.h>
 
 #include "liftmpc/service/service.hpp"
+#include "liftmpc/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"liftmpc-service: fast NMPC (RTI with lifted collocation integrators) over Fast DDS"};
+  CLI::App app{"liftmpc-service: fast NMPC (RTI with lifted collocation integrators) over Fast DDS",
+               "liftmpc-service"};
+  app.set_version_flag("--version", liftmpc::version_line("liftmpc-service"), "print the version and exit");
+  app.option_defaults()->always_capture_default();
+  app.footer("Stops cleanly on SIGINT / SIGTERM. Exit codes: 0 stopped (or --help / --version), "
+             "1 could not start (the message says why), 2 usage error. Options: docs/dds.md.");
   liftmpc::service::ServiceOptions opts;
   std::string transport = "both";
   double stats_period = 10.0;
   app.add_option("--domain", opts.participant.domain_id, "DDS domain id (0..232)")->check(CLI::Range(0, 232));
-  app.add_option("--profile", opts.participant.profile_file, "Fast DDS XML profile file")->check(CLI::ExistingFile);
+  app.add_option("--profile", opts.participant.profile_file, "Fast DDS XML profile file (default: none)")->check(CLI::ExistingFile);
   app.add_option("--participant-profile", opts.participant.participant_profile,
                  "participant profile name in --profile (default: the file's default profile)");
   app.add_option("--transport", transport,
@@ -40,7 +48,12 @@ int main(int argc, char** argv) {
   app.add_option("--worker-nice", opts.worker_nice,
                  "nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
       ->check(CLI::Range(0, 19));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints --help / --version, or the error and a hint
+    return rc == 0 ? 0 : 2;      // usage errors: exit code 2 (CLI11's own codes vary)
+  }
   liftmpc::dds::parse_transport(transport, &opts.participant.transport);
 
   // Block the stop signals in every thread (the workers and Fast DDS's threads
@@ -60,7 +73,7 @@ int main(int argc, char** argv) {
   }
   if (!service) {
     std::cerr << "[liftmpc-service] error: " << error << std::endl;
-    return 2;
+    return 1;
   }
   std::cerr << "[liftmpc-service] ready: " << service->describe() << std::endl;
 

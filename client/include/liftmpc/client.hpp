@@ -135,8 +135,9 @@ class Client {
   /// (with the message). Throws TimeoutError when none arrives in time.
   OcpStatus define(const OcpDefinition& def, Milliseconds timeout = kDefaultTimeout);
 
-  /// Asks the service to drop the OCP and waits for its status (REMOVED, or
-  /// REJECTED for an unknown id). Throws TimeoutError when none arrives.
+  /// Asks the service to drop the OCP and waits for its status: REMOVED (for an id
+  /// that was not defined also REMOVED, with the message "ocp_id: 'ID' was not
+  /// defined"). Throws TimeoutError when none arrives.
   OcpStatus remove(const std::string& ocp_id, Milliseconds timeout = kDefaultTimeout);
 
   /// One RTI step: sends the estimate and waits for the solution with the same

@@ -1,0 +1,21 @@
+# One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
+# subcommand, and the warnings of `watch`. Domain ids 60, 61.
+# liftmpc-fit and liftmpc-bench join once their parsers are CLI11 (engineer arch);
+# until then their --version is checked by package_deb on the unpacked binaries.
+set(_cli_bins "")
+foreach(t liftmpc-service liftmpc-client)
+  if(TARGET ${t})
+    list(APPEND _cli_bins $<TARGET_FILE:${t}>)
+  endif()
+endforeach()
+if(_cli_bins)
+  add_test(NAME cli_help_version
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/help_version.sh ${PROJECT_VERSION} ${_cli_bins})
+  set_tests_properties(cli_help_version PROPERTIES TIMEOUT 120)
+endif()
+if(TARGET liftmpc-service AND TARGET liftmpc-client)
+  add_test(NAME cli_watch_warnings
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/watch_warning.sh $<TARGET_FILE:liftmpc-service>
+      $<TARGET_FILE:liftmpc-client> 60 61 ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli_watch_warnings PROPERTIES TIMEOUT 60)
+endif()
