@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -390,8 +391,8 @@ TEST(ClientCli, ClosedLoopSmokeWritesCsvAndPlot) {
   ASSERT_TRUE(csv.good());
   std::string header, line;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("t,px,py,pz,pref_x,pref_y,pref_z,T1,T2,T3,u1,u2,u3,feedback_us,preparation_us,status", 0), 0u)
-      << header;
+  EXPECT_EQ(header, "t_s,px_m,py_m,pz_m,pref_x_m,pref_y_m,pref_z_m,T1_Nm,T2_Nm,T3_Nm,u1_Nm_per_s,u2_Nm_per_s,"
+                    "u3_Nm_per_s,feedback_us,preparation_us,status,roundtrip_us,error_mm");
   int rows = 0;
   double last_t = -1;
   while (std::getline(csv, line)) {
@@ -403,4 +404,10 @@ TEST(ClientCli, ClosedLoopSmokeWritesCsvAndPlot) {
   EXPECT_NEAR(last_t, 0.48, 1e-9);
   EXPECT_TRUE(fs::exists(dir + "/closed_loop.png")) << r.out;
   EXPECT_GT(fs::file_size(dir + "/closed_loop.png"), 1000u);
+  // The gnuplot script names its files relative to its folder: no absolute path.
+  std::ifstream gp(dir + "/closed_loop.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  EXPECT_NE(script.find("'closed_loop.csv'"), std::string::npos) << script;
+  EXPECT_EQ(script.find(dir), std::string::npos) << script;
+  EXPECT_EQ(script.find("'/"), std::string::npos) << script;
 }
