@@ -7,7 +7,7 @@
 # 3. `dpkg-deb -c`: the binaries, the systemd unit, share/liftmpc, docs in liftmpc;
 #    headers, libraries and the CMake package in liftmpc-dev (and not the other way round);
 # 4. the unpacked binaries print "NAME VERSION" for --version; the unit passes
-#    `systemd-analyze verify` against the unpacked tree;
+#    `systemd-analyze verify` (no warning) with the unpacked binary;
 # 5. `apt-get install --simulate ./liftmpc_*.deb ./liftmpc-dev_*.deb` resolves every
 #    dependency from the configured Debian archive (nothing is installed).
 set -euo pipefail
@@ -80,17 +80,23 @@ if [ "$python" = with-python ]; then
   has "$contents" ./usr/lib/python3/dist-packages/liftmpc/__init__.py liftmpc
   grep -q '^\./usr/lib/python3/dist-packages/liftmpc/_core\..*\.so$' <<<"$contents" || fail "liftmpc lacks the Python module"
   grep -q python3-numpy <<<"$deps" || fail "liftmpc ships the Python module but does not depend on python3-numpy"
-  v=$(cd "$out" && PYTHONPATH="$root/usr/lib/python3/dist-packages" python3 -c 'import liftmpc; print(liftmpc.__version__)') ||
+  v=$(cd "$out" && PYTHONPATH="$root/usr/lib/python3/dist-packages" /usr/bin/python3 -c 'import liftmpc; print(liftmpc.__version__)') ||
     fail "the unpacked Python module does not import"
   [ "$v" = "$version" ] || fail "liftmpc.__version__ is '$v'"
   echo "unpacked Python module: imports, version $v"
 fi
 if command -v systemd-analyze >/dev/null; then
-  if ! systemd-analyze verify --root="$root" /usr/lib/systemd/system/liftmpc-service.service >"$out/verify.log" 2>&1; then
+  # The unit as shipped, with ExecStart pointing into the unpacked tree (verify checks
+  # that the command exists and every key is known).
+  sed "s|/usr/bin/liftmpc-service|$root/usr/bin/liftmpc-service|" "$root/usr/lib/systemd/system/liftmpc-service.service" \
+    >"$out/liftmpc-service.service"
+  if ! systemd-analyze verify "$out/liftmpc-service.service" >"$out/verify.log" 2>&1 || [ -s "$out/verify.log" ]; then
     cat "$out/verify.log" >&2
     fail "systemd-analyze verify liftmpc-service.service"
   fi
   echo "systemd-analyze verify: ok"
+else
+  echo "NOTE: systemd-analyze not installed: the unit's syntax was not verified"
 fi
 
 if ! apt-get install --simulate -q "$main" "$dev" >"$out/apt.log" 2>&1; then
