@@ -1,5 +1,6 @@
 # liftmpc::models: the model interface, the models and the registry.
-file(GLOB LIFTMPC_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB LIFTMPC_MODEL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/expression/*.cpp)
 add_library(liftmpc_models STATIC ${LIFTMPC_MODEL_SOURCES})
 add_library(liftmpc::models ALIAS liftmpc_models)
 target_include_directories(liftmpc_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

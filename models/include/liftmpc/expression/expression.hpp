@@ -1,0 +1,130 @@
+// Models defined by expressions: the definition, the limits, and the compiled program.
+//
+// A ModelDefinition names its variables and gives its equations as strings in a small
+// infix language (grammar: docs/models.md). `compile_model()` parses, checks, simplifies
+// (constant folding, shared common subexpressions) and compiles them, once, into flat
+// evaluation programs (tapes) plus sparse derivative plans. Evaluating a program never
+// parses and never allocates; a CompiledModel is immutable and may be shared by threads
+// (each thread brings its own scratch, see ExpressionModel's workspace).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "liftmpc/model.hpp"
+
+namespace liftmpc {
+
+enum class EquationForm {
+  EXPLICIT,  ///< equations[i < nx] = F_i in der(x_i) = F_i(x, z, u, p); then nz algebraic g_j = 0
+  IMPLICIT,  ///< nx + nz residuals f(der(x), x, z, u, p) = 0 ("lhs = rhs" means lhs - rhs)
+};
+
+/// `name = expression`: an intermediate value (definitions) or a model output (outputs).
+struct NamedExpression {
+  std::string name;
+  std::string expression;
+};
+
+/// A model carried by an OCP definition instead of a compiled model's name.
+struct ModelDefinition {
+  std::string name;                            ///< informative (ModelInfo::name)
+  std::vector<std::string> states;             ///< nx differential states
+  std::vector<std::string> algebraic_states;   ///< nz algebraic states
+  std::vector<std::string> controls;           ///< nu controls
+  std::vector<ParameterInfo> parameters;       ///< np (kind PHYSICAL or ONLINE)
+  std::vector<NamedExpression> definitions;    ///< in order; each may use the earlier ones
+  EquationForm form = EquationForm::IMPLICIT;
+  std::vector<std::string> equations;          ///< nx + nz strings (see EquationForm)
+  std::vector<NamedExpression> outputs;        ///< ny outputs y(x, u, p) for the LS cost
+};
+
+/// What a definition may cost the service. Every limit is checked before anything beyond
+/// it is allocated; the error names the limit.
+struct ExpressionLimits {
+  std::size_t max_string_length = 4096;  ///< characters of one expression or name
+  int max_symbols = 1024;                ///< declared names (all lists together)
+  int max_depth = 64;                    ///< nesting of parentheses, calls and operators
+  int max_operations = 50000;            ///< program size: operations after simplification
+  std::size_t max_derivative_entries = 2000000;  ///< sparse gradient entries of all plans
+};
+
+namespace expr {
+
+/// Operations of the tape. `a`, `b` are slots; POWC's b is the slot of a constant.
+enum class Op : std::uint8_t {
+  ADD, SUB, MUL, DIV, NEG, SQ, POWC, POW,
+  SIN, COS, TAN, ASIN, ACOS, ATAN, ATAN2, SINH, COSH, TANH, EXP, LOG, SQRT, ABS, MIN, MAX,
+};
+
+struct Instruction {
+  Op op;
+  std::int32_t dst, a, b;
+};
+
+/// A flat evaluation program. Slots: [inputs (xdot | x | z | u | p) | constants | temporaries].
+struct Tape {
+  int n_inputs = 0;
+  int const_slot0 = 0;
+  std::vector<double> constants;
+  std::vector<Instruction> ins;
+  int n_slots = 0;
+  std::vector<std::int32_t> root_slot;  ///< one per result row
+
+  /// Values only (inputs already in slots[0, n_inputs)).
+  void forward(double* slots) const;
+  /// Values and the local partial derivatives of every instruction (2 per instruction).
+  void forward_partials(double* slots, double* partials) const;
+};
+
+/// Sparse forward-mode derivative plan of a tape over a set of input columns: every node
+/// carries its gradient restricted to the inputs it depends on (a sparsity pattern known
+/// at compile time), so a Jacobian costs one pass of multiply-adds over those entries.
+struct GradPlan {
+  enum Kind : std::int32_t { ASSIGN, ACCUMULATE, ZERO };
+  struct Step {
+    Kind kind;
+    std::int32_t partial;  ///< index into the partials (ASSIGN/ACCUMULATE)
+    std::int32_t begin, end;  ///< ranges of dst/src (ASSIGN/ACCUMULATE); grad range (ZERO)
+  };
+  int n_columns = 0;
+  int n_seed = 0;   ///< grad[0, n_seed) are input gradients, always 1
+  int n_grad = 0;
+  std::vector<Step> steps;
+  std::vector<std::int32_t> dst, src;
+  /// Entries of the result rows: row r has entries [row_begin[r], row_begin[r+1]).
+  std::vector<std::int32_t> row_begin, entry_col, entry_grad;
+
+  void propagate(const double* partials, double* grad) const;
+};
+
+/// A compiled definition: residual and output programs and their derivative plans.
+struct CompiledModel {
+  ModelInfo info;  ///< dims, names, parameters (defaults), outputs and output_uses_u
+  EquationForm form = EquationForm::IMPLICIT;
+  Tape residual;   ///< nk rows
+  Tape outputs;    ///< ny rows
+  GradPlan residual_states;  ///< columns [xdot | x | z | u]
+  GradPlan residual_all;     ///< columns [xdot | x | z | u | p]
+  GradPlan outputs_states;   ///< columns [x | u]
+  GradPlan outputs_all;      ///< columns [x | u | p]
+  int operations = 0;        ///< DAG operations after simplification (both programs)
+};
+
+}  // namespace expr
+
+/// Parses, checks, simplifies and compiles `def`. On failure returns nullptr and sets
+/// *error to "field: reason" with fields under `prefix` (e.g. "model_definition.equations[2]:
+/// column 7: expected ')' ..."). Does not evaluate anything (see ExpressionModel::check_at).
+std::shared_ptr<const expr::CompiledModel> compile_model(const ModelDefinition& def,
+                                                         std::string* error,
+                                                         const ExpressionLimits& limits = {},
+                                                         const std::string& prefix =
+                                                             "model_definition");
+
+/// The language's function names (sorted) and constants, for messages and docs.
+const std::vector<std::string>& expression_functions();
+
+}  // namespace liftmpc

@@ -1,0 +1,73 @@
+// ExpressionModel: a Model whose equations come from a ModelDefinition (expression.hpp),
+// compiled once and evaluated by tapes. Derivatives are exact: sparse forward mode over the
+// compiled program (every node carries its gradient restricted to the inputs it depends on,
+// a pattern fixed at compile time), so the Jacobian costs one value+partials pass and one
+// pass of multiply-adds; directional derivatives multiply that sparse Jacobian by the seeds.
+//
+// Thread safety: immutable after construction; const methods may run concurrently, each
+// thread with its own workspace (make_workspace). residual()/outputs() take no workspace:
+// they use a stack buffer (programs up to 1024 live slots; larger ones use one buffer per
+// thread, allocated on that thread's first call).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "liftmpc/expression/expression.hpp"
+#include "liftmpc/model.hpp"
+
+namespace liftmpc {
+
+class ExpressionModel final : public Model {
+ public:
+  /// `params`: np values, or empty for the definition's defaults (not range-checked here:
+  /// create() and the registry check them).
+  ExpressionModel(std::shared_ptr<const expr::CompiledModel> program, const std::vector<double>& params);
+
+  /// Compiles `def` and checks `params` (empty = defaults) against the parameter ranges.
+  /// nullptr and *error = "field: reason" on failure.
+  static std::unique_ptr<ExpressionModel> create(const ModelDefinition& def,
+                                                 const std::vector<double>& params,
+                                                 std::string* error,
+                                                 const ExpressionLimits& limits = {},
+                                                 const std::string& prefix = "model_definition");
+
+  const expr::CompiledModel& program() const { return *prog_; }
+  std::shared_ptr<const expr::CompiledModel> shared_program() const { return prog_; }
+
+  /// Checks the model at a point (xdot = 0): every residual and output finite, and the
+  /// matrix [f_xdot f_z] (nk x nk) nonsingular. Returns "" or "field: reason"; `where`
+  /// names the point (e.g. "x_init").
+  std::string check_at(const double* x, const double* z, const double* u, const double* p,
+                       const std::string& prefix, const std::string& where) const;
+
+  std::unique_ptr<ModelWorkspace> make_workspace() const override;
+  void residual(const double* xdot, const double* x, const double* z, const double* u,
+                const double* p, double* f) const override;
+  void residual_jacobian(const double* xdot, const double* x, const double* z, const double* u,
+                         const double* p, double* f, double* jac, ModelWorkspace& ws) const override;
+  void residual_directional(const double* xdot, const double* x, const double* z,
+                            const double* u, const double* p, int ndir, const double* dxdot,
+                            const double* dx, const double* dz, const double* du, double* f,
+                            double* df, ModelWorkspace& ws) const override;
+  void outputs(const double* x, const double* u, const double* p, double* y) const override;
+  void outputs_jacobian(const double* x, const double* u, const double* p, double* y,
+                        double* jac, ModelWorkspace& ws) const override;
+
+  /// f and its Jacobian over [xdot | x | z | u | p]: nk x (n_jac_cols() + np), ld nk.
+  /// (Parameter derivatives, for the offline fit.)
+  void residual_jacobian_full(const double* xdot, const double* x, const double* z,
+                              const double* u, const double* p, double* f, double* jac,
+                              ModelWorkspace& ws) const;
+  /// y and its Jacobian over [x | u | p]: ny x (nx + nu + np), ld ny.
+  void outputs_jacobian_full(const double* x, const double* u, const double* p, double* y,
+                             double* jac, ModelWorkspace& ws) const;
+
+ private:
+  std::shared_ptr<const expr::CompiledModel> prog_;
+  std::vector<std::int8_t> col_block_;   // residual column -> seed block (0..3)
+  std::vector<std::int32_t> col_index_;  // residual column -> row in its seed block
+};
+
+}  // namespace liftmpc

@@ -1,0 +1,273 @@
+// ExpressionModel: evaluation of compiled expression programs (see expression_model.hpp).
+#include "liftmpc/expression/expression_model.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace liftmpc {
+
+namespace {
+
+constexpr int kStackSlots = 1024;
+
+struct ExprWorkspace final : ModelWorkspace {
+  std::vector<double> rslots, rpartials, rgrad_states, rgrad_all;
+  std::vector<double> oslots, opartials, ograd_states, ograd_all;
+};
+
+std::vector<double> seeded(const expr::GradPlan& p) {
+  std::vector<double> g(static_cast<std::size_t>(std::max(p.n_grad, 1)), 0.0);
+  std::fill(g.begin(), g.begin() + p.n_seed, 1.0);
+  return g;
+}
+
+// Places [xdot | x | z | u | p] into the input slots (nullptr blocks are left alone).
+void load(double* s, int nx, int nz, int nu, int np, const double* xdot, const double* x,
+          const double* z, const double* u, const double* p) {
+  if (xdot) std::copy(xdot, xdot + nx, s);
+  if (x) std::copy(x, x + nx, s + nx);
+  if (z) std::copy(z, z + nz, s + 2 * nx);
+  if (u) std::copy(u, u + nu, s + 2 * nx + nz);
+  if (p) std::copy(p, p + np, s + 2 * nx + nz + nu);
+}
+
+// Writes a plan's sparse rows into a dense column-major matrix (ld rows).
+void scatter(const expr::GradPlan& plan, const double* grad, int ld, double* jac) {
+  std::fill(jac, jac + static_cast<std::size_t>(ld) * plan.n_columns, 0.0);
+  const int rows = static_cast<int>(plan.row_begin.size()) - 1;
+  for (int r = 0; r < rows; ++r)
+    for (int e = plan.row_begin[r]; e < plan.row_begin[r + 1]; ++e)
+      jac[static_cast<std::size_t>(plan.entry_col[e]) * ld + r] = grad[plan.entry_grad[e]];
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace
+
+ExpressionModel::ExpressionModel(std::shared_ptr<const expr::CompiledModel> program,
+                                 const std::vector<double>& params)
+    : prog_(std::move(program)) {
+  info_ = prog_->info;
+  params_ = params.empty() ? info_.default_parameters() : params;
+  const int nx_ = nx(), nz_ = nz(), nu_ = nu();
+  const int rows[4] = {nx_, nx_, nz_, nu_};
+  for (int b = 0; b < 4; ++b)
+    for (int i = 0; i < rows[b]; ++i) {
+      col_block_.push_back(static_cast<std::int8_t>(b));
+      col_index_.push_back(i);
+    }
+}
+
+std::unique_ptr<ExpressionModel> ExpressionModel::create(const ModelDefinition& def,
+                                                         const std::vector<double>& params,
+                                                         std::string* error,
+                                                         const ExpressionLimits& limits,
+                                                         const std::string& prefix) {
+  auto prog = compile_model(def, error, limits, prefix);
+  if (!prog) return nullptr;
+  const auto& pi = prog->info.parameters;
+  if (!params.empty()) {
+    if (params.size() != pi.size()) {
+      if (error)
+        *error = "model_parameters: expected 0 (defaults) or " + std::to_string(pi.size()) +
+                 " values, got " + std::to_string(params.size());
+      return nullptr;
+    }
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      const std::string f = "model_parameters[" + std::to_string(i) + "] (" + pi[i].name + ")";
+      if (!std::isfinite(params[i]) || params[i] < pi[i].lower || params[i] > pi[i].upper) {
+        if (error)
+          *error = f + ": " + num(params[i]) + " outside the admissible range [" + num(pi[i].lower) +
+                   ", " + num(pi[i].upper) + "]";
+        return nullptr;
+      }
+    }
+  }
+  return std::make_unique<ExpressionModel>(std::move(prog), params);
+}
+
+std::unique_ptr<ModelWorkspace> ExpressionModel::make_workspace() const {
+  auto ws = std::make_unique<ExprWorkspace>();
+  const auto& P = *prog_;
+  ws->rslots.assign(static_cast<std::size_t>(P.residual.n_slots), 0.0);
+  ws->rpartials.assign(2 * P.residual.ins.size() + 2, 0.0);
+  ws->rgrad_states = seeded(P.residual_states);
+  ws->rgrad_all = seeded(P.residual_all);
+  ws->oslots.assign(static_cast<std::size_t>(std::max(P.outputs.n_slots, 1)), 0.0);
+  ws->opartials.assign(2 * P.outputs.ins.size() + 2, 0.0);
+  ws->ograd_states = seeded(P.outputs_states);
+  ws->ograd_all = seeded(P.outputs_all);
+  return ws;
+}
+
+void ExpressionModel::residual(const double* xdot, const double* x, const double* z,
+                               const double* u, const double* p, double* f) const {
+  const expr::Tape& t = prog_->residual;
+  double stack[kStackSlots];
+  double* s = stack;
+  if (t.n_slots > kStackSlots) {
+    thread_local std::vector<double> big;
+    if (big.size() < static_cast<std::size_t>(t.n_slots)) big.resize(static_cast<std::size_t>(t.n_slots));
+    s = big.data();
+  }
+  load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+  t.forward(s);
+  const int nk_ = nk();
+  for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+}
+
+void ExpressionModel::residual_jacobian(const double* xdot, const double* x, const double* z,
+                                        const double* u, const double* p, double* f, double* jac,
+                                        ModelWorkspace& wsb) const {
+  auto& ws = static_cast<ExprWorkspace&>(wsb);
+  const expr::Tape& t = prog_->residual;
+  double* s = ws.rslots.data();
+  load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+  t.forward_partials(s, ws.rpartials.data());
+  const int nk_ = nk();
+  for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+  prog_->residual_states.propagate(ws.rpartials.data(), ws.rgrad_states.data());
+  scatter(prog_->residual_states, ws.rgrad_states.data(), nk_, jac);
+}
+
+void ExpressionModel::residual_jacobian_full(const double* xdot, const double* x, const double* z,
+                                             const double* u, const double* p, double* f,
+                                             double* jac, ModelWorkspace& wsb) const {
+  auto& ws = static_cast<ExprWorkspace&>(wsb);
+  const expr::Tape& t = prog_->residual;
+  double* s = ws.rslots.data();
+  load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+  t.forward_partials(s, ws.rpartials.data());
+  const int nk_ = nk();
+  for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+  prog_->residual_all.propagate(ws.rpartials.data(), ws.rgrad_all.data());
+  scatter(prog_->residual_all, ws.rgrad_all.data(), nk_, jac);
+}
+
+void ExpressionModel::residual_directional(const double* xdot, const double* x, const double* z,
+                                           const double* u, const double* p, int ndir,
+                                           const double* dxdot, const double* dx, const double* dz,
+                                           const double* du, double* f, double* df,
+                                           ModelWorkspace& wsb) const {
+  auto& ws = static_cast<ExprWorkspace&>(wsb);
+  const expr::Tape& t = prog_->residual;
+  double* s = ws.rslots.data();
+  load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+  const int nk_ = nk();
+  if (ndir <= 0) {
+    t.forward(s);
+    for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+    return;
+  }
+  t.forward_partials(s, ws.rpartials.data());
+  for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+  const expr::GradPlan& plan = prog_->residual_states;
+  const double* g = ws.rgrad_states.data();
+  plan.propagate(ws.rpartials.data(), ws.rgrad_states.data());
+  std::fill(df, df + static_cast<std::size_t>(nk_) * ndir, 0.0);
+  const double* seeds[4] = {dxdot, dx, dz, du};
+  const int ld[4] = {nx(), nx(), nz(), nu()};
+  for (int r = 0; r < nk_; ++r) {
+    for (int e = plan.row_begin[r]; e < plan.row_begin[r + 1]; ++e) {
+      const int c = plan.entry_col[e];
+      const int b = col_block_[c];
+      const double* sd = seeds[b];
+      if (sd == nullptr) continue;
+      const double v = g[plan.entry_grad[e]];
+      const int l = ld[b];
+      sd += col_index_[c];
+      double* out = df + r;
+      for (int d = 0; d < ndir; ++d) out[static_cast<std::size_t>(d) * nk_] += v * sd[static_cast<std::size_t>(d) * l];
+    }
+  }
+}
+
+void ExpressionModel::outputs(const double* x, const double* u, const double* p, double* y) const {
+  const expr::Tape& t = prog_->outputs;
+  const int ny_ = ny();
+  if (ny_ == 0) return;
+  double stack[kStackSlots];
+  double* s = stack;
+  if (t.n_slots > kStackSlots) {
+    thread_local std::vector<double> big;
+    if (big.size() < static_cast<std::size_t>(t.n_slots)) big.resize(static_cast<std::size_t>(t.n_slots));
+    s = big.data();
+  }
+  load(s, nx(), nz(), nu(), np(), nullptr, x, nullptr, u, p);
+  t.forward(s);
+  for (int r = 0; r < ny_; ++r) y[r] = s[t.root_slot[r]];
+}
+
+void ExpressionModel::outputs_jacobian(const double* x, const double* u, const double* p, double* y,
+                                       double* jac, ModelWorkspace& wsb) const {
+  auto& ws = static_cast<ExprWorkspace&>(wsb);
+  const expr::Tape& t = prog_->outputs;
+  const int ny_ = ny();
+  if (ny_ == 0) return;
+  double* s = ws.oslots.data();
+  load(s, nx(), nz(), nu(), np(), nullptr, x, nullptr, u, p);
+  t.forward_partials(s, ws.opartials.data());
+  for (int r = 0; r < ny_; ++r) y[r] = s[t.root_slot[r]];
+  prog_->outputs_states.propagate(ws.opartials.data(), ws.ograd_states.data());
+  scatter(prog_->outputs_states, ws.ograd_states.data(), ny_, jac);
+}
+
+void ExpressionModel::outputs_jacobian_full(const double* x, const double* u, const double* p,
+                                            double* y, double* jac, ModelWorkspace& wsb) const {
+  auto& ws = static_cast<ExprWorkspace&>(wsb);
+  const expr::Tape& t = prog_->outputs;
+  const int ny_ = ny();
+  if (ny_ == 0) return;
+  double* s = ws.oslots.data();
+  load(s, nx(), nz(), nu(), np(), nullptr, x, nullptr, u, p);
+  t.forward_partials(s, ws.opartials.data());
+  for (int r = 0; r < ny_; ++r) y[r] = s[t.root_slot[r]];
+  prog_->outputs_all.propagate(ws.opartials.data(), ws.ograd_all.data());
+  scatter(prog_->outputs_all, ws.ograd_all.data(), ny_, jac);
+}
+
+std::string ExpressionModel::check_at(const double* x, const double* z, const double* u,
+                                      const double* p, const std::string& prefix,
+                                      const std::string& where) const {
+  const int nx_ = nx(), nz_ = nz(), nk_ = nk(), ny_ = ny();
+  std::vector<double> xdot(static_cast<std::size_t>(nx_), 0.0), f(static_cast<std::size_t>(nk_)),
+      jac(static_cast<std::size_t>(nk_) * n_jac_cols()), y(static_cast<std::size_t>(ny_));
+  auto ws = make_workspace();
+  residual_jacobian(xdot.data(), x, z, u, p, f.data(), jac.data(), *ws);
+  for (int r = 0; r < nk_; ++r) {
+    if (!std::isfinite(f[r]))
+      return prefix + ".equations[" + std::to_string(r) + "]: evaluates to " + num(f[r]) + " at " + where;
+    for (int c = 0; c < n_jac_cols(); ++c)
+      if (!std::isfinite(jac[static_cast<std::size_t>(c) * nk_ + r]))
+        return prefix + ".equations[" + std::to_string(r) + "]: its derivative is not finite at " + where;
+  }
+  if (ny_ > 0) {
+    outputs(x, u, p, y.data());
+    for (int r = 0; r < ny_; ++r)
+      if (!std::isfinite(y[r]))
+        return prefix + ".outputs[" + std::to_string(r) + "] (" + info_.output_names[r] + "): evaluates to " +
+               num(y[r]) + " at " + where;
+  }
+  // [f_xdot f_z] must be nonsingular (index 1).
+  Eigen::MatrixXd K(nk_, nk_);
+  for (int c = 0; c < nx_; ++c)
+    for (int r = 0; r < nk_; ++r) K(r, c) = jac[static_cast<std::size_t>(c) * nk_ + r];
+  for (int c = 0; c < nz_; ++c)
+    for (int r = 0; r < nk_; ++r) K(r, nx_ + c) = jac[static_cast<std::size_t>(2 * nx_ + c) * nk_ + r];
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
+  lu.setThreshold(1e-12);
+  if (lu.rank() < nk_)
+    return prefix + ".equations: the Jacobian with respect to (der(x), z) is singular at " + where +
+           " (rank " + std::to_string(lu.rank()) + " of " + std::to_string(nk_) +
+           (nz_ > 0 ? "; the DAE has index > 1 there, or is underdetermined)" : ")");
+  return "";
+}
+
+}  // namespace liftmpc

@@ -1,0 +1,221 @@
+// Expression models against the compiled ones: residual 1e-14 relative, Jacobians and
+// directional derivatives 1e-12, outputs, parameter derivatives against central
+// differences; no allocation in evaluation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "liftmpc/expression/expression_model.hpp"
+#include "liftmpc/expression/reference_models.hpp"
+#include "liftmpc/registry.hpp"
+
+using namespace liftmpc;
+
+namespace {
+
+struct Case {
+  const char* name;
+  ModelDefinition def;
+  std::string compiled;
+  std::vector<double> compiled_params;  // empty = defaults
+  std::vector<double> expr_params;
+};
+
+std::vector<Case> cases() {
+  return {
+      {"delta_robot", delta_robot_definition(), "delta_robot", {}, {}},
+      {"chain3_explicit", chain_definition(3, EquationForm::EXPLICIT), "chain", {3, 0.03, 1.0, 0.033, 9.81}, {}},
+      {"chain3_implicit", chain_definition(3, EquationForm::IMPLICIT), "chain", {3, 0.03, 1.0, 0.033, 9.81}, {}},
+      {"chain4_explicit", chain_definition(4, EquationForm::EXPLICIT), "chain", {4, 0.03, 1.0, 0.033, 9.81}, {}},
+      {"pendulum", pendulum_definition(), "pendulum", {}, {}},
+  };
+}
+
+double inf_norm(const std::vector<double>& v) {
+  double m = 0;
+  for (double a : v) m = std::max(m, std::abs(a));
+  return m;
+}
+
+struct Point {
+  std::vector<double> xdot, x, z, u;
+};
+
+Point random_point(const Model& m, std::mt19937& rng) {
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  Point p;
+  p.xdot.resize(m.nx());
+  p.x.resize(m.nx());
+  p.z.resize(m.nz());
+  p.u.resize(m.nu());
+  for (auto* v : {&p.xdot, &p.x, &p.z, &p.u})
+    for (double& a : *v) a = d(rng);
+  return p;
+}
+
+class ExpressionVsCompiled : public ::testing::TestWithParam<int> {};
+
+TEST_P(ExpressionVsCompiled, ResidualJacobianDirectionalOutputs) {
+  const Case c = cases()[GetParam()];
+  std::string err;
+  auto em = ExpressionModel::create(c.def, c.expr_params, &err);
+  ASSERT_TRUE(em) << err;
+  auto cm = create_model(c.compiled, c.compiled_params, &err);
+  ASSERT_TRUE(cm) << err;
+  ASSERT_EQ(em->nx(), cm->nx());
+  ASSERT_EQ(em->nz(), cm->nz());
+  ASSERT_EQ(em->nu(), cm->nu());
+  ASSERT_EQ(em->ny(), cm->ny());
+  EXPECT_EQ(em->info().state_names, cm->info().state_names);
+  EXPECT_EQ(em->info().output_uses_u, cm->info().output_uses_u);
+  const int nk = em->nk(), nc = em->n_jac_cols(), ny = em->ny(), nx = em->nx(), nu = em->nu(), nz = em->nz();
+  auto ews = em->make_workspace();
+  auto cws = cm->make_workspace();
+  std::mt19937 rng(1234 + GetParam());
+  const std::vector<double>& pe = em->parameters();
+  const std::vector<double>& pc = cm->parameters();
+  for (int trial = 0; trial < 20; ++trial) {
+    const Point P = random_point(*em, rng);
+    std::vector<double> fe(nk), fc(nk), fj(nk), Je(nk * nc), Jc(nk * nc);
+    em->residual(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), pe.data(), fe.data());
+    cm->residual(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), pc.data(), fc.data());
+    const double fs = std::max(1.0, inf_norm(fc));
+    for (int r = 0; r < nk; ++r) EXPECT_NEAR(fe[r], fc[r], 1e-14 * fs) << c.name << " row " << r;
+    em->residual_jacobian(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), pe.data(), fj.data(), Je.data(), *ews);
+    cm->residual_jacobian(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), pc.data(), fc.data(), Jc.data(), *cws);
+    const double js = std::max(1.0, inf_norm(Jc));
+    for (int r = 0; r < nk; ++r) EXPECT_EQ(fj[r], fe[r]) << "residual_jacobian's f differs from residual's";
+    for (int i = 0; i < nk * nc; ++i)
+      ASSERT_NEAR(Je[i], Jc[i], 1e-12 * js) << c.name << " jac row " << i % nk << " col " << i / nk;
+    // Directional derivatives with dense random seeds; also with some blocks absent.
+    for (int variant = 0; variant < 3; ++variant) {
+      const int ndir = variant == 0 ? 1 : (variant == 1 ? 11 : nc);
+      std::uniform_real_distribution<double> d(-1.0, 1.0);
+      std::vector<double> sxd(nx * ndir), sx(nx * ndir), sz(nz * ndir), su(nu * ndir);
+      for (auto* v : {&sxd, &sx, &sz, &su})
+        for (double& a : *v) a = d(rng);
+      const double* dxd = variant == 2 ? nullptr : sxd.data();
+      std::vector<double> dfe(nk * ndir), dfc(nk * ndir), f2(nk);
+      em->residual_directional(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), pe.data(), ndir, dxd,
+                               sx.data(), sz.data(), su.data(), f2.data(), dfe.data(), *ews);
+      cm->residual_directional(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), pc.data(), ndir, dxd,
+                               sx.data(), sz.data(), su.data(), fc.data(), dfc.data(), *cws);
+      const double ds = std::max(1.0, inf_norm(dfc));
+      for (int i = 0; i < nk * ndir; ++i) ASSERT_NEAR(dfe[i], dfc[i], 1e-12 * ds) << c.name << " dir " << i / nk;
+      for (int r = 0; r < nk; ++r) EXPECT_EQ(f2[r], fe[r]);
+    }
+    if (ny > 0) {
+      std::vector<double> ye(ny), yc(ny), yj(ny), Hye(ny * (nx + nu)), Hyc(ny * (nx + nu));
+      em->outputs(P.x.data(), P.u.data(), pe.data(), ye.data());
+      cm->outputs(P.x.data(), P.u.data(), pc.data(), yc.data());
+      const double ys = std::max(1.0, inf_norm(yc));
+      for (int r = 0; r < ny; ++r) EXPECT_NEAR(ye[r], yc[r], 1e-14 * ys);
+      em->outputs_jacobian(P.x.data(), P.u.data(), pe.data(), yj.data(), Hye.data(), *ews);
+      cm->outputs_jacobian(P.x.data(), P.u.data(), pc.data(), yc.data(), Hyc.data(), *cws);
+      const double hs = std::max(1.0, inf_norm(Hyc));
+      for (int i = 0; i < ny * (nx + nu); ++i) ASSERT_NEAR(Hye[i], Hyc[i], 1e-12 * hs);
+    }
+  }
+}
+
+TEST_P(ExpressionVsCompiled, ParameterDerivativesMatchCentralDifferences) {
+  const Case c = cases()[GetParam()];
+  std::string err;
+  auto em = ExpressionModel::create(c.def, c.expr_params, &err);
+  ASSERT_TRUE(em) << err;
+  auto cm = create_model(c.compiled, c.compiled_params, &err);
+  ASSERT_TRUE(cm) << err;
+  const int nk = em->nk(), nc = em->n_jac_cols(), np = em->np(), ny = em->ny(), nx = em->nx(), nu = em->nu();
+  const int shift = cm->np() - np;  // the compiled chain's structural nm comes first
+  auto ws = em->make_workspace();
+  std::mt19937 rng(99 + GetParam());
+  const Point P = random_point(*em, rng);
+  std::vector<double> p = em->parameters();
+  std::vector<double> f(nk), J(nk * (nc + np)), Js(nk * nc), f2(nk);
+  em->residual_jacobian_full(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f.data(), J.data(), *ws);
+  em->residual_jacobian(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f2.data(), Js.data(), *ws);
+  for (int i = 0; i < nk * nc; ++i) EXPECT_EQ(J[i], Js[i]);
+  std::vector<double> pc = cm->parameters();
+  for (int j = 0; j < np; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(p[j]));
+    std::vector<double> a = pc, b = pc, fa(nk), fb(nk);
+    a[shift + j] += h;
+    b[shift + j] -= h;
+    cm->residual(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), a.data(), fa.data());
+    cm->residual(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), b.data(), fb.data());
+    for (int r = 0; r < nk; ++r) {
+      const double fd = (fa[r] - fb[r]) / (2 * h);
+      EXPECT_NEAR(J[(nc + j) * nk + r], fd, 1e-6 * std::max(1.0, std::abs(fd)))
+          << c.name << " d f[" << r << "] / d " << em->info().parameters[j].name;
+    }
+  }
+  if (ny > 0) {
+    std::vector<double> y(ny), H(ny * (nx + nu + np));
+    em->outputs_jacobian_full(P.x.data(), P.u.data(), p.data(), y.data(), H.data(), *ws);
+    for (int j = 0; j < np; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(p[j]));
+      std::vector<double> a = pc, b = pc, ya(ny), yb(ny);
+      a[shift + j] += h;
+      b[shift + j] -= h;
+      cm->outputs(P.x.data(), P.u.data(), a.data(), ya.data());
+      cm->outputs(P.x.data(), P.u.data(), b.data(), yb.data());
+      for (int r = 0; r < ny; ++r) {
+        const double fd = (ya[r] - yb[r]) / (2 * h);
+        EXPECT_NEAR(H[(nx + nu + j) * ny + r], fd, 1e-6 * std::max(1.0, std::abs(fd)));
+      }
+    }
+  }
+}
+
+TEST_P(ExpressionVsCompiled, EvaluationDoesNotAllocate) {
+  const Case c = cases()[GetParam()];
+  std::string err;
+  auto em = ExpressionModel::create(c.def, c.expr_params, &err);
+  ASSERT_TRUE(em) << err;
+  const int nk = em->nk(), nc = em->n_jac_cols();
+  auto ws = em->make_workspace();
+  std::mt19937 rng(7);
+  const Point P = random_point(*em, rng);
+  const std::vector<double>& p = em->parameters();
+  std::vector<double> f(nk), J(nk * nc), df(nk * nc), seeds(nc * nc, 0.5), y(em->ny() + 1),
+      H((em->ny() + 1) * (em->nx() + em->nu())), Jf(nk * (nc + em->np()));
+  liftmpc::test::AllocationCounter counter;
+  em->residual(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f.data());
+  em->residual_jacobian(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f.data(), J.data(), *ws);
+  em->residual_directional(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), nc, seeds.data(),
+                           seeds.data(), seeds.data(), seeds.data(), f.data(), df.data(), *ws);
+  em->residual_jacobian_full(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f.data(), Jf.data(), *ws);
+  em->outputs(P.x.data(), P.u.data(), p.data(), y.data());
+  em->outputs_jacobian(P.x.data(), P.u.data(), p.data(), y.data(), H.data(), *ws);
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, ExpressionVsCompiled, ::testing::Range(0, 5),
+                         [](const ::testing::TestParamInfo<int>& i) { return std::string(cases()[i.param].name); });
+
+TEST(ExpressionCompile, CommonSubexpressionsAreSharedAndConstantsFolded) {
+  ModelDefinition d;
+  d.states = {"x"};
+  d.controls = {"u"};
+  d.parameters = {{"a", 2.0, ParameterKind::PHYSICAL, "", -10, 10}};
+  d.form = EquationForm::EXPLICIT;
+  // sin(x)*a appears three times; 2*3+1 folds to 7; (x*1+0) is x.
+  d.equations = {"sin(x)*a + sin(x)*a*(2*3+1) + (sin(x*1+0)*a)^2 + u"};
+  std::string err;
+  auto prog = compile_model(d, &err);
+  ASSERT_TRUE(prog) << err;
+  // sin, mul, mul(7), add, sq, add, add, sub(xdot - F): 8 operations.
+  EXPECT_EQ(prog->residual.ins.size(), 8u);
+  EXPECT_EQ(prog->residual.constants, std::vector<double>{7.0});
+  ExpressionModel m(prog, {});
+  const double xd = 0.3, x = 0.7, u = -0.2, a = 2.0;
+  double f;
+  m.residual(&xd, &x, nullptr, &u, &a, &f);
+  const double s = std::sin(x) * a;
+  EXPECT_DOUBLE_EQ(f, xd - (s + s * 7 + s * s + u));
+}
+
+}  // namespace
