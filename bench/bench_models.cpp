@@ -1,0 +1,194 @@
+// liftmpc-bench models [--reps R] [--json]
+//
+// Model evaluation cost, expression form (compiled at run time from a ModelDefinition,
+// models/include/liftmpc/expression/) against the compiled functor (ceres::Jet forward
+// mode): residual, residual_jacobian, residual_directional (1 + nx + nu dense directions,
+// the integrators' eq. 12b shape), outputs_jacobian, for the delta robot and the chain
+// nm = 4; and one integrate() call (S = 4, Ns = 1) of every scheme with either model.
+// Times are thread CPU time per call: median and p99 over R samples of a batch of calls,
+// the two forms interleaved.
+#include <time.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "liftmpc/expression/expression_model.hpp"
+#include "liftmpc/expression/reference_models.hpp"
+#include "liftmpc/integrator.hpp"
+#include "liftmpc/models/delta_robot.hpp"
+#include "liftmpc/registry.hpp"
+#include "machine.hpp"
+
+using namespace liftmpc;
+using liftmpc::bench::summarize;
+
+namespace {
+
+double thread_cpu_us() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+
+struct Timing {
+  std::string model, what;
+  bench::Summary compiled, expression;
+};
+
+// Median / p99 of per-call times of f() (batch calls per sample), a and b interleaved.
+void time_pair(const std::function<void()>& a, const std::function<void()>& b, int reps, int batch,
+               bench::Summary& sa, bench::Summary& sb) {
+  std::vector<double> ta, tb;
+  for (int i = 0; i < batch; ++i) a(), b();  // warm up
+  for (int r = 0; r < reps; ++r) {
+    double t0 = thread_cpu_us();
+    for (int i = 0; i < batch; ++i) a();
+    ta.push_back((thread_cpu_us() - t0) / batch);
+    t0 = thread_cpu_us();
+    for (int i = 0; i < batch; ++i) b();
+    tb.push_back((thread_cpu_us() - t0) / batch);
+  }
+  sa = summarize(ta);
+  sb = summarize(tb);
+}
+
+struct Setup {
+  std::string name;
+  std::unique_ptr<Model> compiled, expression;
+  std::vector<double> x, u;
+};
+
+}  // namespace
+
+int liftmpc_bench_models(int argc, char** argv) {
+  int reps = 200;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(5, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--json")) json = true;
+    else {
+      std::fprintf(stderr, "usage: liftmpc-bench models [--reps R] [--json]\n");
+      return 2;
+    }
+  }
+  std::string err;
+  std::vector<Setup> setups;
+  {
+    Setup s;
+    s.name = "delta_robot";
+    s.compiled = create_model("delta_robot", {}, &err);
+    s.expression = ExpressionModel::create(delta_robot_definition(), {}, &err);
+    if (!s.compiled || !s.expression) {
+      std::fprintf(stderr, "models: %s\n", err.c_str());
+      return 1;
+    }
+    delta_robot_consistent_state({0.05, 0.05, -0.55}, s.compiled->parameters(), s.x, nullptr, false, &err);
+    s.x[12] += 0.05;
+    s.u = {0.5, -0.2, 0.1};
+    setups.push_back(std::move(s));
+  }
+  {
+    Setup s;
+    s.name = "chain_nm4";
+    s.compiled = create_model("chain", {4, 0.03, 1.0, 0.033, 9.81}, &err);
+    s.expression = ExpressionModel::create(chain_definition(4), {}, &err);
+    if (!s.compiled || !s.expression) {
+      std::fprintf(stderr, "models: %s\n", err.c_str());
+      return 1;
+    }
+    s.x.assign(18, 0.0);
+    for (int i = 0; i < 3; ++i) s.x[6 * i] = 0.25 * (i + 1), s.x[6 * i + 2] = -0.05 * (i + 1);
+    s.u = {0.1, -0.2, 0.3};
+    setups.push_back(std::move(s));
+  }
+  std::vector<Timing> rows;
+  for (Setup& s : setups) {
+    Model& C = *s.compiled;
+    Model& E = *s.expression;
+    const int nx = C.nx(), nz = C.nz(), nu = C.nu(), nk = C.nk(), nc = C.n_jac_cols(), ny = C.ny();
+    const int ndir = 1 + nx + nu;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> U(-1, 1);
+    std::vector<double> xd(nx), z(nz), f(nk), J(nk * nc), df(nk * ndir), y(ny + 1), H((ny + 1) * (nx + nu));
+    std::vector<double> sxd(nx * ndir), sx(nx * ndir), sz(nz * ndir), su(nu * ndir);
+    for (auto* v : {&xd, &z, &sxd, &sx, &sz, &su})
+      for (double& a : *v) a = U(rng);
+    auto wc = C.make_workspace(), we = E.make_workspace();
+    const double* pc = C.parameters().data();
+    const double* pe = E.parameters().data();
+    const int batch = 200;
+    auto add = [&](const char* what, const std::function<void(Model&, ModelWorkspace&, const double*)>& fn) {
+      Timing t{s.name, what, {}, {}};
+      time_pair([&] { fn(C, *wc, pc); }, [&] { fn(E, *we, pe); }, reps, batch, t.compiled, t.expression);
+      rows.push_back(t);
+    };
+    add("residual", [&](Model& m, ModelWorkspace&, const double* p) {
+      m.residual(xd.data(), s.x.data(), z.data(), s.u.data(), p, f.data());
+    });
+    add("jacobian", [&](Model& m, ModelWorkspace& w, const double* p) {
+      m.residual_jacobian(xd.data(), s.x.data(), z.data(), s.u.data(), p, f.data(), J.data(), w);
+    });
+    add(("directional x" + std::to_string(ndir)).c_str(), [&](Model& m, ModelWorkspace& w, const double* p) {
+      m.residual_directional(xd.data(), s.x.data(), z.data(), s.u.data(), p, ndir, sxd.data(), sx.data(),
+                             nz ? sz.data() : nullptr, su.data(), f.data(), df.data(), w);
+    });
+    if (ny > 0)
+      add("outputs_jacobian", [&](Model& m, ModelWorkspace& w, const double* p) {
+        m.outputs_jacobian(s.x.data(), s.u.data(), p, y.data(), H.data(), w);
+      });
+    // One integrate() call per scheme, S = 4, Ns = 1, lifting between calls as in RTI.
+    const IntegratorScheme schemes[] = {IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED,
+                                        IntegratorScheme::INEXACT_REUSE, IntegratorScheme::SIMPLIFIED_NEWTON,
+                                        IntegratorScheme::SINGLE_NEWTON};
+    for (auto sc : schemes) {
+      IntegratorSettings st;
+      st.scheme = sc;
+      st.stages = 4;
+      st.steps = 1;
+      const double Ts = s.name == "delta_robot" ? 0.02 : 0.25 / 4;
+      auto ic = Integrator::create(C, st, Ts, &err);
+      auto ie = Integrator::create(E, st, Ts, &err);
+      if (!ic || !ie) {
+        std::fprintf(stderr, "models: %s\n", err.c_str());
+        return 1;
+      }
+      auto mc = ic->make_memory(), me = ie->make_memory();
+      std::vector<double> phi(nx), dphi(nx * (nx + nu)), dx(nx, 1e-6), du(nu, -1e-6);
+      auto run = [&](Integrator& in, IntervalMemory& mem, const double* p) {
+        in.integrate(s.x.data(), s.u.data(), p, mem, phi.data(), dphi.data());
+        in.lift(mem, dx.data(), du.data());
+      };
+      Timing t{s.name, std::string("integrate ") + to_string(sc), {}, {}};
+      time_pair([&] { run(*ic, mc, pc); }, [&] { run(*ie, me, pe); }, std::max(5, reps / 4), 20, t.compiled,
+                t.expression);
+      rows.push_back(t);
+    }
+  }
+  const std::string machine = bench::machine_description();
+  if (json) {
+    std::printf("{\"machine\": \"%s\", \"reps\": %d, \"rows\": [", machine.c_str(), reps);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const auto& r = rows[i];
+      std::printf("%s\n  {\"model\": \"%s\", \"what\": \"%s\", \"compiled_us\": %.4f, \"expression_us\": %.4f, "
+                  "\"compiled_p99_us\": %.4f, \"expression_p99_us\": %.4f, \"ratio\": %.3f}",
+                  i ? "," : "", r.model.c_str(), r.what.c_str(), r.compiled.median, r.expression.median,
+                  r.compiled.p99, r.expression.p99, r.expression.median / r.compiled.median);
+    }
+    std::printf("\n]}\n");
+    return 0;
+  }
+  std::printf("Model evaluation, expression vs compiled (thread CPU time per call, %d samples) on %s\n\n", reps,
+              machine.c_str());
+  std::printf("%-12s %-22s %12s %12s %12s %12s %8s\n", "model", "call", "compiled us", "p99", "expr us", "p99",
+              "ratio");
+  for (const auto& r : rows)
+    std::printf("%-12s %-22s %12.3f %12.3f %12.3f %12.3f %8.2f\n", r.model.c_str(), r.what.c_str(),
+                r.compiled.median, r.compiled.p99, r.expression.median, r.expression.p99,
+                r.expression.median / r.compiled.median);
+  return 0;
+}
