@@ -137,7 +137,7 @@ TEST_P(ExpressionVsCompiled, ParameterDerivativesMatchCentralDifferences) {
   std::vector<double> f(nk), J(nk * (nc + np)), Js(nk * nc), f2(nk);
   em->residual_jacobian_full(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f.data(), J.data(), *ws);
   em->residual_jacobian(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f2.data(), Js.data(), *ws);
-  for (int i = 0; i < nk * nc; ++i) EXPECT_EQ(J[i], Js[i]);
+  for (int i = 0; i < nk * nc; ++i) EXPECT_NEAR(J[i], Js[i], 1e-14 * std::max(1.0, std::abs(Js[i])));
   std::vector<double> pc = cm->parameters();
   for (int j = 0; j < np; ++j) {
     const double h = 1e-6 * std::max(1.0, std::abs(p[j]));

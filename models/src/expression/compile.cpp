@@ -648,6 +648,34 @@ struct Compiler {
   }
 };
 
+// Greedy distance-2 coloring of the columns of a plan's rows.
+std::vector<std::int32_t> color_columns(const GradPlan& p, int* n_colors) {
+  const int nc = p.n_columns, nr = static_cast<int>(p.row_begin.size()) - 1;
+  std::vector<std::vector<int>> col_rows(static_cast<std::size_t>(nc));
+  for (int r = 0; r < nr; ++r)
+    for (int e = p.row_begin[r]; e < p.row_begin[r + 1]; ++e) col_rows[p.entry_col[e]].push_back(r);
+  std::vector<std::int32_t> color(static_cast<std::size_t>(nc), -1);
+  std::vector<int> mark;
+  int used = 0;
+  for (int c = 0; c < nc; ++c) {
+    if (col_rows[c].empty()) continue;
+    for (int r : col_rows[c])
+      for (int e = p.row_begin[r]; e < p.row_begin[r + 1]; ++e) {
+        const int k = color[p.entry_col[e]];
+        if (k >= 0) mark[k] = c;
+      }
+    int k = 0;
+    while (k < used && mark[k] == c) ++k;
+    if (k == used) {
+      mark.push_back(-1);
+      ++used;
+    }
+    color[c] = k;
+  }
+  *n_colors = used;
+  return color;
+}
+
 bool valid_identifier(const std::string& n) {
   if (n.empty() || !ident_start(n[0])) return false;
   for (char c : n)
@@ -839,6 +867,8 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     for (int i = 0; i < static_cast<int>(np); ++i) cm[P0 + i] = static_cast<int>(nx + nu) + i;
     model->outputs_all = c.build_plan(outs, reach, cm, static_cast<int>(nx + nu + np));
     model->operations = g.operations();
+    model->residual_color = color_columns(model->residual_states, &model->residual_colors);
+    model->outputs_color = color_columns(model->outputs_states, &model->outputs_colors);
     // Structure: every der(x_i) and z_j must enter some equation (else f_(xdot,z) is singular).
     std::vector<char> used(static_cast<std::size_t>(P0), 0);
     for (int col : model->residual_states.entry_col) used[col] = 1;
@@ -905,51 +935,81 @@ void expr::Tape::forward(double* s) const {
   }
 }
 
+namespace {
+// Value and local partials of one instruction.
+inline double eval_partials(Op op, double a, double b, double& da, double& db) {
+  double r;
+  da = 0.0;
+  db = 0.0;
+  switch (op) {
+    case Op::ADD: r = a + b; da = 1.0; db = 1.0; break;
+    case Op::SUB: r = a - b; da = 1.0; db = -1.0; break;
+    case Op::MUL: r = a * b; da = b; db = a; break;
+    case Op::DIV: r = a / b; da = 1.0 / b; db = -r / b; break;
+    case Op::NEG: r = -a; da = -1.0; break;
+    case Op::SQ: r = a * a; da = 2.0 * a; break;
+    case Op::POWC: r = std::pow(a, b); da = b * std::pow(a, b - 1.0); break;
+    case Op::POW:
+      r = std::pow(a, b);
+      da = b * std::pow(a, b - 1.0);
+      db = r == 0.0 ? 0.0 : r * std::log(a);
+      break;
+    case Op::SIN: r = std::sin(a); da = std::cos(a); break;
+    case Op::COS: r = std::cos(a); da = -std::sin(a); break;
+    case Op::TAN: r = std::tan(a); da = 1.0 + r * r; break;
+    case Op::ASIN: r = std::asin(a); da = 1.0 / std::sqrt(1.0 - a * a); break;
+    case Op::ACOS: r = std::acos(a); da = -1.0 / std::sqrt(1.0 - a * a); break;
+    case Op::ATAN: r = std::atan(a); da = 1.0 / (1.0 + a * a); break;
+    case Op::ATAN2: {
+      r = std::atan2(a, b);
+      const double q = a * a + b * b;
+      da = b / q;
+      db = -a / q;
+      break;
+    }
+    case Op::SINH: r = std::sinh(a); da = std::cosh(a); break;
+    case Op::COSH: r = std::cosh(a); da = std::sinh(a); break;
+    case Op::TANH: r = std::tanh(a); da = 1.0 - r * r; break;
+    case Op::EXP: r = std::exp(a); da = r; break;
+    case Op::LOG: r = std::log(a); da = 1.0 / a; break;
+    case Op::SQRT: r = std::sqrt(a); da = 0.5 / r; break;
+    case Op::ABS: r = std::abs(a); da = a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0); break;
+    case Op::MIN: r = std::min(a, b); (b < a ? db : da) = 1.0; break;
+    case Op::MAX: r = std::max(a, b); (a < b ? db : da) = 1.0; break;
+    default: r = NAN; break;
+  }
+  return r;
+}
+}  // namespace
+
+template <int K>
+void expr::Tape::forward_tangents(double* s, double* T) const {
+  std::copy(constants.begin(), constants.end(), s + const_slot0);
+  for (const Instruction& in : ins) {
+    double da, db;
+    s[in.dst] = eval_partials(in.op, s[in.a], s[in.b], da, db);
+    const double* ta = T + static_cast<std::ptrdiff_t>(in.a) * K;
+    const double* tb = T + static_cast<std::ptrdiff_t>(in.b) * K;
+    double* td = T + static_cast<std::ptrdiff_t>(in.dst) * K;
+    double v[K];
+    if (db == 0.0) {
+      for (int j = 0; j < K; ++j) v[j] = da * ta[j];
+    } else {
+      for (int j = 0; j < K; ++j) v[j] = da * ta[j] + db * tb[j];
+    }
+    for (int j = 0; j < K; ++j) td[j] = v[j];
+  }
+}
+template void expr::Tape::forward_tangents<4>(double*, double*) const;
+template void expr::Tape::forward_tangents<8>(double*, double*) const;
+template void expr::Tape::forward_tangents<16>(double*, double*) const;
+template void expr::Tape::forward_tangents<24>(double*, double*) const;
+template void expr::Tape::forward_tangents<32>(double*, double*) const;
+
 void expr::Tape::forward_partials(double* s, double* d) const {
   std::copy(constants.begin(), constants.end(), s + const_slot0);
   for (const Instruction& in : ins) {
-    const double a = s[in.a], b = s[in.b];
-    double r, da = 0.0, db = 0.0;
-    switch (in.op) {
-      case Op::ADD: r = a + b; da = 1.0; db = 1.0; break;
-      case Op::SUB: r = a - b; da = 1.0; db = -1.0; break;
-      case Op::MUL: r = a * b; da = b; db = a; break;
-      case Op::DIV: r = a / b; da = 1.0 / b; db = -r / b; break;
-      case Op::NEG: r = -a; da = -1.0; break;
-      case Op::SQ: r = a * a; da = 2.0 * a; break;
-      case Op::POWC: r = std::pow(a, b); da = b * std::pow(a, b - 1.0); break;
-      case Op::POW:
-        r = std::pow(a, b);
-        da = b * std::pow(a, b - 1.0);
-        db = r == 0.0 ? 0.0 : r * std::log(a);
-        break;
-      case Op::SIN: r = std::sin(a); da = std::cos(a); break;
-      case Op::COS: r = std::cos(a); da = -std::sin(a); break;
-      case Op::TAN: r = std::tan(a); da = 1.0 + r * r; break;
-      case Op::ASIN: r = std::asin(a); da = 1.0 / std::sqrt(1.0 - a * a); break;
-      case Op::ACOS: r = std::acos(a); da = -1.0 / std::sqrt(1.0 - a * a); break;
-      case Op::ATAN: r = std::atan(a); da = 1.0 / (1.0 + a * a); break;
-      case Op::ATAN2: {
-        r = std::atan2(a, b);
-        const double q = a * a + b * b;
-        da = b / q;
-        db = -a / q;
-        break;
-      }
-      case Op::SINH: r = std::sinh(a); da = std::cosh(a); break;
-      case Op::COSH: r = std::cosh(a); da = std::sinh(a); break;
-      case Op::TANH: r = std::tanh(a); da = 1.0 - r * r; break;
-      case Op::EXP: r = std::exp(a); da = r; break;
-      case Op::LOG: r = std::log(a); da = 1.0 / a; break;
-      case Op::SQRT: r = std::sqrt(a); da = 0.5 / r; break;
-      case Op::ABS: r = std::abs(a); da = a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0); break;
-      case Op::MIN: r = std::min(a, b); (b < a ? db : da) = 1.0; break;
-      case Op::MAX: r = std::max(a, b); (a < b ? db : da) = 1.0; break;
-      default: r = NAN; break;
-    }
-    s[in.dst] = r;
-    d[0] = da;
-    d[1] = db;
+    s[in.dst] = eval_partials(in.op, s[in.a], s[in.b], d[0], d[1]);
     d += 2;
   }
 }

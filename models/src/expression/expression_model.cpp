@@ -15,7 +15,44 @@ constexpr int kStackSlots = 1024;
 struct ExprWorkspace final : ModelWorkspace {
   std::vector<double> rslots, rpartials, rgrad_states, rgrad_all;
   std::vector<double> oslots, opartials, ograd_states, ograd_all;
+  std::vector<double> rjac_T, ojac_T;  // tangent lanes seeded by column color (persistent)
+  std::vector<double> rdir_T;          // tangent lanes of the directional derivatives
 };
+
+void tangents(const expr::Tape& t, int K, double* s, double* T) {
+  switch (K) {
+    case 4: t.forward_tangents<4>(s, T); break;
+    case 8: t.forward_tangents<8>(s, T); break;
+    case 16: t.forward_tangents<16>(s, T); break;
+    case 24: t.forward_tangents<24>(s, T); break;
+    default: t.forward_tangents<32>(s, T); break;
+  }
+}
+
+// T (n_slots x K) with a 1 in lane color[c] of the slot of every colored column c.
+std::vector<double> color_seeds(const expr::Tape& t, const std::vector<std::int32_t>& color, int colors,
+                                const std::vector<int>& slot_of_col) {
+  if (colors > expr::kMaxLanes) return {};
+  const int K = expr::lanes_for(colors);
+  std::vector<double> T(static_cast<std::size_t>(std::max(t.n_slots, 1)) * K, 0.0);
+  for (std::size_t c = 0; c < color.size(); ++c)
+    if (color[c] >= 0) T[static_cast<std::size_t>(slot_of_col[c]) * K + color[c]] = 1.0;
+  return T;
+}
+
+// jac (ld rows, column-major) from the color lanes of the root slots.
+void scatter_colored(const expr::Tape& t, const expr::GradPlan& plan, const std::vector<std::int32_t>& color,
+                     int K, const double* T, int ld, double* jac) {
+  std::fill(jac, jac + static_cast<std::size_t>(ld) * plan.n_columns, 0.0);
+  const int rows = static_cast<int>(plan.row_begin.size()) - 1;
+  for (int r = 0; r < rows; ++r) {
+    const double* tr = T + static_cast<std::size_t>(t.root_slot[r]) * K;
+    for (int e = plan.row_begin[r]; e < plan.row_begin[r + 1]; ++e) {
+      const int c = plan.entry_col[e];
+      jac[static_cast<std::size_t>(c) * ld + r] = tr[color[c]];
+    }
+  }
+}
 
 std::vector<double> seeded(const expr::GradPlan& p) {
   std::vector<double> g(static_cast<std::size_t>(std::max(p.n_grad, 1)), 0.0);
@@ -56,13 +93,6 @@ ExpressionModel::ExpressionModel(std::shared_ptr<const expr::CompiledModel> prog
     : prog_(std::move(program)) {
   info_ = prog_->info;
   params_ = params.empty() ? info_.default_parameters() : params;
-  const int nx_ = nx(), nz_ = nz(), nu_ = nu();
-  const int rows[4] = {nx_, nx_, nz_, nu_};
-  for (int b = 0; b < 4; ++b)
-    for (int i = 0; i < rows[b]; ++i) {
-      col_block_.push_back(static_cast<std::int8_t>(b));
-      col_index_.push_back(i);
-    }
 }
 
 std::unique_ptr<ExpressionModel> ExpressionModel::create(const ModelDefinition& def,
@@ -104,6 +134,13 @@ std::unique_ptr<ModelWorkspace> ExpressionModel::make_workspace() const {
   ws->opartials.assign(2 * P.outputs.ins.size() + 2, 0.0);
   ws->ograd_states = seeded(P.outputs_states);
   ws->ograd_all = seeded(P.outputs_all);
+  const int nx_ = nx(), nz_ = nz(), nu_ = nu();
+  std::vector<int> rslot(static_cast<std::size_t>(n_jac_cols())), oslot(static_cast<std::size_t>(nx_ + nu_));
+  for (int c = 0; c < n_jac_cols(); ++c) rslot[c] = c;
+  for (int c = 0; c < nx_ + nu_; ++c) oslot[c] = c < nx_ ? nx_ + c : 2 * nx_ + nz_ + (c - nx_);
+  ws->rjac_T = color_seeds(P.residual, P.residual_color, P.residual_colors, rslot);
+  ws->ojac_T = color_seeds(P.outputs, P.outputs_color, P.outputs_colors, oslot);
+  ws->rdir_T.assign(static_cast<std::size_t>(std::max(P.residual.n_slots, 1)) * expr::kMaxLanes, 0.0);
   return ws;
 }
 
@@ -130,8 +167,15 @@ void ExpressionModel::residual_jacobian(const double* xdot, const double* x, con
   const expr::Tape& t = prog_->residual;
   double* s = ws.rslots.data();
   load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
-  t.forward_partials(s, ws.rpartials.data());
   const int nk_ = nk();
+  if (!ws.rjac_T.empty()) {
+    const int K = expr::lanes_for(prog_->residual_colors);
+    tangents(t, K, s, ws.rjac_T.data());
+    for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+    scatter_colored(t, prog_->residual_states, prog_->residual_color, K, ws.rjac_T.data(), nk_, jac);
+    return;
+  }
+  t.forward_partials(s, ws.rpartials.data());
   for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
   prog_->residual_states.propagate(ws.rpartials.data(), ws.rgrad_states.data());
   scatter(prog_->residual_states, ws.rgrad_states.data(), nk_, jac);
@@ -166,27 +210,36 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
     for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
     return;
   }
-  t.forward_partials(s, ws.rpartials.data());
-  for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
-  const expr::GradPlan& plan = prog_->residual_states;
-  const double* g = ws.rgrad_states.data();
-  plan.propagate(ws.rpartials.data(), ws.rgrad_states.data());
-  std::fill(df, df + static_cast<std::size_t>(nk_) * ndir, 0.0);
+  // Forward mode vectorized over the directions, in chunks of at most kMaxLanes.
   const double* seeds[4] = {dxdot, dx, dz, du};
   const int ld[4] = {nx(), nx(), nz(), nu()};
-  for (int r = 0; r < nk_; ++r) {
-    for (int e = plan.row_begin[r]; e < plan.row_begin[r + 1]; ++e) {
-      const int c = plan.entry_col[e];
-      const int b = col_block_[c];
+  const int first[4] = {0, nx(), 2 * nx(), 2 * nx() + nz()};
+  const int P0 = 2 * nx() + nz() + nu(), base = t.const_slot0 + static_cast<int>(t.constants.size());
+  double* T = ws.rdir_T.data();
+  for (int c0 = 0; c0 < ndir; c0 += expr::kMaxLanes) {
+    const int cn = std::min(expr::kMaxLanes, ndir - c0);
+    const int K = expr::lanes_for(cn);
+    for (int b = 0; b < 4; ++b) {
       const double* sd = seeds[b];
-      if (sd == nullptr) continue;
-      const double v = g[plan.entry_grad[e]];
-      const int l = ld[b];
-      sd += col_index_[c];
-      double* out = df + r;
-      for (int d = 0; d < ndir; ++d) out[static_cast<std::size_t>(d) * nk_] += v * sd[static_cast<std::size_t>(d) * l];
+      for (int i = 0; i < ld[b]; ++i) {
+        double* row = T + static_cast<std::size_t>(first[b] + i) * K;
+        if (sd == nullptr) {
+          std::fill(row, row + K, 0.0);
+          continue;
+        }
+        const double* si = sd + i + static_cast<std::size_t>(c0) * ld[b];
+        for (int d = 0; d < cn; ++d) row[d] = si[static_cast<std::size_t>(d) * ld[b]];
+        std::fill(row + cn, row + K, 0.0);
+      }
+    }
+    std::fill(T + static_cast<std::size_t>(P0) * K, T + static_cast<std::size_t>(base) * K, 0.0);
+    tangents(t, K, s, T);
+    for (int d = 0; d < cn; ++d) {
+      double* out = df + static_cast<std::size_t>(c0 + d) * nk_;
+      for (int r = 0; r < nk_; ++r) out[r] = T[static_cast<std::size_t>(t.root_slot[r]) * K + d];
     }
   }
+  for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
 }
 
 void ExpressionModel::outputs(const double* x, const double* u, const double* p, double* y) const {
@@ -213,6 +266,13 @@ void ExpressionModel::outputs_jacobian(const double* x, const double* u, const d
   if (ny_ == 0) return;
   double* s = ws.oslots.data();
   load(s, nx(), nz(), nu(), np(), nullptr, x, nullptr, u, p);
+  if (!ws.ojac_T.empty()) {
+    const int K = expr::lanes_for(prog_->outputs_colors);
+    tangents(t, K, s, ws.ojac_T.data());
+    for (int r = 0; r < ny_; ++r) y[r] = s[t.root_slot[r]];
+    scatter_colored(t, prog_->outputs_states, prog_->outputs_color, K, ws.ojac_T.data(), ny_, jac);
+    return;
+  }
   t.forward_partials(s, ws.opartials.data());
   for (int r = 0; r < ny_; ++r) y[r] = s[t.root_slot[r]];
   prog_->outputs_states.propagate(ws.opartials.data(), ws.ograd_states.data());

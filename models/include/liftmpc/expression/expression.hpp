@@ -77,7 +77,16 @@ struct Tape {
   void forward(double* slots) const;
   /// Values and the local partial derivatives of every instruction (2 per instruction).
   void forward_partials(double* slots, double* partials) const;
+  /// Values and K tangent lanes per slot, forward mode vectorized over K directions:
+  /// T is n_slots x K (slot-major); the caller sets the rows of the inputs and constants.
+  /// Instantiated for K = 4, 8, 16, 24, 32.
+  template <int K>
+  void forward_tangents(double* slots, double* T) const;
 };
+
+/// Largest K of Tape::forward_tangents; the K used for n directions.
+inline constexpr int kMaxLanes = 32;
+inline int lanes_for(int n) { return n <= 4 ? 4 : n <= 8 ? 8 : n <= 16 ? 16 : n <= 24 ? 24 : 32; }
 
 /// Sparse forward-mode derivative plan of a tape over a set of input columns: every node
 /// carries its gradient restricted to the inputs it depends on (a sparsity pattern known
@@ -111,6 +120,10 @@ struct CompiledModel {
   GradPlan outputs_states;   ///< columns [x | u]
   GradPlan outputs_all;      ///< columns [x | u | p]
   int operations = 0;        ///< DAG operations after simplification (both programs)
+  /// Column colorings (Curtis-Powell-Reid): columns of one color share no row, so one
+  /// tangent lane per color gives the whole Jacobian. -1 for a column no row depends on.
+  std::vector<std::int32_t> residual_color, outputs_color;
+  int residual_colors = 0, outputs_colors = 0;
 };
 
 }  // namespace expr

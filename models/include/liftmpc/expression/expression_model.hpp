@@ -1,8 +1,11 @@
 // ExpressionModel: a Model whose equations come from a ModelDefinition (expression.hpp),
-// compiled once and evaluated by tapes. Derivatives are exact: sparse forward mode over the
-// compiled program (every node carries its gradient restricted to the inputs it depends on,
-// a pattern fixed at compile time), so the Jacobian costs one value+partials pass and one
-// pass of multiply-adds; directional derivatives multiply that sparse Jacobian by the seeds.
+// compiled once and evaluated by tapes. Derivatives are exact, by forward mode over the
+// compiled program vectorized over K tangent lanes (K = 4..32, fixed-size loops):
+// - residual_jacobian / outputs_jacobian: one pass with one lane per column color
+//   (columns that share no row share a lane; the coloring is computed at compile time from
+//   the sparsity), e.g. 42 columns of the delta robot in 15 lanes;
+// - residual_directional: one pass per 32 seed directions;
+// - *_jacobian_full (parameter columns too, offline): the sparse gradient plans.
 //
 // Thread safety: immutable after construction; const methods may run concurrently, each
 // thread with its own workspace (make_workspace). residual()/outputs() take no workspace:
@@ -66,8 +69,6 @@ class ExpressionModel final : public Model {
 
  private:
   std::shared_ptr<const expr::CompiledModel> prog_;
-  std::vector<std::int8_t> col_block_;   // residual column -> seed block (0..3)
-  std::vector<std::int32_t> col_index_;  // residual column -> row in its seed block
 };
 
 }  // namespace liftmpc
