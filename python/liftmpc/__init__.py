@@ -32,14 +32,19 @@ TimeoutError = _core.TimeoutError  # noqa: A001 (liftmpc.TimeoutError, a liftmpc
 _FIELD_LINE = re.compile(r"^\s*([A-Za-z_][\w.\[\],\- ]*?): (.*)$")
 
 
+_NEXT_FIELD = re.compile(r";\s+(?=[A-Za-z_][\w.\[\],]*: )")
+
+
 def _split_errors(message):
-    """'field: reason' lines -> [(field, reason)] (a line without a field -> ('', line))."""
+    """'field: reason' items (one per line, or joined by '; ') -> [(field, reason)]
+    (an item without a field -> ('', item))."""
     out = []
     for line in (message or "").splitlines():
-        if not line.strip():
-            continue
-        m = _FIELD_LINE.match(line)
-        out.append((m.group(1), m.group(2)) if m else ("", line.strip()))
+        for item in _NEXT_FIELD.split(line):
+            if not item.strip():
+                continue
+            m = _FIELD_LINE.match(item)
+            out.append((m.group(1), m.group(2)) if m else ("", item.strip()))
     return out
 
 

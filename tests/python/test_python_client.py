@@ -105,6 +105,14 @@ class PythonClientTest(unittest.TestCase):
         self.assertIn("N", [f for f, _ in e.errors])
         self.assertIsInstance(e, liftmpc.Error)
         self.assertIsInstance(e, ValueError)
+        # every error, each with its field
+        d = dict(self.chain, id="py_bad2", N=0, Ts=-1.0)
+        with self.assertRaises(liftmpc.DefinitionError) as cm:
+            self.client.define(d)
+        fields = [f for f, _ in cm.exception.errors]
+        self.assertIn("N", fields)
+        self.assertIn("Ts", fields)
+        self.assertTrue(all(r for _, r in cm.exception.errors), cm.exception.errors)
 
     def test_malformed_json_names_the_key(self):
         d = dict(self.chain, id="py_badjson", N="twenty")
