@@ -14,5 +14,6 @@ target_link_libraries(liftmpc_service_core PUBLIC liftmpc_dds liftmpc_solver Thr
 
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(liftmpc-service src/main.cpp)
-target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11)
+# --definitions DIR: JSON files, the service's validation, a client that defines them.
+target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11 liftmpc_client liftmpc_json liftmpc_ocp)
 install(TARGETS liftmpc-service RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,21 +2,82 @@
 //
 //   liftmpc-service [--domain D] [--profile FILE.xml] [--participant-profile NAME]
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
-//                   [--depth K] [--inline-limit-us T] [--queue Q]
+//                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //
 // Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr.
+// --definitions DIR: every DIR/*.json (sorted by name) is read and validated before
+// anything starts (all errors, each "FILE: field: reason"), then defined through the
+// definition topic like a client's, by a client participant that lives as long as
+// the service; "ready" is logged once every one is ACCEPTED.
 // Exit codes: 0 stopped by SIGINT / SIGTERM (or --help, --version), 1 could not start
-// (participant, profile, endpoints: the message says why), 2 usage error (bad option).
+// (participant, profile, endpoints, a startup definition not accepted: the message
+// says why), 2 usage error (bad option, an invalid --definitions file).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
+#include <map>
 #include <pthread.h>
 
+#include "liftmpc/client.hpp"
+#include "liftmpc/json.hpp"
+#include "liftmpc/ocp_validate.hpp"
 #include "liftmpc/service/service.hpp"
 #include "liftmpc/version.hpp"
+
+namespace {
+
+struct StartupDefinition {
+  std::string file;
+  liftmpc::OcpDefinition def;
+};
+
+/// Reads and validates every *.json file of `dir` (sorted by name) with the service's
+/// validation (check_ocp). Appends every error as "FILE: field: reason".
+std::vector<StartupDefinition> load_definitions(const std::string& dir, std::vector<std::string>* errors) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".json" && it->is_regular_file()) files.push_back(it->path());
+  if (ec) {
+    errors->push_back("--definitions: " + dir + ": " + ec.message());
+    return {};
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<StartupDefinition> out;
+  std::map<std::string, std::string> first_file_of_id;
+  for (const fs::path& f : files) {
+    const std::string name = f.string();
+    std::string text, err;
+    liftmpc::OcpDefinition def;
+    if (!liftmpc::read_text_file(name, &text, &err) || !liftmpc::from_json(text, def, &err)) {
+      errors->push_back(name + ": " + err);
+      continue;
+    }
+    const liftmpc::OcpCheck check = liftmpc::check_ocp(def);
+    for (const auto& e : check.errors) errors->push_back(name + ": " + e.field + ": " + e.reason);
+    if (!check.errors.empty()) continue;
+    if (!check.ok()) {
+      errors->push_back(name + ": model: '" + def.model + "' could not be created");
+      continue;
+    }
+    auto [it, inserted] = first_file_of_id.emplace(def.id, name);
+    if (!inserted) {
+      errors->push_back(name + ": id: '" + def.id + "' is also defined by " + it->second);
+      continue;
+    }
+    out.push_back({name, std::move(def)});
+  }
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"liftmpc-service: fast NMPC (RTI with lifted collocation integrators) over Fast DDS",
@@ -48,6 +109,11 @@ int main(int argc, char** argv) {
   app.add_option("--worker-nice", opts.worker_nice,
                  "nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
       ->check(CLI::Range(0, 19));
+  std::string definitions_dir;
+  app.add_option("--definitions", definitions_dir,
+                 "define the OCPs of every DIR/*.json at start, validated first (default: none)")
+      ->type_name("DIR")
+      ->check(CLI::ExistingDirectory);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -64,6 +130,21 @@ int main(int argc, char** argv) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
+  std::vector<StartupDefinition> startup;
+  if (!definitions_dir.empty()) {
+    std::vector<std::string> errors;
+    startup = load_definitions(definitions_dir, &errors);
+    if (!errors.empty()) {
+      for (const std::string& e : errors) std::cerr << "[liftmpc-service] error: " << e << "\n";
+      std::cerr << "[liftmpc-service] error: --definitions " << definitions_dir << ": " << errors.size()
+                << " error(s); nothing started" << std::endl;
+      return 2;
+    }
+    if (startup.empty())
+      std::cerr << "[liftmpc-service] warning: --definitions " << definitions_dir << ": no *.json files"
+                << std::endl;
+  }
+
   std::string error;
   std::unique_ptr<liftmpc::service::Service> service;
   try {
@@ -75,7 +156,36 @@ int main(int argc, char** argv) {
     std::cerr << "[liftmpc-service] error: " << error << std::endl;
     return 1;
   }
-  std::cerr << "[liftmpc-service] ready: " << service->describe() << std::endl;
+  // Startup definitions go through the definition topic like any client's; the
+  // definer outlives the service (its writer going away would dispose them).
+  std::unique_ptr<liftmpc::client::Client> definer;
+  if (!startup.empty()) {
+    bool failed = false;
+    try {
+      liftmpc::client::ClientOptions co;
+      co.profile_file = opts.participant.profile_file;
+      co.transport = liftmpc::client::parse_transport(transport);
+      co.participant_name = "liftmpc-service-definitions";
+      definer = std::make_unique<liftmpc::client::Client>(opts.participant.domain_id, co);
+      for (const StartupDefinition& sd : startup) {
+        const liftmpc::OcpStatus st = definer->define(sd.def, std::chrono::seconds(30));
+        std::cerr << "[liftmpc-service] definitions: " << sd.file << ": ocp '" << sd.def.id << "' "
+                  << liftmpc::to_string(st.code) << (st.message.empty() ? "" : ": " + st.message) << std::endl;
+        failed = failed || st.code != liftmpc::OcpStatusCode::ACCEPTED;
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "[liftmpc-service] error: --definitions: " << e.what() << std::endl;
+      failed = true;
+    }
+    if (failed) {
+      std::cerr << "[liftmpc-service] error: a startup definition was not accepted; stopping" << std::endl;
+      service.reset();
+      definer.reset();
+      return 1;
+    }
+  }
+  std::cerr << "[liftmpc-service] ready: " << service->describe()
+            << (startup.empty() ? "" : ", " + std::to_string(startup.size()) + " startup definition(s)") << std::endl;
 
   std::vector<liftmpc::service::OcpStatistics> previous;
   for (;;) {
@@ -98,6 +208,7 @@ int main(int argc, char** argv) {
     }
   }
   service.reset();
+  definer.reset();
   std::cerr << "[liftmpc-service] stopped" << std::endl;
   return 0;
 }
