@@ -101,6 +101,8 @@ class CollocationIntegrator : public Integrator {
   void solve_exact(const double* b, int ldb, double* x, int ldx, int m);
 
   int S_, Ns_, nx_, nz_, nu_, nk_, nw_, n_, nc_;
+  int nkp_;  ///< nk rounded up to a multiple of 8: leading dimension of padded blocks
+  int mr_;   ///< nkp / 8 (whole vectors per padded column, small_kernels.hpp)
   double h_;
   CollocationTableau tab_;
   Mat hA_;  ///< h A
@@ -142,8 +144,9 @@ class LiftedIntegrator : public CollocationIntegrator {
     su_.setZero(nu_, 1 + nw_);
     for (int i = 0; i < nu_; ++i) su_(i, 1 + nx_ + i) = 1.0;
     df_.setZero(nk_, 1 + nw_);
-    rhsb_.setZero(n_ * (1 + nw_));
-    solb_.setZero(n_ * (1 + nw_));
+    // + 8: the stage transformations read whole vectors of 8 from the unpadded rhsb_.
+    rhsb_.setZero(n_ * (1 + nw_) + 8);
+    solb_.setZero(static_cast<Eigen::Index>(S_) * nkp_ * (1 + nw_));
   }
   IntegratorResult integrate(const double* x, const double* u, const double* p,
                              IntervalMemory& mem, double* phi, double* dphi_dw) final;
@@ -152,9 +155,11 @@ class LiftedIntegrator : public CollocationIntegrator {
   using StageMap = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
   /// false: right-hand side and solution in rhs_ / sol_ (S nk x (1 + nw), as
   /// the exact LU needs). true (set in the constructor of the Simplified and
-  /// Single schemes): stage-blocked buffers rhsb_ / solb_ holding S contiguous
-  /// nk x (1 + nw) matrices, so that the stage transformations (T (x) I) are
-  /// one matrix product each. The first (exact) call always uses rhs_ / sol_.
+  /// Single schemes): stage-blocked buffers, rhsb_ holding S contiguous
+  /// nk x (1 + nw) matrices (as the model writes them) and solb_ S contiguous
+  /// padded nkp x (1 + nw) matrices (the small kernels' layout), so that the
+  /// stage transformations (T (x) I) are one pass each. The first (exact) call
+  /// always uses rhs_ / sol_.
   bool blocked_ = false;
   Vec rhsb_, solb_;
   StageMap rhs_stage(bool blocked, int r) {
@@ -162,7 +167,7 @@ class LiftedIntegrator : public CollocationIntegrator {
                    : StageMap(rhs_.data() + r * nk_, nk_, 1 + nw_, Eigen::OuterStride<>(n_));
   }
   StageMap sol_stage(bool blocked, int r) {
-    return blocked ? StageMap(solb_.data() + r * nk_ * (1 + nw_), nk_, 1 + nw_, Eigen::OuterStride<>(nk_))
+    return blocked ? StageMap(solb_.data() + r * nkp_ * (1 + nw_), nk_, 1 + nw_, Eigen::OuterStride<>(nkp_))
                    : StageMap(sol_.data() + r * nk_, nk_, 1 + nw_, Eigen::OuterStride<>(n_));
   }
 

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "collocation_integrator.hpp"
+#include "small_kernels.hpp"
 
 namespace liftmpc {
 
@@ -109,6 +110,8 @@ CollocationIntegrator::CollocationIntegrator(const Model& model, const Integrato
   nw_ = nx_ + nu_;
   n_ = S_ * nk_;
   nc_ = nk_ + nx_ + nu_;
+  nkp_ = kern::pad8(nk_);
+  mr_ = nkp_ / 8;
   h_ = Ts / Ns_;
   hA_ = h_ * tab_.A;
   hb_ = h_ * tab_.b;
@@ -393,7 +396,6 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
   Xw_.leftCols(nx_).setIdentity();
   for (int j = 0; j < Ns_; ++j) {
     double* Kj = mem.K.data() + j * n_;
-    auto Kwj = mem.Kw.middleRows(j * n_, n_);
     const bool blk = blocked_ && !exact;
     const int njac = exact ? S_ : (j == 0 ? jacobian_stages_step1() : 0);
     for (int r = 0; r < S_; ++r) {
@@ -414,13 +416,33 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       // Eq. (12a)/(12b): f_r + Fx_r dx^{j-1} and dG/dw + dG/dK K^w =
       // H_r K^w_r + Fx_r (X^w_{j-1} + h sum_s a_rs k^w_s) + Fu_r [0 I], as 1 + nw
       // forward directional derivatives of the model (no Jacobian, no product).
-      const auto Kwr = Kwj.middleRows(r * nk_, nk_);
-      sk_.rightCols(nw_) = Kwr.topRows(nx_);
-      if (nz_ > 0) sz_.rightCols(nw_) = Kwr.bottomRows(nz_);
-      sx_.col(0) = dx_;
-      auto Xs = sx_.rightCols(nw_);
-      Xs = Xw_;
-      for (int s = 0; s < S_; ++s) Xs.noalias() += hA_(r, s) * Kwj.middleRows(s * nk_, nx_);
+      // Seeds of direction 1 + c: k^w_r and Z^w_r (column c of K^w_j, stage r) and
+      // X^w_{j-1}(:, c) + h sum_s a_rs k^w_s(:, c); plain loops over the columns.
+      {
+        const std::ptrdiff_t ldK = mem.Kw.rows();
+        const double* Kw0 = mem.Kw.data() + static_cast<std::ptrdiff_t>(j) * n_;
+        const double* ha = hA_.data();  // column-major S x S
+        double* __restrict skp = sk_.data() + nx_;
+        double* __restrict szp = nz_ > 0 ? sz_.data() + nz_ : nullptr;
+        double* __restrict sxp = sx_.data() + nx_;
+        const double* __restrict xw = Xw_.data();
+        for (int c = 0; c < nw_; ++c) {
+          const double* kw = Kw0 + c * ldK;
+          const double* kwr = kw + r * nk_;
+          double* sk = skp + c * nx_;
+          double* sx = sxp + c * nx_;
+          const double* xwc = xw + c * nx_;
+          for (int i = 0; i < nx_; ++i) sk[i] = kwr[i];
+          for (int i = 0; i < nz_; ++i) szp[c * nz_ + i] = kwr[nx_ + i];
+          for (int i = 0; i < nx_; ++i) sx[i] = xwc[i];
+          for (int s = 0; s < S_; ++s) {
+            const double a = ha[r + s * S_];
+            const double* kws = kw + s * nk_;
+            for (int i = 0; i < nx_; ++i) sx[i] += a * kws[i];
+          }
+        }
+        for (int i = 0; i < nx_; ++i) sx_.data()[i] = dx_[i];
+      }
       const double* kr = Kj + r * nk_;
       double* fr = f_.data() + r * nk_;
       double* df = blk ? R.data() : df_.data();
@@ -445,16 +467,31 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       }
       solve_approx();
     }
-    for (int r = 0; r < S_; ++r) {
-      StageMap Y = sol_stage(blk, r);
-      Eigen::Map<Vec>(Kj + r * nk_, nk_) -= Y.col(0);
-      auto Kwr = Kwj.middleRows(r * nk_, nk_);
-      if (exact)
-        Kwr = -Y.rightCols(nw_);
-      else
-        Kwr -= Y.rightCols(nw_);
-      dx_.noalias() -= hb_[r] * Y.col(0).head(nx_);
-      Xw_.noalias() += hb_[r] * Kwr.topRows(nx_);
+    {
+      // K -= Y_0, K^w (exact: = -Y_w, inexact: -= Y_w), dx -= h b_r y_r, X^w += h b_r k^w_r.
+      const std::ptrdiff_t ldK = mem.Kw.rows();
+      double* Kw0 = mem.Kw.data() + static_cast<std::ptrdiff_t>(j) * n_;
+      double* __restrict dx = dx_.data();
+      double* __restrict xw = Xw_.data();
+      for (int r = 0; r < S_; ++r) {
+        const StageMap Y = sol_stage(blk, r);
+        const std::ptrdiff_t ldy = Y.outerStride();
+        const double* __restrict y = Y.data();
+        const double hb = hb_[r];
+        double* __restrict kr = Kj + r * nk_;
+        for (int i = 0; i < nk_; ++i) kr[i] -= y[i];
+        for (int i = 0; i < nx_; ++i) dx[i] -= hb * y[i];
+        for (int c = 0; c < nw_; ++c) {
+          double* __restrict kw = Kw0 + c * ldK + r * nk_;
+          const double* __restrict yc = y + (1 + c) * ldy;
+          if (exact)
+            for (int i = 0; i < nk_; ++i) kw[i] = -yc[i];
+          else
+            for (int i = 0; i < nk_; ++i) kw[i] -= yc[i];
+          double* __restrict xwc = xw + c * nx_;
+          for (int i = 0; i < nx_; ++i) xwc[i] += hb * kw[i];
+        }
+      }
     }
   }
   Eigen::Map<Vec>(phi, nx_) = xprev_ + dx_;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "collocation_integrator.hpp"
+#include "small_kernels.hpp"
 
 namespace liftmpc::detail {
 namespace {
@@ -19,22 +20,42 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
                              CollocationTableau t, SimplifiedNewtonTransform tr)
       : LiftedIntegrator(m, s, Ts, std::move(t)), tr_(std::move(tr)) {
     blocked_ = true;
-    Tt_ = (tr_.Lambda * tr_.Vinv / h_).transpose();
-    Vt_ = tr_.V.transpose();
+    T_ = tr_.Lambda * tr_.Vinv / h_;
+    V_ = tr_.V;
     int nr = 0, nc = 0;
     for (const auto& b : tr_.blocks) (b.complex ? nc : nr)++;
-    Rinv_.assign(static_cast<std::size_t>(nr), Mat::Zero(nk_, nk_));
-    Cr_.assign(static_cast<std::size_t>(nc), Mat::Zero(nk_, nk_));
-    Ci_.assign(static_cast<std::size_t>(nc), Mat::Zero(nk_, nk_));
+    // Padded storage (small_kernels.hpp): ld nkp, rows nk..nkp-1 zero.
+    const Eigen::Index sq = static_cast<Eigen::Index>(nkp_) * nk_;
+    Rinv_.assign(static_cast<std::size_t>(nr), Vec::Zero(sq));
+    Cr_.assign(static_cast<std::size_t>(nc), Vec::Zero(sq));
+    Ci_.assign(static_cast<std::size_t>(nc), Vec::Zero(sq));
     piv_.assign(static_cast<std::size_t>(nk_), 0);
-    colr_.setZero(nk_);
-    coli_.setZero(nk_);
-    rhat_.setZero(n_ * (1 + nw_));
-    y_.setZero(n_ * (1 + nw_));
+    colr_.setZero(nkp_);
+    coli_.setZero(nkp_);
+    const Eigen::Index blk = static_cast<Eigen::Index>(nkp_) * (1 + nw_);
+    rhat_.setZero(S_ * blk);
+    y_.setZero(S_ * blk);
   }
 
  protected:
   int jacobian_stages_step1() const override { return 1; }  // H(0), Fx(0)
+
+  // R = a H(0) + [Fx(0) 0] (a != 0) or a H(0) (add_fx false), padded.
+  void assemble(double a, bool add_fx, double* R) const {
+    const double* H0 = jac_.data();
+    const double* Fx0 = jac_.data() + static_cast<std::ptrdiff_t>(nk_) * nk_;
+    for (int c = 0; c < nk_; ++c) {
+      double* rc = R + static_cast<std::ptrdiff_t>(c) * nkp_;
+      const double* hc = H0 + static_cast<std::ptrdiff_t>(c) * nk_;
+      if (add_fx && c < nx_) {
+        const double* fc = Fx0 + static_cast<std::ptrdiff_t>(c) * nk_;
+        for (int i = 0; i < nk_; ++i) rc[i] = a * hc[i] + fc[i];
+      } else {
+        for (int i = 0; i < nk_; ++i) rc[i] = a * hc[i];
+      }
+      for (int i = nk_; i < nkp_; ++i) rc[i] = 0.0;
+    }
+  }
 
   bool factorize_approx() override {
     // Real eigenvalue gamma: inverse of gamma/h H + J. Pair alpha +- i beta:
@@ -46,20 +67,20 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     int ir = 0, ic = 0;
     for (const auto& b : tr_.blocks) {
       if (b.complex) {
-        Mat& R = Cr_[ic];
-        Mat& I = Ci_[ic];
-        R = (b.alpha / h_) * H(0);
-        R.leftCols(nx_) += Fx(0);
-        I = (b.beta / h_) * H(0);
-        if (!gauss_jordan_inverse_complex(nk_, R.data(), I.data(), nk_, piv_.data(),
-                                          colr_.data(), coli_.data()))
+        double* R = Cr_[ic].data();
+        double* I = Ci_[ic].data();
+        assemble(b.alpha / h_, true, R);
+        assemble(b.beta / h_, false, I);
+        if (!gauss_jordan_inverse_complex(nk_, R, I, nkp_, piv_.data(), colr_.data(),
+                                          coli_.data()))
           return false;
         ++ic;
       } else {
-        Mat& R = Rinv_[ir];
-        R = (b.alpha / h_) * H(0);
-        R.leftCols(nx_) += Fx(0);
-        if (!gauss_jordan_inverse(nk_, R.data(), nk_, piv_.data(), colr_.data())) return false;
+        double* R = Rinv_[ir].data();
+        assemble(b.alpha / h_, true, R);
+        const bool ok = mr_ <= 4 ? kern::gauss_jordan_padded(mr_, nk_, R, nkp_, piv_.data())
+                                 : gauss_jordan_inverse(nk_, R, nkp_, piv_.data(), colr_.data());
+        if (!ok) return false;
         ++ir;
       }
     }
@@ -67,44 +88,45 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   }
 
   void solve_approx() override {
-    const Eigen::Index blk = static_cast<Eigen::Index>(nk_) * (1 + nw_);
     const int m = 1 + nw_;
-    // r^ = ((Lambda inv(V) / h) (x) I) r (eq. 17): one product on the stage-blocked layout.
-    Eigen::Map<Mat>(rhat_.data(), blk, S_).noalias() =
-        Eigen::Map<const Mat>(rhsb_.data(), blk, S_) * Tt_;
+    const std::ptrdiff_t blk = static_cast<std::ptrdiff_t>(nkp_) * m;
+    // r^ = ((Lambda inv(V) / h) (x) I) r (eq. 17): one pass over the stage blocks.
+    kern::stage_transform(mr_, S_, m, T_.data(), rhsb_.data(), nk_,
+                          static_cast<std::ptrdiff_t>(nk_) * m, rhat_.data(), nkp_, blk);
     int ir = 0, ic = 0;
     for (const auto& b : tr_.blocks) {
-      const Eigen::Index o = b.index * blk;
+      const std::ptrdiff_t o = b.index * blk;
       if (b.complex) {
         // y_i + i y_i+1 = (Cr + i Ci)(r^_i + i r^_i+1)
-        const auto rr = Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
-        const auto ri = Eigen::Map<const Mat>(rhat_.data() + o + blk, nk_, m);
-        auto yr = Eigen::Map<Mat>(y_.data() + o, nk_, m);
-        auto yi = Eigen::Map<Mat>(y_.data() + o + blk, nk_, m);
-        yr.noalias() = Cr_[ic] * rr;
-        yr.noalias() -= Ci_[ic] * ri;
-        yi.noalias() = Cr_[ic] * ri;
-        yi.noalias() += Ci_[ic] * rr;
+        const double* rr = rhat_.data() + o;
+        const double* ri = rhat_.data() + o + blk;
+        double* yr = y_.data() + o;
+        double* yi = y_.data() + o + blk;
+        const double* Cr = Cr_[ic].data();
+        const double* Ci = Ci_[ic].data();
+        kern::gemm(kern::SET, mr_, nk_, m, Cr, nkp_, rr, nkp_, yr, nkp_);
+        kern::gemm(kern::SUB, mr_, nk_, m, Ci, nkp_, ri, nkp_, yr, nkp_);
+        kern::gemm(kern::SET, mr_, nk_, m, Cr, nkp_, ri, nkp_, yi, nkp_);
+        kern::gemm(kern::ADD, mr_, nk_, m, Ci, nkp_, rr, nkp_, yi, nkp_);
         ++ic;
       } else {
-        Eigen::Map<Mat>(y_.data() + o, nk_, m).noalias() =
-            Rinv_[ir++] * Eigen::Map<const Mat>(rhat_.data() + o, nk_, m);
+        kern::gemm(kern::SET, mr_, nk_, m, Rinv_[ir++].data(), nkp_, rhat_.data() + o, nkp_,
+                   y_.data() + o, nkp_);
       }
     }
     // y = (V (x) I) y^
-    Eigen::Map<Mat>(solb_.data(), blk, S_).noalias() =
-        Eigen::Map<const Mat>(y_.data(), blk, S_) * Vt_;
+    kern::stage_transform(mr_, S_, m, V_.data(), y_.data(), nkp_, blk, solb_.data(), nkp_, blk);
   }
 
  private:
   SimplifiedNewtonTransform tr_;
-  Mat Tt_;  ///< (Lambda inv(V) / h)^T
-  Mat Vt_;  ///< V^T
-  std::vector<Mat> Rinv_;       ///< (gamma/h H + J)^-1 per real eigenvalue
-  std::vector<Mat> Cr_, Ci_;    ///< ((alpha + i beta)/h H + J)^-1 per complex pair
+  Mat T_;  ///< Lambda inv(V) / h
+  Mat V_;  ///< V
+  std::vector<Vec> Rinv_;       ///< (gamma/h H + J)^-1 per real eigenvalue, padded
+  std::vector<Vec> Cr_, Ci_;    ///< ((alpha + i beta)/h H + J)^-1 per complex pair, padded
   std::vector<int> piv_;
   Vec colr_, coli_;
-  Vec rhat_, y_;
+  Vec rhat_, y_;  ///< S padded nkp x (1 + nw) blocks
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "collocation_integrator.hpp"
+#include "small_kernels.hpp"
 
 namespace liftmpc::detail {
 namespace {
@@ -20,15 +21,17 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
       : LiftedIntegrator(m, s, Ts, std::move(t)), sn_(std::move(sn)) {
     blocked_ = true;
     g_ = sn_.gamma / h_;
-    Pt_ = (g_ * (Mat::Identity(S_, S_) - sn_.E) * sn_.Winv).transpose();
-    Wt_ = sn_.W.transpose();
-    Minv_.setZero(nk_, nk_);
-    MinvFx_.setZero(nk_, nx_);
+    P_ = g_ * (Mat::Identity(S_, S_) - sn_.E) * sn_.Winv;
+    W_ = sn_.W;
+    // Padded storage (small_kernels.hpp): ld nkp, rows nk..nkp-1 zero.
+    Minv_.setZero(static_cast<Eigen::Index>(nkp_) * nk_);
+    MinvFx_.setZero(static_cast<Eigen::Index>(nkp_) * nx_);
     piv_.assign(static_cast<std::size_t>(nk_), 0);
-    col_.setZero(nk_);
-    rhat_.setZero(n_ * (1 + nw_));
-    y_.setZero(n_ * (1 + nw_));
-    acc_.setZero(nk_, 1 + nw_);
+    col_.setZero(nkp_);
+    const Eigen::Index blk = static_cast<Eigen::Index>(nkp_) * (1 + nw_);
+    rhat_.setZero(S_ * blk);
+    y_.setZero(S_ * blk);
+    acc_.setZero(blk);
   }
 
  protected:
@@ -38,47 +41,64 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
     // The explicit inverse of g H + J (nk x nk) by Gauss-Jordan (same pivots
     // as LU with partial pivoting): applying it is one matrix product per
     // stage, much faster than triangular solves with 1 + nw right-hand sides.
-    Minv_ = g_ * H(0);
-    Minv_.leftCols(nx_) += Fx(0);
-    if (!gauss_jordan_inverse(nk_, Minv_.data(), nk_, piv_.data(), col_.data())) return false;
+    double* M = Minv_.data();
+    const double* H0 = jac_.data();                                      // H(0), ld nk
+    const double* Fx0 = jac_.data() + static_cast<std::ptrdiff_t>(nk_) * nk_;  // Fx(0), ld nk
+    for (int c = 0; c < nk_; ++c) {
+      double* mc = M + static_cast<std::ptrdiff_t>(c) * nkp_;
+      const double* hc = H0 + static_cast<std::ptrdiff_t>(c) * nk_;
+      if (c < nx_) {
+        const double* fc = Fx0 + static_cast<std::ptrdiff_t>(c) * nk_;
+        for (int i = 0; i < nk_; ++i) mc[i] = g_ * hc[i] + fc[i];
+      } else {
+        for (int i = 0; i < nk_; ++i) mc[i] = g_ * hc[i];
+      }
+      for (int i = nk_; i < nkp_; ++i) mc[i] = 0.0;
+    }
+    const bool ok = mr_ <= 4 ? kern::gauss_jordan_padded(mr_, nk_, M, nkp_, piv_.data())
+                             : gauss_jordan_inverse(nk_, M, nkp_, piv_.data(), col_.data());
+    if (!ok) return false;
     // The E coupling needs M^-1 g H = M^-1 (M - J) = I - [M^-1 Fx, 0]: only nx columns.
-    MinvFx_.noalias() = Minv_ * Fx(0);
+    kern::gemm(kern::SET, mr_, nk_, nx_, M, nkp_, Fx0, nk_, MinvFx_.data(), nkp_);
     return true;
   }
 
   void solve_approx() override {
-    const Eigen::Index blk = static_cast<Eigen::Index>(nk_) * (1 + nw_);
-    // r^ = (g (I - E) inv(W) (x) I) r: one product on the stage-blocked layout.
-    Eigen::Map<Mat>(rhat_.data(), blk, S_).noalias() =
-        Eigen::Map<const Mat>(rhsb_.data(), blk, S_) * Pt_;
+    const int m = 1 + nw_;
+    const std::ptrdiff_t blk = static_cast<std::ptrdiff_t>(nkp_) * m;
+    // r^ = (g (I - E) inv(W) (x) I) r: one pass over the stage blocks (into padded r^).
+    kern::stage_transform(mr_, S_, m, P_.data(), rhsb_.data(), nk_,
+                          static_cast<std::ptrdiff_t>(nk_) * m, rhat_.data(), nkp_, blk);
     // y^_i = M^-1 r^_i + M^-1 g H sum_{l<i} E_il y^_l   (eq. 20, sequential)
     //      = M^-1 r^_i + acc_i - [M^-1 Fx 0] acc_i,      acc_i = sum_{l<i} E_il y^_l.
-    Eigen::Map<Mat>(y_.data(), nk_, (1 + nw_) * S_).noalias() =
-        Minv_ * Eigen::Map<const Mat>(rhat_.data(), nk_, (1 + nw_) * S_);
+    kern::gemm(kern::SET, mr_, nk_, S_ * m, Minv_.data(), nkp_, rhat_.data(), nkp_, y_.data(), nkp_);
     for (int i = 1; i < S_; ++i) {
-      acc_ = sn_.E(i, 0) * Eigen::Map<const Mat>(y_.data(), nk_, 1 + nw_);
-      for (int l = 1; l < i; ++l)
-        acc_ += sn_.E(i, l) * Eigen::Map<const Mat>(y_.data() + l * blk, nk_, 1 + nw_);
-      auto yi = Eigen::Map<Mat>(y_.data() + i * blk, nk_, 1 + nw_);
-      yi += acc_;
-      yi.noalias() -= MinvFx_ * acc_.topRows(nx_);
+      double* __restrict yi = y_.data() + i * blk;
+      double* __restrict acc = acc_.data();
+      const double* y = y_.data();
+      for (std::ptrdiff_t q = 0; q < blk; q += 8) {
+        kern::v8d a = kern::splat(0.0);
+        for (int l = 0; l < i; ++l) a += kern::splat(sn_.E(i, l)) * kern::load(y + l * blk + q);
+        kern::store(acc + q, a);
+        kern::store(yi + q, kern::load(yi + q) + a);
+      }
+      kern::gemm(kern::SUB, mr_, nx_, m, MinvFx_.data(), nkp_, acc, nkp_, yi, nkp_);
     }
-    // y = (W (x) I) y^
-    Eigen::Map<Mat>(solb_.data(), blk, S_).noalias() =
-        Eigen::Map<const Mat>(y_.data(), blk, S_) * Wt_;
+    // y = (W (x) I) y^ (into the padded solb_).
+    kern::stage_transform(mr_, S_, m, W_.data(), y_.data(), nkp_, blk, solb_.data(), nkp_, blk);
   }
 
  private:
   SingleNewtonTableau sn_;
   double g_ = 0.0;
-  Mat Pt_;  ///< (gamma/h (I - E) inv(W))^T
-  Mat Wt_;  ///< W^T
-  Mat Minv_;    ///< (g H + J)^-1
-  Mat MinvFx_;  ///< (g H + J)^-1 Fx
+  Mat P_;  ///< gamma/h (I - E) inv(W)
+  Mat W_;  ///< W
+  Vec Minv_;    ///< (g H + J)^-1, padded nkp x nk
+  Vec MinvFx_;  ///< (g H + J)^-1 Fx, padded nkp x nx
   std::vector<int> piv_;
   Vec col_;
-  Vec rhat_, y_;
-  Mat acc_;
+  Vec rhat_, y_;  ///< S padded nkp x (1 + nw) blocks
+  Vec acc_;       ///< one padded block
 };
 
 }  // namespace

@@ -1,0 +1,226 @@
+// Private: register-blocked kernels for the integrators' small dense matrices.
+//
+// The Newton-type matrices of the collocation schemes are nk x nk with nk ~ 10..30
+// (21 for the delta robot, 18 for the chain with 4 masses) and the right-hand sides
+// have 1 + nw ~ 20..30 columns. At these sizes Eigen's dynamic-size products pack
+// both operands and its element-wise expressions peel and tail every 21-element
+// column; both cost more than the arithmetic. These kernels work on "padded"
+// column-major storage instead: every column has ld = pad8(rows) >= rows entries,
+// a multiple of 8, so that a column is mr = ld / 8 whole vectors of 8 doubles
+// (one AVX-512 register each; GCC's vector extension splits them into two AVX2 or
+// four SSE2 registers on other targets, so the code is portable). Rows past the
+// real ones are padding: the kernels compute them like any other row and callers
+// never read them as results (where a kernel reads an unpadded operand with a
+// whole-vector load, the buffer has 8 doubles of slack at its end).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+
+namespace liftmpc::detail::kern {
+
+using Idx = std::ptrdiff_t;
+typedef double v8d __attribute__((vector_size(64)));
+
+inline constexpr int pad8(int n) { return (n + 7) & ~7; }
+
+inline v8d load(const double* p) {
+  v8d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, v8d v) { std::memcpy(p, &v, sizeof v); }
+inline v8d splat(double a) { return v8d{a, a, a, a, a, a, a, a}; }
+
+/// Product modes of gemm: C = A B, C += A B, C -= A B.
+enum Op { SET = 0, ADD = 1, SUB = 2 };
+
+/// C (8 MR x n, ldc) op= A (8 MR x K, lda) B (K x n, ldb); only K rows of each
+/// column of B are read, so B may be unpadded (ldb = K) or padded.
+template <int MR, int OP>
+void gemm_mr(int K, int n, const double* __restrict A, Idx lda, const double* __restrict B, Idx ldb,
+             double* __restrict C, Idx ldc) {
+  constexpr int NB = MR <= 2 ? 6 : 4;  // columns per register block
+  int j = 0;
+  for (; j + NB <= n; j += NB) {
+    v8d c[NB][MR];
+    for (int q = 0; q < NB; ++q)
+      for (int m = 0; m < MR; ++m) c[q][m] = splat(0.0);
+    for (int k = 0; k < K; ++k) {
+      v8d a[MR];
+      for (int m = 0; m < MR; ++m) a[m] = load(A + k * lda + 8 * m);
+      for (int q = 0; q < NB; ++q) {
+        const v8d b = splat(B[(j + q) * ldb + k]);
+        for (int m = 0; m < MR; ++m) c[q][m] += a[m] * b;
+      }
+    }
+    for (int q = 0; q < NB; ++q)
+      for (int m = 0; m < MR; ++m) {
+        double* p = C + (j + q) * ldc + 8 * m;
+        if constexpr (OP == SET) store(p, c[q][m]);
+        else if constexpr (OP == ADD) store(p, load(p) + c[q][m]);
+        else store(p, load(p) - c[q][m]);
+      }
+  }
+  for (; j < n; ++j) {
+    v8d c[MR];
+    for (int m = 0; m < MR; ++m) c[m] = splat(0.0);
+    for (int k = 0; k < K; ++k) {
+      const v8d b = splat(B[j * ldb + k]);
+      for (int m = 0; m < MR; ++m) c[m] += load(A + k * lda + 8 * m) * b;
+    }
+    for (int m = 0; m < MR; ++m) {
+      double* p = C + j * ldc + 8 * m;
+      if constexpr (OP == SET) store(p, c[m]);
+      else if constexpr (OP == ADD) store(p, load(p) + c[m]);
+      else store(p, load(p) - c[m]);
+    }
+  }
+}
+
+/// Scalar fallback for mr > 4 (nk > 32): same contract.
+inline void gemm_generic(int op, int rows, int K, int n, const double* A, Idx lda, const double* B,
+                         Idx ldb, double* C, Idx ldc) {
+  for (int j = 0; j < n; ++j) {
+    double* c = C + j * ldc;
+    if (op == SET)
+      for (int i = 0; i < rows; ++i) c[i] = 0.0;
+    const double sgn = op == SUB ? -1.0 : 1.0;
+    for (int k = 0; k < K; ++k) {
+      const double b = sgn * B[j * ldb + k];
+      const double* a = A + k * lda;
+      for (int i = 0; i < rows; ++i) c[i] += a[i] * b;
+    }
+  }
+}
+
+/// C (8 mr x n) op= A (8 mr x K) B (K x n); mr = padded rows / 8.
+inline void gemm(int op, int mr, int K, int n, const double* A, Idx lda, const double* B, Idx ldb,
+                 double* C, Idx ldc) {
+#define LIFTMPC_GEMM_CASE(M)                                                     \
+  case M:                                                                        \
+    if (op == SET) gemm_mr<M, SET>(K, n, A, lda, B, ldb, C, ldc);               \
+    else if (op == ADD) gemm_mr<M, ADD>(K, n, A, lda, B, ldb, C, ldc);          \
+    else gemm_mr<M, SUB>(K, n, A, lda, B, ldb, C, ldc);                         \
+    return;
+  switch (mr) {
+    LIFTMPC_GEMM_CASE(1)
+    LIFTMPC_GEMM_CASE(2)
+    LIFTMPC_GEMM_CASE(3)
+    LIFTMPC_GEMM_CASE(4)
+    default: gemm_generic(op, 8 * mr, K, n, A, lda, B, ldb, C, ldc);
+  }
+#undef LIFTMPC_GEMM_CASE
+}
+
+/// Stage transformation (T (x) I): for i < S, Y_i = sum_j T(i, j) X_j, where X_j
+/// is the nk x m block j of X (column stride ldx, block stride bx) and Y_i is
+/// padded (8 mr rows, column stride ldy, block stride by). T is S x S column-major.
+/// Reads 8 mr rows of every column of X (callers give X 8 doubles of slack).
+template <int MR>
+void stage_transform_mr(int S, int m, const double* T, const double* __restrict X, Idx ldx, Idx bx,
+                        double* __restrict Y, Idx ldy, Idx by) {
+  for (int c = 0; c < m; ++c) {
+    v8d x[8][MR];  // S <= 8
+    for (int j = 0; j < S; ++j)
+      for (int q = 0; q < MR; ++q) x[j][q] = load(X + j * bx + c * ldx + 8 * q);
+    for (int i = 0; i < S; ++i) {
+      v8d y[MR];
+      for (int q = 0; q < MR; ++q) y[q] = splat(0.0);
+      for (int j = 0; j < S; ++j) {
+        const v8d t = splat(T[i + j * S]);
+        for (int q = 0; q < MR; ++q) y[q] += t * x[j][q];
+      }
+      for (int q = 0; q < MR; ++q) store(Y + i * by + c * ldy + 8 * q, y[q]);
+    }
+  }
+}
+
+inline void stage_transform(int mr, int S, int m, const double* T, const double* X, Idx ldx, Idx bx,
+                            double* Y, Idx ldy, Idx by) {
+  if (S <= 8) {
+    switch (mr) {
+      case 1: stage_transform_mr<1>(S, m, T, X, ldx, bx, Y, ldy, by); return;
+      case 2: stage_transform_mr<2>(S, m, T, X, ldx, bx, Y, ldy, by); return;
+      case 3: stage_transform_mr<3>(S, m, T, X, ldx, bx, Y, ldy, by); return;
+      case 4: stage_transform_mr<4>(S, m, T, X, ldx, bx, Y, ldy, by); return;
+      default: break;
+    }
+  }
+  const int rows = 8 * mr;
+  for (int c = 0; c < m; ++c)
+    for (int i = 0; i < S; ++i) {
+      double* y = Y + i * by + c * ldy;
+      for (int r = 0; r < rows; ++r) y[r] = 0.0;
+      for (int j = 0; j < S; ++j) {
+        const double t = T[i + j * S];
+        const double* x = X + j * bx + c * ldx;
+        for (int r = 0; r < rows; ++r) y[r] += t * x[r];
+      }
+    }
+}
+
+/// In-place inverse of the n x n matrix A stored padded (lda = 8 mr >= n, rows
+/// n..lda-1 of every column zero on entry and on exit) by Gauss-Jordan elimination
+/// with row partial pivoting, the same pivots as LU with partial pivoting. piv: n
+/// ints of scratch. Returns false (A destroyed) on a zero or
+/// non-finite pivot, or when min |pivot| <= 1e-13 max |pivot| (as pivots_ok).
+template <int MR>
+bool gauss_jordan_padded_mr(int n, double* __restrict A, Idx lda, int* piv) {
+  double mx = 0.0, mn = INFINITY;
+  for (int k = 0; k < n; ++k) {
+    double* ck = A + k * lda;
+    int p = k;
+    double best = std::abs(ck[k]);
+    for (int i = k + 1; i < n; ++i)
+      if (std::abs(ck[i]) > best) best = std::abs(ck[i]), p = i;
+    if (!std::isfinite(best) || best == 0.0) return false;
+    mx = std::max(mx, best);
+    mn = std::min(mn, best);
+    piv[k] = p;
+    if (p != k)
+      for (int j = 0; j < n; ++j) std::swap(A[k + j * lda], A[p + j * lda]);
+    const double d = 1.0 / ck[k];
+    ck[k] = 0.0;  // c = column k with its pivot entry zeroed
+    v8d c[MR];
+    for (int q = 0; q < MR; ++q) c[q] = load(ck + 8 * q);
+    for (int j = 0; j < n; ++j) {
+      if (j == k) continue;
+      double* cj = A + j * lda;
+      const double a = cj[k] * d;
+      const v8d av = splat(a);
+      for (int q = 0; q < MR; ++q) store(cj + 8 * q, load(cj + 8 * q) - c[q] * av);
+      cj[k] = a;
+    }
+    const v8d md = splat(-d);
+    for (int q = 0; q < MR; ++q) store(ck + 8 * q, c[q] * md);
+    ck[k] = d;
+  }
+  for (int k = n - 1; k >= 0; --k)
+    if (piv[k] != k) {
+      double* a = A + k * lda;
+      double* b = A + piv[k] * lda;
+      for (int q = 0; q < MR; ++q) {
+        const v8d t = load(a + 8 * q);
+        store(a + 8 * q, load(b + 8 * q));
+        store(b + 8 * q, t);
+      }
+    }
+  return n == 0 || (mx > 0.0 && mn > 1e-13 * mx);
+}
+
+/// gauss_jordan_padded_mr for mr = lda / 8 in 1..4; false for other sizes (callers
+/// then use the unpadded gauss_jordan_inverse).
+inline bool gauss_jordan_padded(int mr, int n, double* A, Idx lda, int* piv) {
+  switch (mr) {
+    case 1: return gauss_jordan_padded_mr<1>(n, A, lda, piv);
+    case 2: return gauss_jordan_padded_mr<2>(n, A, lda, piv);
+    case 3: return gauss_jordan_padded_mr<3>(n, A, lda, piv);
+    case 4: return gauss_jordan_padded_mr<4>(n, A, lda, piv);
+    default: return false;
+  }
+}
+
+}  // namespace liftmpc::detail::kern
