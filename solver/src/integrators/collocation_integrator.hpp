@@ -17,6 +17,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -54,10 +56,17 @@ bool gauss_jordan_inverse(int n, double* A, int lda, int* piv, double* col);
 bool gauss_jordan_inverse_complex(int n, double* Ar, double* Ai, int lda, int* piv,
                                   double* colr, double* coli);
 
+/// No NaN / Inf in v[0..n): the exponent bits of every value are tested with
+/// integer operations (a branch-free OR reduction the compiler vectorizes;
+/// std::isfinite in a loop stays scalar).
 inline bool all_finite(const double* v, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
+  std::uint64_t bad = 0;
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t b;
+    std::memcpy(&b, v + i, sizeof b);
+    bad |= ~b & 0x7ff0000000000000ULL ? 0 : 1;
+  }
+  return bad == 0;
 }
 
 class CollocationIntegrator : public Integrator {

@@ -378,6 +378,36 @@ void CollocationIntegrator::solve_exact(const double* b, int ldb, double* x, int
   }
 }
 
+namespace {
+// sx = xw + sum_s a[s * lda] kw[s * nk + .] over nx rows, one pass (S in registers).
+template <int S>
+inline void stage_seed_s(int nx, int nk, const double* a, int lda, const double* __restrict kw,
+                         const double* __restrict xw, double* __restrict sx) {
+  double c[S];
+  for (int s = 0; s < S; ++s) c[s] = a[s * lda];
+  for (int i = 0; i < nx; ++i) {
+    double v = xw[i];
+    for (int s = 0; s < S; ++s) v += c[s] * kw[s * nk + i];
+    sx[i] = v;
+  }
+}
+inline void stage_seed(int S, int nx, int nk, const double* a, int lda, const double* kw,
+                       const double* xw, double* sx) {
+  switch (S) {
+    case 1: stage_seed_s<1>(nx, nk, a, lda, kw, xw, sx); return;
+    case 2: stage_seed_s<2>(nx, nk, a, lda, kw, xw, sx); return;
+    case 3: stage_seed_s<3>(nx, nk, a, lda, kw, xw, sx); return;
+    case 4: stage_seed_s<4>(nx, nk, a, lda, kw, xw, sx); return;
+    default:
+      for (int i = 0; i < nx; ++i) {
+        double v = xw[i];
+        for (int s = 0; s < S; ++s) v += a[s * lda] * kw[s * nk + i];
+        sx[i] = v;
+      }
+  }
+}
+}  // namespace
+
 IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, const double* p,
                                              IntervalMemory& mem, double* phi, double* dphi_dw) {
   IntegratorResult res = check_inputs(x, u, p, mem, true);
@@ -434,12 +464,7 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
           const double* xwc = xw + c * nx_;
           for (int i = 0; i < nx_; ++i) sk[i] = kwr[i];
           for (int i = 0; i < nz_; ++i) szp[c * nz_ + i] = kwr[nx_ + i];
-          for (int i = 0; i < nx_; ++i) sx[i] = xwc[i];
-          for (int s = 0; s < S_; ++s) {
-            const double a = ha[r + s * S_];
-            const double* kws = kw + s * nk_;
-            for (int i = 0; i < nx_; ++i) sx[i] += a * kws[i];
-          }
+          stage_seed(S_, nx_, nk_, ha + r, S_, kw, xwc, sx);
         }
         for (int i = 0; i < nx_; ++i) sx_.data()[i] = dx_[i];
       }
