@@ -25,7 +25,8 @@ struct Row {
   int S, Ns;
   IntegratorScheme scheme;
   double paper_int_ms, paper_rti_ms;  // seed paper Table 2 (i7-3720QM, ACADO); < 0: n/a
-  double acado_median_us;             // ACADO on a 2-vCPU EPYC VM (shared/spec/benchmarks.md); < 0: n/a
+  double acado_median_us;             // ACADO side by side on a 2-vCPU EPYC VM (benchmark spec, issue 11)
+  double goal_us;                     // issue 11: <= 0.4x ACADO (single S=4: 250 us)
   std::vector<double> integration, condensing, qp, feedback, preparation, rti;
   int active = 0;
   double end_err_mm[4] = {0, 0, 0, 0};
@@ -47,16 +48,18 @@ int liftmpc_bench_table2(int argc, char** argv) {
   }
   using S = IntegratorScheme;
   // Published figures: the seed paper's Table 2 and ACADO's medians from the benchmark spec.
+  // ACADO: medians of the side-by-side run (HEAD, FULL_CONDENSING_N2 + qpOASES, -O3 -march=native,
+  // interleaved with liftmpc, 33 rounds; reuse: ACADO's 2015 code, earlier run). Goals: issue 11.
   std::vector<Row> rows = {
-      {4, 1, S::STANDARD, 12.84, 13.41, 6573, {}, {}, {}, {}, {}, {}},
-      {4, 1, S::EXACT_LIFTED, 5.92, 6.52, 3440, {}, {}, {}, {}, {}, {}},
-      {4, 1, S::SIMPLIFIED_NEWTON, 3.05, 3.66, 1971, {}, {}, {}, {}, {}, {}},
-      {4, 1, S::SINGLE_NEWTON, 1.71, 2.31, 1137, {}, {}, {}, {}, {}, {}},
-      {3, 2, S::STANDARD, 11.30, 11.90, 4756, {}, {}, {}, {}, {}, {}},
-      {3, 2, S::EXACT_LIFTED, 5.96, 6.55, 3519, {}, {}, {}, {}, {}, {}},
-      {3, 2, S::INEXACT_REUSE, 5.07, 5.67, 3066, {}, {}, {}, {}, {}, {}},
-      {3, 2, S::SIMPLIFIED_NEWTON, 3.14, 3.77, 2094, {}, {}, {}, {}, {}, {}},
-      {3, 2, S::SINGLE_NEWTON, 2.54, 3.15, 1479, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::STANDARD, 12.84, 13.41, 3997, 0.4 * 3997, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::EXACT_LIFTED, 5.92, 6.52, 2055, 0.4 * 2055, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::SIMPLIFIED_NEWTON, 3.05, 3.66, 1065, 0.4 * 1065, {}, {}, {}, {}, {}, {}},
+      {4, 1, S::SINGLE_NEWTON, 1.71, 2.31, 816, 250, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::STANDARD, 11.30, 11.90, 3398, 0.4 * 3398, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::EXACT_LIFTED, 5.96, 6.55, 2177, 0.4 * 2177, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::INEXACT_REUSE, 5.07, 5.67, 3066, 0.4 * 3066, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::SIMPLIFIED_NEWTON, 3.14, 3.77, 1278, 0.4 * 1278, {}, {}, {}, {}, {}, {}},
+      {3, 2, S::SINGLE_NEWTON, 2.54, 3.15, 1125, 0.4 * 1125, {}, {}, {}, {}, {}, {}},
   };
   ClosedLoopOptions opt;
   for (int rep = 0; rep < reps; ++rep) {
@@ -96,10 +99,11 @@ int liftmpc_bench_table2(int argc, char** argv) {
   const std::string machine = bench::machine_description();
   std::printf("Table 2 (delta robot, N = 20, Ts = 0.02, 200-sample closed loop x %d reps) on %s\n", reps,
               machine.c_str());
-  std::printf("medians in us; paper: ms on i7-3720QM (ACADO 2015); ACADO: median us, 2-vCPU EPYC VM\n\n");
-  std::printf("%-4s %-11s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %8s | %7s %7s | %6s %s\n", "S,Ns", "scheme", "integr",
-              "condense", "prep", "qp", "feedback", "rti", "rti_min", "rti_max", "paper", "ACADO", "speedup",
-              "paper", "active", "end err mm");
+  std::printf("medians in us; paper: ms on i7-3720QM (ACADO 2015); ACADO: side-by-side median us, 2-vCPU EPYC VM;\n"
+              "ratio = rti / ACADO, goal = issue 11 (<= 0.4x ACADO; single S=4 <= 250 us)\n\n");
+  std::printf("%-4s %-11s %9s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %6s %6s %6s | %7s %7s | %6s %s\n", "S,Ns", "scheme",
+              "integr", "condense", "prep", "qp", "feedback", "rti", "rti_p99", "rti_min", "rti_max", "ACADO", "ratio",
+              "goal", "met", "speedup", "paper", "active", "end err mm");
   for (const Row& r : rows) {
     const auto it = summarize(r.integration), cd = summarize(r.condensing), pr = summarize(r.preparation),
                qp = summarize(r.qp), fb = summarize(r.feedback), rt = summarize(r.rti);
@@ -109,11 +113,11 @@ int liftmpc_bench_table2(int argc, char** argv) {
         std_int = summarize(o.integration).median;
         paper_std = o.paper_int_ms;
       }
-    std::printf("%d,%d  %-11s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f | %8.1f %8.0f %8.0f | %7.2f %7.2f | %6d %.3f %.3f %.3f %.3f\n",
+    std::printf("%d,%d  %-11s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f | %8.1f %8.0f %6.2f %6.0f %6s | %7.2f %7.2f | %6d %.3f %.3f %.3f %.3f\n",
                 r.S, r.Ns, to_string(r.scheme), it.median, cd.median, pr.median, qp.median, fb.median, rt.median,
-                rt.min, rt.max, 1e3 * r.paper_rti_ms, r.acado_median_us, std_int / it.median,
-                paper_std / r.paper_int_ms, r.active, r.end_err_mm[0], r.end_err_mm[1], r.end_err_mm[2],
-                r.end_err_mm[3]);
+                rt.p99, rt.min, rt.max, r.acado_median_us, rt.median / r.acado_median_us, r.goal_us,
+                rt.median <= r.goal_us ? "yes" : "no", std_int / it.median, paper_std / r.paper_int_ms, r.active,
+                r.end_err_mm[0], r.end_err_mm[1], r.end_err_mm[2], r.end_err_mm[3]);
   }
   if (!json_path.empty()) {
     std::string js = "{\"machine\": \"" + machine + "\", \"reps\": " + std::to_string(reps) + ", \"rows\": [";
@@ -125,9 +129,11 @@ int liftmpc_bench_table2(int argc, char** argv) {
       std::snprintf(buf, sizeof buf,
                     "%s\n  {\"S\": %d, \"Ns\": %d, \"scheme\": \"%s\", \"integration_us\": %.2f, \"condensing_us\": %.2f, "
                     "\"qp_us\": %.2f, \"feedback_us\": %.2f, \"preparation_us\": %.2f, \"rti_us\": %.2f, "
-                    "\"samples\": %zu, \"min_us\": %.2f, \"max_us\": %.2f, \"torque_bound_active\": %d}",
+                    "\"samples\": %zu, \"min_us\": %.2f, \"max_us\": %.2f, \"p99_us\": %.2f, \"acado_us\": %.0f, "
+                    "\"ratio\": %.3f, \"goal_us\": %.1f, \"torque_bound_active\": %d}",
                     i ? "," : "", r.S, r.Ns, to_string(r.scheme), it.median, cd.median, qp.median, fb.median,
-                    pr.median, rt.median, rt.samples, rt.min, rt.max, r.active);
+                    pr.median, rt.median, rt.samples, rt.min, rt.max, rt.p99, r.acado_median_us,
+                    rt.median / r.acado_median_us, r.goal_us, r.active);
       js += buf;
     }
     js += "\n]}\n";

@@ -98,13 +98,16 @@ class CollocationIntegrator : public Integrator {
   auto Fx(int r) { return jac_.block(0, r * nc_ + nk_, nk_, nx_); }
   auto Fu(int r) { return jac_.block(0, r * nc_ + nk_ + nx_, nk_, nu_); }
 
-  /// D_ = dg^j/dK^j (eq. 14) from the current stage Jacobians.
+  /// D_ = dg^j/dK^j (eq. 14) from the current stage Jacobians (block-padded).
   void assemble_exact();
+  /// The same into D (leading dimension ld) with block row r at row r rb.
+  void assemble_exact(double* D, std::ptrdiff_t ld, int rb);
   /// Factorizes D_ (overwritten); false if a pivot is zero. Block LU over the
   /// S x S stage blocks (nk x nk) with Gauss-Jordan inverses (partial pivoting
-  /// inside) of the diagonal Schur-complement blocks, all updates as small GEMMs;
-  /// if a diagonal block has a zero pivot, D_ is re-assembled and factorized by
-  /// Eigen's PartialPivLU (pivoting across blocks) instead.
+  /// inside) of the diagonal Schur-complement blocks, all updates as small
+  /// register-blocked products (small_kernels.hpp) on the block-padded D_; if a
+  /// diagonal block has a zero pivot, the matrix is re-assembled into Dlu_ and
+  /// factorized by Eigen's PartialPivLU (pivoting across blocks) instead.
   bool factorize_exact();
   /// x = D^{-1} b for m columns (column-major, leading dimensions ldb / ldx; x may be b).
   void solve_exact(const double* b, int ldb, double* x, int ldx, int m);
@@ -121,13 +124,15 @@ class CollocationIntegrator : public Integrator {
   Mat jac_;      ///< nk x S (nk + nx + nu): [H_r | Fx_r | Fu_r] per stage
   Vec f_;        ///< S nk residuals of the current step
   Vec xs_;       ///< nx stage state
-  Mat D_;        ///< S nk x S nk
+  Mat D_;        ///< S nkp x S nk: dg/dK, block-padded (block row r at row r nkp), then its block LU
+  Mat Dlu_;      ///< S nk x S nk: the same unpadded, for the fallback LU only
   Eigen::PartialPivLU<Mat> lu_;  ///< fallback factorization (use_lu_)
   bool use_lu_ = false;
-  std::vector<Mat> Dinv_;        ///< inverses of the diagonal blocks of the block LU
+  std::vector<Vec> Dinv_;        ///< inverses of the diagonal blocks (padded nkp x nk)
+  Vec Xp_;                       ///< solve_exact's block-padded S nkp x (1 + nw) scratch
+  Vec Tp_;                       ///< padded nkp x max(nk, 1 + nw) scratch
   std::vector<int> piv_;         ///< Gauss-Jordan scratch
   Vec col_, col2_;               ///< Gauss-Jordan scratch
-  Mat tmp_;                      ///< nk x (1 + nw)
   Vec xprev_;    ///< x^{j-1}
   Mat Xw_;       ///< nx x nw: d x^{j-1} / dw
   Mat rhs_;      ///< S nk x (1 + nw)

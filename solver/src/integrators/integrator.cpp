@@ -1,9 +1,11 @@
 // Integrator::create (validation and dispatch), memory, lifting, Table 1, and
 // the shared collocation machinery (stage evaluation, exact Newton matrix,
 // the lifted Newton-type step of Algorithm 2).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstddef>
+#include <cstring>
 #include <utility>
 
 #include "collocation_integrator.hpp"
@@ -120,13 +122,15 @@ CollocationIntegrator::CollocationIntegrator(const Model& model, const Integrato
   jac_.setZero(nk_, S_ * nc_);
   f_.setZero(n_);
   xs_.setZero(nx_);
-  D_.setZero(n_, n_);
+  D_.setZero(static_cast<Eigen::Index>(S_) * nkp_, n_);
+  Dlu_.setZero(n_, n_);
   lu_ = Eigen::PartialPivLU<Mat>(n_);
-  Dinv_.assign(static_cast<std::size_t>(S_), Mat::Zero(nk_, nk_));
+  Dinv_.assign(static_cast<std::size_t>(S_), Vec::Zero(static_cast<Eigen::Index>(nkp_) * nk_));
+  Xp_.setZero(static_cast<Eigen::Index>(S_) * nkp_ * (1 + nw_));
+  Tp_.setZero(static_cast<Eigen::Index>(nkp_) * std::max(nk_, 1 + nw_));
   piv_.assign(static_cast<std::size_t>(nk_), 0);
   col_.setZero(nk_);
   col2_.setZero(nk_);
-  tmp_.setZero(nk_, 1 + nw_);
   xprev_.setZero(nx_);
   Xw_.setZero(nx_, nw_);
   rhs_.setZero(n_, 1 + nw_);
@@ -294,16 +298,15 @@ void CollocationIntegrator::eval_stages(const double* xprev, const double* Kj, c
   }
 }
 
-void CollocationIntegrator::assemble_exact() {
-  // Block (r, s) = delta_rs H_r + h a_rs [Fx_r 0], written column by column
-  // (plain loops over the nk rows: the Eigen block expressions were ~9 % of
-  // EXACT_LIFTED's time at nk = 21).
-  const std::ptrdiff_t ld = n_;
+void CollocationIntegrator::assemble_exact(double* D, std::ptrdiff_t ld, int rb) {
+  // Block (r, s) = delta_rs H_r + h a_rs [Fx_r 0], at rows r rb.. and columns
+  // s nk.., written column by column (plain loops over the nk rows: the Eigen
+  // block expressions were ~9 % of EXACT_LIFTED's time at nk = 21).
   for (int r = 0; r < S_; ++r) {
     const double* Hr = jac_.data() + static_cast<std::ptrdiff_t>(r) * nc_ * nk_;
     const double* Fxr = Hr + static_cast<std::ptrdiff_t>(nk_) * nk_;
     for (int s = 0; s < S_; ++s) {
-      double* B = D_.data() + static_cast<std::ptrdiff_t>(s) * nk_ * ld + r * nk_;
+      double* B = D + static_cast<std::ptrdiff_t>(s) * nk_ * ld + static_cast<std::ptrdiff_t>(r) * rb;
       const double a = hA_(r, s);
       for (int c = 0; c < nk_; ++c) {
         double* __restrict col = B + c * ld;
@@ -324,58 +327,79 @@ void CollocationIntegrator::assemble_exact() {
   }
 }
 
+void CollocationIntegrator::assemble_exact() { assemble_exact(D_.data(), D_.rows(), nkp_); }
+
 bool CollocationIntegrator::factorize_exact() {
   // Right-looking block LU without pivoting across the stage blocks: for the
   // collocation matrix (eq. 14) the diagonal blocks H_r + h a_rr [Fx_r 0] and
   // their Schur complements are the well-conditioned ones (I (x) H as h -> 0).
-  // Speed (84 x 84, delta robot S = 4, one run): ~2x faster than PartialPivLU
-  // for the factorization and its solves (Eigen's dynamic-size LU / TRSM are
-  // slow at these sizes, the 21 x 21 GEMMs are fast).
+  // D_ is block-padded (block row r starts at row r nkp, small_kernels.hpp), so
+  // every block operation is a register-blocked kernel on whole vectors.
   use_lu_ = false;
+  const std::ptrdiff_t ld = D_.rows();
+  auto blk = [&](int i, int k) {
+    return D_.data() + static_cast<std::ptrdiff_t>(k) * nk_ * ld + static_cast<std::ptrdiff_t>(i) * nkp_;
+  };
   bool ok = true;
   for (int k = 0; k < S_ && ok; ++k) {
-    Mat& Dk = Dinv_[k];
-    Dk = D_.block(k * nk_, k * nk_, nk_, nk_);
-    ok = gauss_jordan_inverse(nk_, Dk.data(), nk_, piv_.data(), col_.data());
+    double* Dk = Dinv_[k].data();
+    const double* Bkk = blk(k, k);
+    for (int c = 0; c < nk_; ++c)
+      std::memcpy(Dk + static_cast<std::ptrdiff_t>(c) * nkp_, Bkk + c * ld, sizeof(double) * nkp_);
+    ok = mr_ <= 4 ? kern::gauss_jordan_padded(mr_, nk_, Dk, nkp_, piv_.data())
+                  : gauss_jordan_inverse(nk_, Dk, nkp_, piv_.data(), col_.data());
     if (!ok) break;
     for (int i = k + 1; i < S_; ++i) {
-      auto Lik = D_.block(i * nk_, k * nk_, nk_, nk_);
-      tmp_.leftCols(nk_) = Lik;
-      Lik.noalias() = tmp_.leftCols(nk_) * Dk;
+      double* Lik = blk(i, k);
+      // L_ik = D_ik inv(D_kk), through the scratch (the product is not in place).
+      kern::gemm(kern::SET, mr_, nk_, nk_, Lik, ld, Dk, nkp_, Tp_.data(), nkp_);
+      for (int c = 0; c < nk_; ++c)
+        std::memcpy(Lik + c * ld, Tp_.data() + static_cast<std::ptrdiff_t>(c) * nkp_, sizeof(double) * nkp_);
       for (int j = k + 1; j < S_; ++j)
-        D_.block(i * nk_, j * nk_, nk_, nk_).noalias() -= Lik * D_.block(k * nk_, j * nk_, nk_, nk_);
+        kern::gemm(kern::SUB, mr_, nk_, nk_, Lik, ld, blk(k, j), ld, blk(i, j), ld);
     }
   }
   if (ok) return true;
-  assemble_exact();
+  assemble_exact(Dlu_.data(), n_, nk_);
   use_lu_ = true;
-  lu_.compute(D_);
+  lu_.compute(Dlu_);
   return pivots_ok(lu_);
 }
 
 void CollocationIntegrator::solve_exact(const double* b, int ldb, double* x, int ldx, int m) {
   using CMapS = Eigen::Map<const Mat, 0, Eigen::OuterStride<>>;
   using MapS = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
-  MapS X(x, n_, m, Eigen::OuterStride<>(ldx));
   if (use_lu_) {
+    MapS X(x, n_, m, Eigen::OuterStride<>(ldx));
     X = lu_.solve(CMapS(b, n_, m, Eigen::OuterStride<>(ldb)));
     return;
   }
-  if (x != b) X = CMapS(b, n_, m, Eigen::OuterStride<>(ldb));
+  // Into the block-padded scratch (rows nk..nkp-1 of each block stay zero).
+  const std::ptrdiff_t ld = D_.rows(), ldp = ld;
+  double* Xp = Xp_.data();
+  for (int c = 0; c < m; ++c)
+    for (int r = 0; r < S_; ++r)
+      std::memcpy(Xp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_,
+                  b + static_cast<std::ptrdiff_t>(c) * ldb + static_cast<std::ptrdiff_t>(r) * nk_,
+                  sizeof(double) * nk_);
+  auto blk = [&](int i, int k) {
+    return D_.data() + static_cast<std::ptrdiff_t>(k) * nk_ * ld + static_cast<std::ptrdiff_t>(i) * nkp_;
+  };
+  auto xb = [&](int i) { return Xp + static_cast<std::ptrdiff_t>(i) * nkp_; };
   // Forward: X_i -= L_ik X_k (unit block lower triangle).
   for (int k = 0; k < S_; ++k)
-    for (int i = k + 1; i < S_; ++i)
-      X.middleRows(i * nk_, nk_).noalias() -=
-          D_.block(i * nk_, k * nk_, nk_, nk_) * X.middleRows(k * nk_, nk_);
+    for (int i = k + 1; i < S_; ++i) kern::gemm(kern::SUB, mr_, nk_, m, blk(i, k), ld, xb(k), ldp, xb(i), ldp);
   // Backward: X_k = inv(U_kk) (X_k - sum_{j>k} U_kj X_j).
   for (int k = S_ - 1; k >= 0; --k) {
-    auto Xk = X.middleRows(k * nk_, nk_);
-    for (int j = k + 1; j < S_; ++j)
-      Xk.noalias() -= D_.block(k * nk_, j * nk_, nk_, nk_) * X.middleRows(j * nk_, nk_);
-    auto T = tmp_.leftCols(m);
-    T = Xk;
-    Xk.noalias() = Dinv_[k] * T;
+    for (int j = k + 1; j < S_; ++j) kern::gemm(kern::SUB, mr_, nk_, m, blk(k, j), ld, xb(j), ldp, xb(k), ldp);
+    kern::gemm(kern::SET, mr_, nk_, m, Dinv_[k].data(), nkp_, xb(k), ldp, Tp_.data(), nkp_);
+    for (int c = 0; c < m; ++c)
+      std::memcpy(xb(k) + c * ldp, Tp_.data() + static_cast<std::ptrdiff_t>(c) * nkp_, sizeof(double) * nkp_);
   }
+  for (int c = 0; c < m; ++c)
+    for (int r = 0; r < S_; ++r)
+      std::memcpy(x + static_cast<std::ptrdiff_t>(c) * ldx + static_cast<std::ptrdiff_t>(r) * nk_,
+                  Xp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_, sizeof(double) * nk_);
 }
 
 namespace {
