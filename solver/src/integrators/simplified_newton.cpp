@@ -71,9 +71,11 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
         double* I = Ci_[ic].data();
         assemble(b.alpha / h_, true, R);
         assemble(b.beta / h_, false, I);
-        if (!gauss_jordan_inverse_complex(nk_, R, I, nkp_, piv_.data(), colr_.data(),
-                                          coli_.data()))
-          return false;
+        const bool ok =
+            mr_ <= 4 ? kern::gauss_jordan_complex_padded(mr_, nk_, R, I, nkp_, piv_.data())
+                     : gauss_jordan_inverse_complex(nk_, R, I, nkp_, piv_.data(), colr_.data(),
+                                                    coli_.data());
+        if (!ok) return false;
         ++ic;
       } else {
         double* R = Rinv_[ir].data();

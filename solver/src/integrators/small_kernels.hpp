@@ -211,14 +211,92 @@ bool gauss_jordan_padded_mr(int n, double* __restrict A, Idx lda, int* piv) {
   return n == 0 || (mx > 0.0 && mn > 1e-13 * mx);
 }
 
-/// gauss_jordan_padded_mr for mr = lda / 8 in 1..4; false for other sizes (callers
-/// then use the unpadded gauss_jordan_inverse).
+/// gauss_jordan_padded_mr for mr = lda / 8 in 1..4 only (callers use the generic
+/// gauss_jordan_inverse for larger matrices).
 inline bool gauss_jordan_padded(int mr, int n, double* A, Idx lda, int* piv) {
   switch (mr) {
     case 1: return gauss_jordan_padded_mr<1>(n, A, lda, piv);
     case 2: return gauss_jordan_padded_mr<2>(n, A, lda, piv);
     case 3: return gauss_jordan_padded_mr<3>(n, A, lda, piv);
     case 4: return gauss_jordan_padded_mr<4>(n, A, lda, piv);
+    default: return false;
+  }
+}
+
+/// The same for the complex matrix Ar + i Ai (split storage, both padded with
+/// lda = 8 MR). Pivots by the largest |a_ik|^2 (the same choice as by |a_ik|).
+template <int MR>
+bool gauss_jordan_complex_padded_mr(int n, double* __restrict Ar, double* __restrict Ai, Idx lda,
+                                    int* piv) {
+  double mx = 0.0, mn = INFINITY;
+  for (int k = 0; k < n; ++k) {
+    double* ckr = Ar + k * lda;
+    double* cki = Ai + k * lda;
+    int p = k;
+    double best = ckr[k] * ckr[k] + cki[k] * cki[k];
+    for (int i = k + 1; i < n; ++i) {
+      const double a = ckr[i] * ckr[i] + cki[i] * cki[i];
+      if (a > best) best = a, p = i;
+    }
+    if (!std::isfinite(best) || best == 0.0) return false;
+    const double ab = std::sqrt(best);
+    mx = std::max(mx, ab);
+    mn = std::min(mn, ab);
+    piv[k] = p;
+    if (p != k)
+      for (int j = 0; j < n; ++j) {
+        std::swap(Ar[k + j * lda], Ar[p + j * lda]);
+        std::swap(Ai[k + j * lda], Ai[p + j * lda]);
+      }
+    // d = 1 / (pr + i pi)
+    const double pr = ckr[k], pi = cki[k], q = pr * pr + pi * pi;
+    const double dr = pr / q, di = -pi / q;
+    ckr[k] = 0.0;
+    cki[k] = 0.0;
+    v8d cr[MR], ci[MR];
+    for (int m = 0; m < MR; ++m) cr[m] = load(ckr + 8 * m), ci[m] = load(cki + 8 * m);
+    for (int j = 0; j < n; ++j) {
+      if (j == k) continue;
+      double* cjr = Ar + j * lda;
+      double* cji = Ai + j * lda;
+      const double ar = cjr[k] * dr - cji[k] * di, ai = cjr[k] * di + cji[k] * dr;
+      const v8d var = splat(ar), vai = splat(ai);
+      for (int m = 0; m < MR; ++m) {
+        store(cjr + 8 * m, load(cjr + 8 * m) - (cr[m] * var - ci[m] * vai));
+        store(cji + 8 * m, load(cji + 8 * m) - (cr[m] * vai + ci[m] * var));
+      }
+      cjr[k] = ar;
+      cji[k] = ai;
+    }
+    const v8d vdr = splat(dr), vdi = splat(di);
+    for (int m = 0; m < MR; ++m) {
+      store(ckr + 8 * m, -(cr[m] * vdr - ci[m] * vdi));
+      store(cki + 8 * m, -(cr[m] * vdi + ci[m] * vdr));
+    }
+    ckr[k] = dr;
+    cki[k] = di;
+  }
+  for (int k = n - 1; k >= 0; --k)
+    if (piv[k] != k)
+      for (double* A : {Ar, Ai}) {
+        double* a = A + k * lda;
+        double* b = A + piv[k] * lda;
+        for (int m = 0; m < MR; ++m) {
+          const v8d t = load(a + 8 * m);
+          store(a + 8 * m, load(b + 8 * m));
+          store(b + 8 * m, t);
+        }
+      }
+  return n == 0 || (mx > 0.0 && mn > 1e-13 * mx);
+}
+
+/// gauss_jordan_complex_padded_mr for mr = lda / 8 in 1..4 only.
+inline bool gauss_jordan_complex_padded(int mr, int n, double* Ar, double* Ai, Idx lda, int* piv) {
+  switch (mr) {
+    case 1: return gauss_jordan_complex_padded_mr<1>(n, Ar, Ai, lda, piv);
+    case 2: return gauss_jordan_complex_padded_mr<2>(n, Ar, Ai, lda, piv);
+    case 3: return gauss_jordan_complex_padded_mr<3>(n, Ar, Ai, lda, piv);
+    case 4: return gauss_jordan_complex_padded_mr<4>(n, Ar, Ai, lda, piv);
     default: return false;
   }
 }
