@@ -1,5 +1,6 @@
 // requires: liftmpc_solver
-// liftmpc-bench chain [--nm 3|4|5] [--iterations K] [--reps R] [--scheme NAME] [--json FILE|-]
+// liftmpc-bench chain [--nm 3|4|5] [--iterations K] [--reps R] [--scheme NAME] [--threads T]
+//                     [--json FILE|-]
 //
 // acados' chain-of-masses problem (benchmark spec section 2, the acados C
 // example nonlinear_chain_ocp_nlp): N = 15, Ts = 0.25, Gauss-Legendre S = 3
@@ -47,19 +48,20 @@ struct Row {
 }  // namespace
 
 int liftmpc_bench_chain(int argc, char** argv) {
-  int nm = 4, iterations = 20, reps = 30;
+  int nm = 4, iterations = 20, reps = 30, threads = 1;
   std::string only, json_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--nm") && i + 1 < argc) nm = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(2, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--scheme") && i + 1 < argc) only = argv[++i];
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--json")) json_path = "-";
     else {
       std::fprintf(stderr,
                    "usage: liftmpc-bench chain [--nm 3|4|5] [--iterations K] [--reps R] [--scheme NAME] "
-                   "[--json FILE|-]\n");
+                   "[--threads T] [--json FILE|-]\n");
       return 2;
     }
   }
@@ -79,18 +81,22 @@ int liftmpc_bench_chain(int argc, char** argv) {
   const std::vector<double> x0v = problems::chain_x0(nm);
   const Eigen::Map<const Eigen::VectorXd> x0(x0v.data(), static_cast<Eigen::Index>(x0v.size()));
   const double ref_cost = problems::chain_reference_cost(nm);
+  std::string qp_path = "?";
   for (int rep = 0; rep < reps; ++rep) {
     for (Row& r : rows) {
       if (!only.empty() && only != r.name) continue;
       OcpDefinition def = problems::chain(nm, r.scheme, 3, 1);
       def.integrator.newton_iterations = r.newton_iterations;
       std::string err;
-      auto solver = OcpSolver::create(def, &err);
+      ExecutionOptions exec;
+      exec.threads = threads;
+      auto solver = OcpSolver::create(def, exec, &err);
       if (!solver) {
         std::fprintf(stderr, "chain: %s: %s\n", r.name, err.c_str());
         return 1;
       }
-      RtiSolution sol;
+      qp_path = to_string(solver->qp_solver());
+      RtiSolution sol = solver->make_solution();
       for (int k = 0; k < iterations; ++k) {
         const double t0 = bench::now_us();
         solver->prepare(false);
@@ -113,8 +119,8 @@ int liftmpc_bench_chain(int argc, char** argv) {
   }
   const std::string machine = bench::machine_description();
   std::printf("Chain of masses nm = %d (nx = %d, nu = 3), N = 15, Ts = 0.25, GL3 1 step; %d reps x %d RTI calls "
-              "at fixed x0 (first call apart)\nmachine: %s\n\n",
-              nm, 6 * (nm - 1), reps, iterations, machine.c_str());
+              "at fixed x0 (first call apart); QP path %s, %d preparation thread(s)\nmachine: %s\n\n",
+              nm, 6 * (nm - 1), reps, iterations, qp_path.c_str(), threads, machine.c_str());
   std::printf("| scheme | integration median / p99 | condensing + QP prep median / p99 | QP median / p99 | "
               "RTI call median / p99 | min | first call median | cost after %d calls (ref %.11f) | acados | ratio |\n",
               iterations, ref_cost);
@@ -136,7 +142,8 @@ int liftmpc_bench_chain(int argc, char** argv) {
   }
   if (!json_path.empty()) {
     std::string js = "{\"benchmark\": \"chain\", \"nm\": " + std::to_string(nm) + ", \"machine\": \"" + machine +
-                     "\", \"reps\": " + std::to_string(reps) + ", \"iterations\": " + std::to_string(iterations) +
+                     "\", \"qp_path\": \"" + qp_path + "\", \"threads\": " + std::to_string(threads) +
+                     ", \"reps\": " + std::to_string(reps) + ", \"iterations\": " + std::to_string(iterations) +
                      ", \"reference_cost\": " + std::to_string(ref_cost) + ", \"rows\": [";
     bool firstrow = true;
     for (const Row& r : rows) {

@@ -19,6 +19,12 @@
 #include <cstddef>
 #include <cstring>
 
+// Without AVX-512 (LIFTMPC_PORTABLE, the fit tool's generic x86-64 build) GCC notes that
+// passing 64-byte vectors by value has a different ABI; these helpers are inline and
+// internal, so the note does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace liftmpc::detail::kern {
 
 using Idx = std::ptrdiff_t;
@@ -302,3 +308,5 @@ inline bool gauss_jordan_complex_padded(int mr, int n, double* Ar, double* Ai, I
 }
 
 }  // namespace liftmpc::detail::kern
+
+#pragma GCC diagnostic pop
