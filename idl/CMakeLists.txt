@@ -23,7 +23,7 @@ add_custom_command(
   COMMENT "fastddsgen: generating liftmpc::msg types from liftmpc.idl"
   VERBATIM)
 
-add_library(liftmpc_dds STATIC ${_gen_src} ${_gen_hdr} src/convert.cpp src/participant.cpp)
+add_library(liftmpc_dds STATIC ${_gen_src} ${_gen_hdr} src/convert.cpp src/participant.cpp src/safe_type_support.cpp)
 add_library(liftmpc::dds ALIAS liftmpc_dds)
 target_include_directories(liftmpc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(liftmpc_dds SYSTEM PUBLIC ${_gen_root})

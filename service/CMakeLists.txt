@@ -7,9 +7,12 @@ if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_solver)
   message(STATUS "liftmpc-service: needs liftmpc_dds and liftmpc_solver; skipped")
   return()
 endif()
-add_library(liftmpc_service_core STATIC src/service.cpp)
+add_library(liftmpc_service_core STATIC src/service.cpp src/dds_endpoints.cpp src/ocp_runner.cpp
+            src/worker_pool.cpp src/memory_budget.cpp src/statistics.cpp)
 add_library(liftmpc::service_core ALIAS liftmpc_service_core)
 target_include_directories(liftmpc_service_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# The parts' headers (service/src/*.hpp) for the unit tests of tests/service.
+target_include_directories(liftmpc_service_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(liftmpc_service_core PUBLIC liftmpc_dds liftmpc_solver Threads::Threads)
 
 find_package(CLI11 CONFIG REQUIRED)

@@ -13,7 +13,7 @@
 #include <functional>
 #include <set>
 
-#include "liftmpc/msg/liftmpcPubSubTypes.h"
+#include "liftmpc/dds/safe_type_support.hpp"
 
 namespace liftmpc::dds {
 
@@ -26,17 +26,6 @@ namespace {
 
 constexpr int kMaxDomainId = 232;  // Fast DDS: higher ids overflow the port formula
 constexpr uint32_t kInitialPeersRange = 16;  // participants per host reachable via the initial peer
-
-fdds::TypeSupport make_type(TopicId t) {
-  switch (t) {
-    case TopicId::DEFINITION: return fdds::TypeSupport(new msg::OcpDefinitionPubSubType());
-    case TopicId::STATUS: return fdds::TypeSupport(new msg::OcpStatusPubSubType());
-    case TopicId::REMOVAL: return fdds::TypeSupport(new msg::OcpRemovalPubSubType());
-    case TopicId::ESTIMATE: return fdds::TypeSupport(new msg::StateEstimatePubSubType());
-    case TopicId::SOLUTION: return fdds::TypeSupport(new msg::RtiSolutionPubSubType());
-  }
-  return fdds::TypeSupport();
-}
 
 bool is_state_topic(TopicId t) { return t == TopicId::DEFINITION || t == TopicId::STATUS; }
 
@@ -236,7 +225,7 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
                 std::to_string(options.domain_id) + " with transport " + to_string(options.transport));
   }
   for (TopicId t : kAllTopics) {
-    fdds::TypeSupport type = make_type(t);
+    fdds::TypeSupport type = make_safe_type(t, options.release_large_payloads);
     if (!ok(type.register_type(p->participant_, type_name(t)))) {
       return fail(std::string("type: cannot register ") + type_name(t));
     }

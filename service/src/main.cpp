@@ -3,6 +3,7 @@
 //   liftmpc-service [--domain D] [--profile FILE.xml] [--participant-profile NAME]
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
+//                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
 //
 // Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr.
 // --definitions DIR: every DIR/*.json (sorted by name) is read and validated before
@@ -22,6 +23,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <malloc.h>
 #include <pthread.h>
 
 #include "liftmpc/client.hpp"
@@ -114,12 +116,26 @@ int main(int argc, char** argv) {
                  "define the OCPs of every DIR/*.json at start, validated first (default: none)")
       ->type_name("DIR")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--max-wait-ms", opts.max_wait_ms,
+                 "queued estimates older than this are answered NOT_READY (overload; 0 = no limit)")
+      ->check(CLI::Range(0.0, 1e7));
+  double budget_mb = -1;
+  app.add_option("--memory-budget-mb", budget_mb,
+                 "total estimated solver memory of all OCPs in MB; definitions beyond it are REJECTED "
+                 "(default: half of the machine's or cgroup's memory; 0 = unlimited)")
+      ->check(CLI::Range(-1.0, 1e9));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints --help / --version, or the error and a hint
     return rc == 0 ? 0 : 2;      // usage errors: exit code 2 (CLI11's own codes vary)
   }
+  if (budget_mb >= 0) opts.memory_budget_bytes = budget_mb * 1048576.0;
+  // Large blocks (an oversized sample, a removed OCP's solver) always come from
+  // their own mappings and go back to the kernel when freed (glibc would
+  // otherwise raise the threshold after the first such free and keep them).
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 1024 * 1024);
   liftmpc::dds::parse_transport(transport, &opts.participant.transport);
 
   // Block the stop signals in every thread (the workers and Fast DDS's threads
@@ -201,7 +217,7 @@ int main(int argc, char** argv) {
     }
     if (stats_period > 0) {
       try {
-        std::cerr << service->statistics_report(&previous) << std::endl;
+        std::cerr << service->statistics_report(&previous, stats_period) << std::endl;
         previous = service->statistics();
       } catch (...) {
       }

@@ -54,6 +54,8 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "liftmpc/dds/participant_options.hpp"
+
 namespace liftmpc::dds {
 
 /// True when a Fast DDS return code is RETCODE_OK (avoids C++20's ambiguous
@@ -73,26 +75,6 @@ inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {
 const char* topic_name(TopicId t);
 /// "liftmpc::msg::OcpDefinition", ... (the IDL's module-qualified names).
 const char* type_name(TopicId t);
-
-/// Transports of a participant.
-enum class Transport : int {
-  BOTH = 0,        ///< shared memory + UDPv4 on 127.0.0.1 (default)
-  SHM = 1,         ///< shared memory only
-  UDP = 2,         ///< UDPv4 on 127.0.0.1 only
-  CONFIGURED = 3,  ///< as the XML profile / Fast DDS defaults say (may leave loopback!)
-};
-const char* to_string(Transport t);  ///< "both", "shm", "udp", "profile"
-/// Parses "both", "shm", "udp", "profile" (CONFIGURED). False on anything else.
-bool parse_transport(std::string_view s, Transport* out);
-
-struct ParticipantOptions {
-  int domain_id = 0;                ///< 0..232
-  Transport transport = Transport::BOTH;
-  std::string profile_file;         ///< Fast DDS XML profile file; empty = none
-  std::string participant_profile;  ///< participant profile name in that file; empty = its default
-  std::string name = "liftmpc";     ///< participant name (seen by discovery tools)
-  int history_depth = 8;            ///< KEEP_LAST depth per OCP of estimate and solution (>= 1)
-};
 
 /// The built-in QoS of each topic (what docs/dds.md lists). Durability and
 /// reliability are always set explicitly (a 2.9 writer defaults to TRANSIENT_LOCAL).

@@ -2,36 +2,46 @@
 // (docs/dds.md). The executable liftmpc-service is a thin command line around it.
 //
 // Behaviour
-// - Each definition (topic liftmpc/ocp/definition) is validated and set up by
-//   OcpSolver::create on a worker thread; the status (ACCEPTED with the
-//   dimensions, or REJECTED with "field: reason" lines) is always published.
+// - Each definition (topic liftmpc/ocp/definition) is validated, checked
+//   against the memory budget and set up by OcpSolver::create on the set-up
+//   thread (never on a solving worker: a slow set-up delays no running OCP);
+//   the status (ACCEPTED with the dimensions, or REJECTED with "field: reason"
+//   lines, "memory budget: ..." when it does not fit) is always published.
 //   Re-publishing an id replaces that OCP once the new definition is accepted;
 //   a rejected redefinition leaves the previously accepted OCP running (its
-//   REJECTED status says so). A removal (topic liftmpc/ocp/removal, or disposing
-//   the definition instance) frees the OCP and publishes REMOVED.
-// - Each estimate runs feedback() and publishes the solution at once, then
-//   prepare() for the next sample. Estimates for unknown or rejected OCPs,
-//   with wrong sizes or non-finite values get an error solution
-//   (UNKNOWN_OCP / INVALID_INPUT / NOT_READY with a message).
-// - Nothing escapes: exceptions are caught at every DDS callback and worker
-//   boundary, logged and answered (error solution or FAILED status).
+//   REJECTED status says so). A removal (topic liftmpc/ocp/removal, or
+//   disposing the definition instance) frees the OCP and publishes REMOVED;
+//   the service then keeps nothing of that id.
+// - Every estimate gets exactly one answer: the solution, or an error solution
+//   (UNKNOWN_OCP / INVALID_INPUT / NOT_READY with a message) whose u0, U and X
+//   are EMPTY (only SUCCESS and SQP's MAX_ITERATIONS carry a trajectory).
+//   Overload is answered: an estimate that finds its OCP's queue full, or that
+//   waited longer than max_wait_ms, is answered NOT_READY ("overloaded").
+// - Nothing escapes: exceptions are caught at every DDS callback and thread
+//   boundary, logged and answered (error solution or FAILED status); no
+//   sample of any content or size can terminate the service (the type
+//   support of liftmpc/dds/safe_type_support.hpp; larger samples than the
+//   topic's maximum are dropped before allocation).
+//
+// Parts (service/src/, each file says what it holds):
+//   dds_endpoints  the participant, readers/writers, wire conversion (the only
+//                  Fast DDS code); delivers samples to the core's Inbox;
+//   ocp_table      id -> running OCP, generations ("latest wins"), rejections;
+//   ocp_runner     one OCP: solver, estimate queue, inline/worker feedback;
+//   worker_pool    solving workers + the set-up thread;
+//   memory_budget  leases of estimated solver memory;
+//   statistics     per-OCP counters, windows, the stats lines;
+//   service.cpp    the core composing them (definition/removal/estimate flow).
 //
 // Threading
-// - One OcpSolver per OCP, used by one thread at a time (per-OCP `busy` flag:
-//   the thread that sets it owns the solver and the OCP's work buffers).
+// - One OcpSolver per OCP, used by one thread at a time (OcpRunner's busy flag).
 // - Hot path: the Fast DDS listener thread that receives an estimate runs the
-//   feedback itself when the OCP is idle (no preparation running, nothing
-//   queued) and its previous feedback took less than inline_feedback_limit_us;
-//   it publishes the solution and hands prepare() to the worker pool. Otherwise
-//   the estimate is queued on the OCP (bounded, preallocated) and a worker runs
-//   feedback + prepare. A slow OCP therefore only occupies one worker; the
-//   listener thread never waits for a preparation.
-// - Definitions and removals: set-up runs on the workers (latest wins per id,
-//   by a generation counter); installing replaces the map entry atomically.
-// - Hot-path buffers (messages, estimates, solutions, queues) are allocated
-//   when an OCP is set up; feedback/prepare/publish do not allocate in steady
-//   state (beyond what Fast DDS does internally).
-// Thread safety: create()/destructor from one thread; statistics() from any.
+//   feedback itself when the OCP is idle and its previous feedback took less
+//   than inline_feedback_limit_us; preparation goes to a worker. Otherwise
+//   the estimate is queued on the OCP and a worker runs feedback + prepare.
+// - Hot-path buffers are allocated when an OCP is set up; feedback/prepare/
+//   publish do not allocate in steady state (beyond Fast DDS internals).
+// Thread safety: create()/destructor from one thread; the rest from any.
 #pragma once
 
 #include <cstdint>
@@ -40,7 +50,7 @@
 #include <string>
 #include <vector>
 
-#include "liftmpc/dds/participant.hpp"
+#include "liftmpc/dds/participant_options.hpp"  // no Fast DDS types
 
 namespace liftmpc::service {
 
@@ -50,7 +60,13 @@ struct ServiceOptions {
   double inline_feedback_limit_us = 250;  ///< feedback runs in the listener below this; 0 = never
   int queue_capacity = 64;              ///< pending estimates per OCP; beyond: NOT_READY answers
   int worker_nice = 5;                  ///< nice value added to the worker threads (0 = unchanged)
+  /// Queued estimates older than this are answered NOT_READY (overload); <= 0 = no limit.
+  double max_wait_ms = 500;
+  /// Total estimated solver memory of all OCPs (bytes); < 0 = default_memory_budget()
+  /// (half the machine's or cgroup's memory); 0 = unlimited.
+  double memory_budget_bytes = -1;
   /// Log sink, one line per call (no trailing newline). Empty = std::cerr.
+  /// Called from any thread (serialize inside if needed).
   std::function<void(const std::string&)> log;
 };
 
@@ -59,6 +75,8 @@ struct OcpStatistics {
   std::string model;
   uint64_t samples = 0;          ///< estimates answered with a solver solution
   uint64_t errors = 0;           ///< estimates answered with an error status
+  uint64_t overloads = 0;        ///< of the errors: NOT_READY because the OCP could not keep up
+  double busy_us = 0;            ///< total solver time (feedback + preparation)
   uint64_t inline_feedbacks = 0; ///< of the samples: feedbacks run in the listener thread
   double median_feedback_us = 0; ///< over the last 1024 samples
   double median_preparation_us = 0;
@@ -77,8 +95,12 @@ class Service {
 
   std::vector<OcpStatistics> statistics() const;
   /// One line per OCP: "stats ocp 'robot' (delta_robot): samples 1200 (+100), errors 0, ..."
-  /// plus a summary line; `previous` (may be null) gives the +deltas.
-  std::string statistics_report(const std::vector<OcpStatistics>* previous = nullptr) const;
+  /// plus a summary line; `previous` (may be null) gives the +deltas, and with
+  /// `interval_s` > 0 (the time since `previous`) the solver load per worker.
+  std::string statistics_report(const std::vector<OcpStatistics>* previous = nullptr, double interval_s = 0) const;
+  /// The memory budget (bytes; 0 = unlimited) and what the OCPs hold of it.
+  double memory_budget() const;
+  double memory_used() const;
   std::size_t ocp_count() const;
   int threads() const;
   std::string describe() const;  ///< participant description + threads

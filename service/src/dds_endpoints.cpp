@@ -1,0 +1,247 @@
+#include "dds_endpoints.hpp"
+
+#include <chrono>
+#include <exception>
+#include <iostream>
+
+#include <malloc.h>
+
+#include "liftmpc/dds/convert.hpp"
+#include "liftmpc/dds/participant.hpp"
+#include "liftmpc/dds/safe_type_support.hpp"
+#include "liftmpc/msg/liftmpc.h"
+
+namespace liftmpc::service {
+
+namespace fdds = eprosima::fastdds::dds;
+using dds::TopicId;
+
+namespace {
+
+double now_us() {
+  using namespace std::chrono;
+  return duration<double, std::micro>(steady_clock::now().time_since_epoch()).count();
+}
+
+template <class T>
+std::size_t bytes_of(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+std::size_t held_bytes(const msg::StateEstimate& m) {
+  return m.ocp_id().capacity() + bytes_of(m.x0()) + bytes_of(m.yref()) + bytes_of(m.yref_N()) +
+         bytes_of(m.parameters());
+}
+std::size_t held_bytes(const StateEstimate& e) {
+  return e.ocp_id.capacity() + bytes_of(e.x0) + bytes_of(e.yref) + bytes_of(e.yref_N) + bytes_of(e.parameters);
+}
+
+}  // namespace
+
+struct DdsEndpoints::Impl {
+  EndpointOptions opts;
+  Inbox* inbox = nullptr;
+  std::unique_ptr<dds::Participant> participant;
+  fdds::DataWriter* status_writer = nullptr;
+  fdds::DataWriter* solution_writer = nullptr;
+  fdds::DataReader* definition_reader = nullptr;
+  fdds::DataReader* removal_reader = nullptr;
+  fdds::DataReader* estimate_reader = nullptr;
+
+  // Conversion buffers, one per stream, each under its mutex.
+  std::mutex estimate_m;
+  msg::StateEstimate estimate_in;
+  StateEstimate estimate_plain;
+  std::mutex solution_m;  // solution_out (solutions and error answers)
+  msg::RtiSolution solution_out;
+  std::mutex status_m;
+  msg::OcpStatus status_out;
+  std::mutex log_m;
+
+  struct Listener : fdds::DataReaderListener {
+    Impl* s;
+    void (Impl::*fn)(fdds::DataReader*);
+    Listener(Impl* i, void (Impl::*f)(fdds::DataReader*)) : s(i), fn(f) {}
+    void on_data_available(fdds::DataReader* r) override { (s->*fn)(r); }
+    void on_sample_lost(fdds::DataReader* r, const fdds::SampleLostStatus& st) override {
+      s->log(std::string("warning: ") + std::to_string(st.total_count_change) + " sample(s) lost on " +
+             r->get_topicdescription()->get_name() + " (larger than the topic's maximum sample size, or history full)");
+    }
+  };
+  Listener estimate_listener{this, &Impl::on_estimates};
+  Listener definition_listener{this, &Impl::on_definitions};
+  Listener removal_listener{this, &Impl::on_removals};
+
+  void log(const std::string& line) {
+    try {
+      if (inbox) {
+        inbox->log(line);
+        return;
+      }
+      std::lock_guard<std::mutex> l(log_m);
+      std::cerr << "[liftmpc-service] " << line << std::endl;
+    } catch (...) {
+    }
+  }
+
+  // Service readers: payload buffers of exactly the topic's maximum sample
+  // size (PREALLOCATED): larger samples are dropped before any allocation.
+  fdds::DataReader* make_reader(TopicId t, Listener* l, std::string* error) {
+    fdds::DataReaderQos q = participant->reader_qos(t);
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_MEMORY_MODE;
+    fdds::DataReader* r = participant->subscriber()->create_datareader(
+        participant->topic(t), q, l, fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost());
+    if (!r && error) *error = std::string("reader: cannot create a reader on ") + dds::topic_name(t);
+    return r;
+  }
+
+  void on_estimates(fdds::DataReader* r) {
+    try {
+      std::lock_guard<std::mutex> l(estimate_m);
+      fdds::SampleInfo info;
+      while (dds::ok(r->take_next_sample(&estimate_in, &info))) {
+        if (!info.valid_data) continue;
+        const double arrival = now_us();
+        dds::from_msg(estimate_in, estimate_plain);
+        inbox->on_estimate(estimate_plain, arrival);
+        release_if_large();
+      }
+    } catch (const std::exception& ex) {
+      log(std::string("error: estimate listener: ") + ex.what());
+    } catch (...) {
+      log("error: estimate listener: unknown exception");
+    }
+  }
+
+  // An oversized estimate must not keep its memory: drop the buffers (they
+  // are rebuilt at the next sample) and give the heap back to the kernel.
+  void release_if_large() {
+    if (held_bytes(estimate_in) + held_bytes(estimate_plain) <= opts.keep_buffer_bytes) return;
+    estimate_in = msg::StateEstimate();
+    estimate_plain = StateEstimate();
+    malloc_trim(0);
+  }
+
+  void on_definitions(fdds::DataReader* r) {
+    try {
+      msg::OcpDefinition m;
+      fdds::SampleInfo info;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (info.valid_data) {
+          auto def = std::make_shared<OcpDefinition>();
+          std::string wire_errors;
+          if (dds::from_msg(m, *def, &wire_errors)) wire_errors.clear();
+          inbox->on_definition(std::move(def), std::move(wire_errors));
+        } else if (info.instance_state == fdds::NOT_ALIVE_DISPOSED_INSTANCE_STATE) {
+          msg::OcpDefinition key;
+          if (dds::ok(r->get_key_value(&key, info.instance_handle))) inbox->on_removal(key.id(), "definition disposed");
+        }
+      }
+    } catch (const std::exception& ex) {
+      log(std::string("error: definition listener: ") + ex.what());
+    } catch (...) {
+      log("error: definition listener: unknown exception");
+    }
+    malloc_trim(0);  // definitions are rare and may be large
+  }
+
+  void on_removals(fdds::DataReader* r) {
+    try {
+      msg::OcpRemoval m;
+      fdds::SampleInfo info;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (info.valid_data) inbox->on_removal(m.ocp_id(), "removal requested");
+      }
+    } catch (const std::exception& ex) {
+      log(std::string("error: removal listener: ") + ex.what());
+    } catch (...) {
+      log("error: removal listener: unknown exception");
+    }
+  }
+};
+
+DdsEndpoints::DdsEndpoints(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+DdsEndpoints::~DdsEndpoints() {
+  stop();
+  impl_->participant.reset();
+}
+
+std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& options, Inbox& inbox, std::string* error) {
+  auto impl = std::make_unique<Impl>();
+  impl->opts = options;
+  dds::ParticipantOptions po = options.participant;
+  if (po.name.empty() || po.name == "liftmpc") po.name = "liftmpc-service";
+  po.release_large_payloads = true;  // the service never reads a topic it writes
+  impl->participant = dds::Participant::create(po, error);
+  if (!impl->participant) return nullptr;
+  // Writers before readers: a definition received at once can be answered.
+  impl->status_writer = impl->participant->create_writer(TopicId::STATUS, nullptr, fdds::StatusMask::none(), error);
+  impl->solution_writer = impl->participant->create_writer(TopicId::SOLUTION, nullptr, fdds::StatusMask::none(), error);
+  if (!impl->status_writer || !impl->solution_writer) return nullptr;
+  impl->inbox = &inbox;
+  return std::unique_ptr<DdsEndpoints>(new DdsEndpoints(std::move(impl)));
+}
+
+bool DdsEndpoints::start(std::string* error) {
+  Impl& m = *impl_;
+  m.estimate_reader = m.make_reader(TopicId::ESTIMATE, &m.estimate_listener, error);
+  m.removal_reader = m.make_reader(TopicId::REMOVAL, &m.removal_listener, error);
+  m.definition_reader = m.make_reader(TopicId::DEFINITION, &m.definition_listener, error);
+  return m.estimate_reader && m.removal_reader && m.definition_reader;
+}
+
+void DdsEndpoints::stop() {
+  if (!impl_->participant) return;
+  for (auto* r : {impl_->estimate_reader, impl_->definition_reader, impl_->removal_reader})
+    if (r) r->set_listener(nullptr);
+}
+
+void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
+                                  const OcpDimensions& dims) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> l(m.status_m);
+  OcpStatus st;
+  st.ocp_id = id;
+  st.code = code;
+  st.message = message;
+  st.dims = dims;
+  dds::to_msg(st, m.status_out);
+  if (!m.participant->write(m.status_writer, &m.status_out))
+    m.log("warning: could not publish the status of ocp '" + id + "'");
+}
+
+void DdsEndpoints::publish_solution(const RtiSolution& s) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> l(m.solution_m);
+  dds::to_msg(s, m.solution_out);  // capacity reused: no allocation in steady state
+  if (!m.participant->write(m.solution_writer, &m.solution_out))
+    m.log("warning: could not publish the solution of ocp '" + s.ocp_id + "'");
+}
+
+void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
+                                 const std::string& message) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> l(m.solution_m);
+  msg::RtiSolution& o = m.solution_out;
+  o.ocp_id().assign(ocp_id);
+  o.sequence(sequence);
+  o.stamp_ns(stamp_ns);
+  o.status(static_cast<int32_t>(status));
+  o.message().assign(message);
+  o.u0().clear();
+  o.U().clear();
+  o.X().clear();
+  dds::to_msg(SolveStatistics{}, o.stats());
+  if (!m.participant->write(m.solution_writer, &o))
+    m.log("warning: could not publish the error answer of ocp '" + ocp_id + "'");
+}
+
+void DdsEndpoints::publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) {
+  publish_status(ocp_id, OcpStatusCode::FAILED, why, dims);
+}
+
+void DdsEndpoints::log(const std::string& line) { impl_->log(line); }
+
+std::string DdsEndpoints::describe() const { return impl_->participant->describe(); }
+
+}  // namespace liftmpc::service

@@ -1,0 +1,81 @@
+// The DDS side of liftmpc-service: the participant, the two writers (status,
+// solution), the three readers (definition, removal, estimate) with their
+// listeners, and the conversion between the wire types and the plain structs.
+// Nothing else in the service sees a Fast DDS or liftmpc::msg type.
+//
+// Incoming samples are converted and handed to an Inbox (the service core);
+// outgoing answers come in through the SolutionSink interface (the runners)
+// and publish_status (the core). After a sample larger than the buffers keep
+// for normal traffic, the conversion buffers are released and the heap is
+// trimmed, so an oversized sample does not keep its memory.
+//
+// Thread safety: Fast DDS calls the listeners from its threads (one per
+// reader at a time); the publish_* members may be called from any thread
+// (one mutex per outgoing topic guards its conversion buffer).
+// Lifetime: stop() detaches the listeners (no callback runs after it returns);
+// the destructor deletes the participant.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "liftmpc/dds/participant_options.hpp"
+#include "liftmpc/types.hpp"
+#include "ocp_runner.hpp"
+
+namespace liftmpc::service {
+
+/// What the endpoints deliver to the service core (called from DDS threads).
+class Inbox {
+ public:
+  virtual ~Inbox() = default;
+  /// A definition sample; `wire_errors` is non-empty when the wire values could
+  /// not be represented (e.g. an unknown enum value): reject with it.
+  virtual void on_definition(std::shared_ptr<OcpDefinition> def, std::string wire_errors) = 0;
+  virtual void on_removal(const std::string& id, const char* why) = 0;
+  /// An estimate (valid for the duration of the call); `arrival_us` on the
+  /// steady clock.
+  virtual void on_estimate(const StateEstimate& est, double arrival_us) = 0;
+  virtual void log(const std::string& line) = 0;
+};
+
+struct EndpointOptions {
+  dds::ParticipantOptions participant;
+  /// Conversion buffers holding more than this many bytes after a sample are
+  /// released (and the heap trimmed).
+  std::size_t keep_buffer_bytes = 1 << 20;
+};
+
+class DdsEndpoints : public SolutionSink {
+ public:
+  /// Creates the participant and the writers; readers come with start().
+  static std::unique_ptr<DdsEndpoints> create(const EndpointOptions& options, Inbox& inbox, std::string* error);
+  ~DdsEndpoints() override;
+  DdsEndpoints(const DdsEndpoints&) = delete;
+  DdsEndpoints& operator=(const DdsEndpoints&) = delete;
+
+  /// Creates the readers (samples start to flow into the Inbox).
+  bool start(std::string* error);
+  /// Detaches the listeners; no Inbox call runs after it returns.
+  void stop();
+
+  void publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
+                      const OcpDimensions& dims);
+  // SolutionSink
+  void publish_solution(const RtiSolution& s) override;
+  void publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
+                     const std::string& message) override;
+  void publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) override;
+  void log(const std::string& line) override;
+
+  std::string describe() const;
+
+  struct Impl;
+
+ private:
+  explicit DdsEndpoints(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace liftmpc::service

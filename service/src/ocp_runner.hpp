@@ -1,0 +1,124 @@
+// One accepted OCP of liftmpc-service: its solver, its pending estimates, the
+// buffers its feedback writes into, its statistics, its memory lease.
+//
+// Life of an estimate (offer()):
+//   1. sizes/finiteness are checked against the OCP (validate_estimate): an
+//      invalid estimate is answered INVALID_INPUT at once, never queued;
+//   2. the OCP is idle, nothing is queued and its last feedback took less than
+//      inline_limit_us: the feedback runs in the caller's thread (the DDS
+//      listener), the solution is published, and offer() returns true (the
+//      caller schedules the runner so that a worker prepares the next sample);
+//   3. otherwise it is queued (bounded ring, preallocated). A full queue is
+//      answered NOT_READY at once; an estimate that waited longer than
+//      max_wait_us when a worker reaches it is answered NOT_READY ("the
+//      service is overloaded"). offer() returns true when the runner must be
+//      scheduled (it was idle).
+// Every estimate offered gets exactly one answer through the SolutionSink.
+// Answers: a solver status other than SUCCESS / MAX_ITERATIONS carries no
+// trajectory (u0, U, X empty: carries_trajectory()), so nobody can apply a
+// stale control by ignoring the status.
+//
+// Threading: `busy` (under m_) marks the thread that owns the solver and the
+// work buffers (est_, sol_): the listener for an inline feedback, else the
+// worker running run(). run() drains queued work until idle. A preparation
+// that throws marks the OCP FAILED (status published; later estimates answered
+// NOT_READY). No allocation in offer()/run() after construction in steady state.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "liftmpc/ocp_solver.hpp"
+#include "liftmpc/types.hpp"
+#include "memory_budget.hpp"
+#include "statistics.hpp"
+#include "worker_pool.hpp"
+
+namespace liftmpc::service {
+
+/// Where the answers of the runners go (the DDS endpoints; a fake in tests).
+/// All members may be called from several threads at once.
+class SolutionSink {
+ public:
+  virtual ~SolutionSink() = default;
+  virtual void publish_solution(const RtiSolution& s) = 0;
+  /// An error answer (no trajectory).
+  virtual void publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
+                             const std::string& message) = 0;
+  /// The OCP failed (status FAILED with the reason).
+  virtual void publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) = 0;
+  virtual void log(const std::string& line) = 0;
+};
+
+/// True for the statuses whose solution carries u0/U/X (SUCCESS and SQP's
+/// MAX_ITERATIONS); every other status is answered with empty vectors.
+bool carries_trajectory(SolveStatus s);
+
+struct RunnerOptions {
+  std::size_t queue_capacity = 64;     ///< pending estimates per OCP
+  double inline_limit_us = 250;        ///< inline feedback when the last one took less; 0 = never
+  double max_wait_us = 500000;         ///< queued longer: NOT_READY; <= 0 = no limit
+};
+
+class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
+ public:
+  OcpRunner(std::unique_ptr<OcpSolver> solver, const RunnerOptions& options, SolutionSink& sink,
+            std::unique_ptr<MemoryBudget::Lease> lease = nullptr);
+  ~OcpRunner() override;
+
+  const std::string& id() const { return id_; }
+  const std::string& model() const { return model_; }
+  const OcpDimensions& dims() const { return dims_; }
+  bool sqp() const { return sqp_; }
+  double lease_bytes() const { return lease_ ? lease_->bytes() : 0; }
+
+  /// See the header comment. `now_us`: the caller's clock (steady, us).
+  /// Returns true when the caller must schedule this runner on the pool.
+  bool offer(const StateEstimate& est, double now_us);
+  /// Worker: runs the pending preparation and queued estimates until idle.
+  void run() noexcept override;
+
+  OcpStatistics statistics() const;
+  /// Elements a valid estimate of this OCP can hold at most (x0 + per-stage
+  /// references + terminal reference + per-stage parameters).
+  std::size_t max_estimate_values() const;
+
+ private:
+  struct Pending {
+    StateEstimate est;
+    double arrival_us = 0;
+  };
+  void feedback(bool in_listener);  // owner only; publishes; never throws
+  void prepare();                   // owner only; never throws
+  void fail(const std::string& why);
+  void reserve(StateEstimate& s) const;
+
+  const std::string id_, model_;
+  const OcpDimensions dims_;
+  const bool sqp_;
+  const RunnerOptions opts_;
+  SolutionSink& sink_;
+  std::unique_ptr<OcpSolver> solver_;
+  std::unique_ptr<MemoryBudget::Lease> lease_;
+
+  std::mutex m_;
+  bool busy_ = false;
+  bool need_prepare_ = false;
+  bool failed_ = false;
+  std::string failure_;
+  std::vector<Pending> ring_;
+  std::size_t head_ = 0, count_ = 0;
+  std::atomic<double> last_feedback_us_{0};
+
+  // Owned by the busy thread.
+  StateEstimate est_;
+  RtiSolution sol_;
+
+  OcpStatsRecorder stats_;
+};
+
+}  // namespace liftmpc::service
