@@ -61,7 +61,7 @@ bool carries_trajectory(SolveStatus s);
 struct RunnerOptions {
   std::size_t queue_capacity = 64;     ///< pending estimates per OCP
   double inline_limit_us = 250;        ///< inline feedback when the last one took less; 0 = never
-  double max_wait_us = 500000;         ///< queued longer: NOT_READY; <= 0 = no limit
+  double max_wait_us = 2e6;            ///< queued longer: NOT_READY; <= 0 = no limit
 };
 
 class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {

@@ -61,7 +61,7 @@ struct ServiceOptions {
   int queue_capacity = 64;              ///< pending estimates per OCP; beyond: NOT_READY answers
   int worker_nice = 5;                  ///< nice value added to the worker threads (0 = unchanged)
   /// Queued estimates older than this are answered NOT_READY (overload); <= 0 = no limit.
-  double max_wait_ms = 500;
+  double max_wait_ms = 2000;
   /// Total estimated solver memory of all OCPs (bytes); < 0 = default_memory_budget()
   /// (half the machine's or cgroup's memory); 0 = unlimited.
   double memory_budget_bytes = -1;
