@@ -89,11 +89,6 @@ class OcpSolver {
   /// x0, applies the step and fills `out` (u0, predicted U and X, statistics).
   SolveStatus feedback(const StateEstimate& est, RtiSolution& out);
 
-  /// A solution whose vectors (u0, U, X) and strings (ocp_id, message) have
-  /// the capacity feedback() fills: pass it to feedback() and the first call
-  /// does not allocate either (callers need not know the sizes).
-  RtiSolution make_solution() const;
-
   /// Convenience: feedback for x0 with the stored references.
   SolveStatus feedback(const Eigen::Ref<const Eigen::VectorXd>& x0, RtiSolution& out);
 

@@ -236,14 +236,6 @@ std::unique_ptr<OcpSolver> OcpSolver::create(const OcpDefinition& def, const Exe
   return s;
 }
 
-RtiSolution OcpSolver::make_solution() const {
-  RtiSolution s;
-  impl_->fill_solution(s);
-  s.ocp_id.reserve(impl_->def.id.size());
-  s.message.reserve(256);
-  return s;
-}
-
 const OcpDefinition& OcpSolver::definition() const { return impl_->def; }
 const OcpDimensions& OcpSolver::dims() const { return impl_->dims; }
 const Model& OcpSolver::model() const { return *impl_->model; }
