@@ -196,12 +196,66 @@ TEST_P(ExpressionVsCompiled, EvaluationDoesNotAllocate) {
 INSTANTIATE_TEST_SUITE_P(Models, ExpressionVsCompiled, ::testing::Range(0, 5),
                          [](const ::testing::TestParamInfo<int>& i) { return std::string(cases()[i.param].name); });
 
+// A dense row over 40 states: more colors than tangent lanes (the sparse-plan fallback of
+// the Jacobian) and 45 directions (two directional chunks), checked against the exact
+// derivatives of f_i = der(x_i) - (c_i * sum_j x_j^2 + u).
+TEST(ExpressionCompile, DenseModelBeyondThirtyTwoColors) {
+  ModelDefinition d;
+  d.form = "explicit";
+  d.controls = {"u"};
+  std::string sum;
+  for (int i = 0; i < 40; ++i) {
+    d.states.push_back("x" + std::to_string(i));
+    sum += (i ? " + x" : "x") + std::to_string(i) + "^2";
+  }
+  d.definitions = {"s = " + sum};
+  for (int i = 0; i < 40; ++i) d.equations.push_back(std::to_string(i + 1) + "*s + u");
+  std::string err;
+  auto m = ExpressionModel::create(d, {}, &err);
+  ASSERT_TRUE(m) << err;
+  EXPECT_GT(m->program().residual_colors, expr::kMaxLanes);
+  const int nx = 40, nk = 40, nc = m->n_jac_cols();
+  std::vector<double> xd(nx), x(nx), f(nk), J(nk * nc);
+  for (int i = 0; i < nx; ++i) xd[i] = 0.1 * i, x[i] = 0.05 * (i - 20);
+  const double u = 0.3;
+  double s = 0;
+  for (double v : x) s += v * v;
+  auto ws = m->make_workspace();
+  m->residual_jacobian(xd.data(), x.data(), nullptr, &u, nullptr, f.data(), J.data(), *ws);
+  for (int r = 0; r < nk; ++r) {
+    EXPECT_NEAR(f[r], xd[r] - ((r + 1) * s + u), 1e-13 * std::abs(f[r]));
+    for (int c = 0; c < nc; ++c) {
+      double e = 0;
+      if (c < nx) e = c == r ? 1.0 : 0.0;
+      else if (c < 2 * nx) e = -(r + 1) * 2.0 * x[c - nx];
+      else e = -1.0;
+      ASSERT_NEAR(J[c * nk + r], e, 1e-13 * std::max(1.0, std::abs(e))) << r << "," << c;
+    }
+  }
+  const int ndir = 45;
+  std::vector<double> sxd(nx * ndir), sx(nx * ndir), su(ndir), df(nk * ndir), f2(nk);
+  for (int i = 0; i < nx * ndir; ++i) sxd[i] = std::sin(i), sx[i] = std::cos(0.5 * i);
+  for (int i = 0; i < ndir; ++i) su[i] = 0.1 * i;
+  m->residual_directional(xd.data(), x.data(), nullptr, &u, nullptr, ndir, sxd.data(), sx.data(), nullptr,
+                          su.data(), f2.data(), df.data(), *ws);
+  for (int dd = 0; dd < ndir; ++dd)
+    for (int r = 0; r < nk; ++r) {
+      double e = 0;
+      for (int c = 0; c < nc; ++c) {
+        const double seed = c < nx ? sxd[dd * nx + c] : c < 2 * nx ? sx[dd * nx + c - nx] : su[dd];
+        e += J[c * nk + r] * seed;
+      }
+      ASSERT_NEAR(df[dd * nk + r], e, 1e-12 * std::max(1.0, std::abs(e))) << dd << "," << r;
+    }
+}
+
 TEST(ExpressionCompile, CommonSubexpressionsAreSharedAndConstantsFolded) {
   ModelDefinition d;
   d.states = {"x"};
   d.controls = {"u"};
-  d.parameters = {{"a", 2.0, ParameterKind::PHYSICAL, "", -10, 10}};
-  d.form = EquationForm::EXPLICIT;
+  d.parameters = {"a"};
+  d.parameter_defaults = {2.0};
+  d.form = "explicit";
   // sin(x)*a appears three times; 2*3+1 folds to 7; (x*1+0) is x.
   d.equations = {"sin(x)*a + sin(x)*a*(2*3+1) + (sin(x*1+0)*a)^2 + u"};
   std::string err;

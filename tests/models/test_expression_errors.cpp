@@ -13,10 +13,15 @@ ModelDefinition small() {
   d.states = {"x", "v"};
   d.algebraic_states = {"w"};
   d.controls = {"u"};
-  d.parameters = {{"k", 2.0, ParameterKind::PHYSICAL, "stiffness", 0.0, 10.0}};
-  d.form = EquationForm::IMPLICIT;
+  d.parameters = {"k"};
+  d.parameter_defaults = {2.0};
+  d.parameter_lower = {0.0};
+  d.parameter_upper = {10.0};
+  d.parameter_kinds = {"physical"};
+  d.parameter_docs = {"stiffness"};
+  d.form = "implicit";
   d.equations = {"der(x) - v", "der(v) = -k*x + w + u", "w - 0.1*v"};
-  d.outputs = {{"pos", "x"}, {"force", "u"}};
+  d.outputs = {"pos = x", "force = u"};
   return d;
 }
 
@@ -74,8 +79,8 @@ TEST(ExpressionErrors, DeclaredTwiceAndReserved) {
   d.controls = {"x"};
   EXPECT_EQ(error_of(d), "model_definition.controls[0]: 'x' is declared twice (first as model_definition.states[0])");
   d = small();
-  d.parameters[0].name = "w";
-  EXPECT_EQ(error_of(d), "model_definition.parameters[0].name: 'w' is declared twice (first as model_definition.algebraic_states[0])");
+  d.parameters[0] = "w";
+  EXPECT_EQ(error_of(d), "model_definition.parameters[0]: 'w' is declared twice (first as model_definition.algebraic_states[0])");
   d = small();
   d.states[1] = "sin";
   EXPECT_EQ(error_of(d), "model_definition.states[1]: 'sin' is reserved (a function or constant of the language)");
@@ -83,11 +88,17 @@ TEST(ExpressionErrors, DeclaredTwiceAndReserved) {
   d.states[1] = "2v";
   EXPECT_EQ(error_of(d), "model_definition.states[1]: '2v' is not a valid name (a letter or '_', then letters, digits, '_')");
   d = small();
-  d.outputs[1].name = "pos";
-  EXPECT_EQ(error_of(d), "model_definition.outputs[1].name: 'pos' is declared twice");
+  d.outputs[1] = "pos = u";
+  EXPECT_EQ(error_of(d), "model_definition.outputs[1]: output 'pos' is declared twice");
   d = small();
-  d.definitions = {{"k", "2*x"}};
-  EXPECT_EQ(error_of(d), "model_definition.definitions[0].name: 'k' is declared twice (first as model_definition.parameters[0].name)");
+  d.definitions = {"k = 2*x"};
+  EXPECT_EQ(error_of(d), "model_definition.definitions[0]: 'k' is declared twice (first as model_definition.parameters[0])");
+  d.definitions = {"2*x"};
+  EXPECT_EQ(error_of(d), "model_definition.definitions[0]: column 1: expected a name, then '=' and an expression, got '2'");
+  d.definitions = {"q 2*x"};
+  EXPECT_EQ(error_of(d), "model_definition.definitions[0]: column 3: expected '=' after the name 'q', got '2'");
+  d.definitions = {"q = q + 1"};
+  EXPECT_EQ(error_of(d), "model_definition.definitions[0]: column 5: unknown name 'q' (known: x, v, w, u, k, pi)");
 }
 
 TEST(ExpressionErrors, DerOfNonStateAndMisplacedDer) {
@@ -97,13 +108,15 @@ TEST(ExpressionErrors, DerOfNonStateAndMisplacedDer) {
   d.equations[2] = "der(u) - v";
   EXPECT_EQ(error_of(d), "model_definition.equations[2]: column 5: der() of 'u', which is a control; der() takes a differential state");
   d = small();
-  d.outputs[0].expression = "der(x)";
-  EXPECT_EQ(error_of(d), "model_definition.outputs[0].expression: depends on der(); outputs are functions of the states x, controls u and parameters p");
+  d.outputs[0] = "pos = der(x)";
+  EXPECT_EQ(error_of(d), "model_definition.outputs[0]: depends on der(); outputs are functions of the states x, controls u and parameters p");
   d = small();
-  d.outputs[0].expression = "w";
-  EXPECT_EQ(error_of(d), "model_definition.outputs[0].expression: depends on an algebraic state; outputs are functions of the states x, controls u and parameters p");
+  d.outputs[0] = "pos = w";
+  EXPECT_EQ(error_of(d), "model_definition.outputs[0]: depends on an algebraic state; outputs are functions of the states x, controls u and parameters p");
   d = small();
-  d.form = EquationForm::EXPLICIT;
+  d.form = "sideways";
+  EXPECT_EQ(error_of(d), "model_definition.form: must be \"explicit\" or \"implicit\", got \"sideways\"");
+  d.form = "explicit";
   d.equations = {"v", "der(x)", "w - v"};
   EXPECT_EQ(error_of(d), "model_definition.equations[1]: uses der(); in the explicit form equation 1 is the right-hand side F in der(v) = F");
   d.equations = {"v", "x = 1", "w - v"};
@@ -129,16 +142,28 @@ TEST(ExpressionErrors, EquationCountsAndStructure) {
 
 TEST(ExpressionErrors, Parameters) {
   auto d = small();
-  d.parameters[0].default_value = 11;
-  EXPECT_EQ(error_of(d), "model_definition.parameters[0].default: 11 is outside the admissible range [0, 10]");
-  d.parameters[0].default_value = NAN;
-  EXPECT_EQ(error_of(d), "model_definition.parameters[0].default: must be finite, got nan");
+  d.parameter_defaults[0] = 11;
+  EXPECT_EQ(error_of(d), "model_definition.parameter_defaults[0] (k): 11 is outside the admissible range [0, 10]");
+  d.parameter_defaults[0] = NAN;
+  EXPECT_EQ(error_of(d), "model_definition.parameter_defaults[0] (k): must be finite, got nan");
   d = small();
-  d.parameters[0].lower = 20;
-  EXPECT_EQ(error_of(d), "model_definition.parameters[0].lower: 20 is above upper 10");
+  d.parameter_lower[0] = 20;
+  EXPECT_EQ(error_of(d), "model_definition.parameter_lower[0]: 20 is above the upper bound 10");
   d = small();
-  d.parameters[0].kind = ParameterKind::STRUCTURAL;
-  EXPECT_EQ(error_of(d), "model_definition.parameters[0].kind: must be physical or online (a defined model's dimensions come from its lists)");
+  d.parameter_kinds[0] = "structural";
+  EXPECT_EQ(error_of(d), "model_definition.parameter_kinds[0]: must be \"physical\" or \"online\", got \"structural\" (a defined model's dimensions come from its lists)");
+  d = small();
+  d.parameter_defaults.clear();
+  EXPECT_EQ(error_of(d), "model_definition.parameter_defaults: expected 1 values (one per parameter), got 0");
+  d = small();
+  d.parameter_upper = {1, 2};
+  EXPECT_EQ(error_of(d), "model_definition.parameter_upper: expected 1 values (one per parameter, or none), got 2");
+  d = small();
+  d.parameter_lower.clear();
+  d.parameter_upper.clear();
+  d.parameter_kinds.clear();
+  d.parameter_docs.clear();
+  EXPECT_EQ(error_of(d), "(accepted)");
   std::string err;
   EXPECT_FALSE(ExpressionModel::create(small(), {12.0}, &err));
   EXPECT_EQ(err, "model_parameters[0] (k): 12 outside the admissible range [0, 10]");

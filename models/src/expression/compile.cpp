@@ -275,6 +275,19 @@ class Parser {
   Parser(const std::string& s, const Scope& scope, Graph& g, int max_depth)
       : s_(s), scope_(scope), g_(g), max_depth_(max_depth) {}
 
+  /// named := name '=' expr   (definitions and outputs); the name is returned in *name.
+  int named(std::string* name) {
+    skip();
+    if (!ident_start(peek())) fail("expected a name, then '=' and an expression, got " + got());
+    *name = ident();
+    skip();
+    if (peek() != '=') fail("expected '=' after the name '" + *name + "', got " + got());
+    ++pos_;
+    const int v = expression();
+    end();
+    return v;
+  }
+
   /// equation := expr [ '=' expr ]
   int equation(bool allow_equals) {
     const int lhs = expression();
@@ -717,13 +730,31 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
   const std::string len_msg = "longer than the limit of " + std::to_string(limits.max_string_length) +
                               " characters (limits.max_string_length)";
   if (too_long(def.name)) return fail(prefix + ".name", len_msg);
+  if (too_long(def.form)) return fail(prefix + ".form", len_msg);
+  EquationForm form;
+  if (def.form == "explicit") form = EquationForm::EXPLICIT;
+  else if (def.form == "implicit" || def.form.empty()) form = EquationForm::IMPLICIT;
+  else return fail(prefix + ".form", "must be \"explicit\" or \"implicit\", got \"" + def.form + "\"");
   if (nx == 0) return fail(prefix + ".states", "at least one differential state is required");
-  if (def.form != EquationForm::EXPLICIT && def.form != EquationForm::IMPLICIT)
-    return fail(prefix + ".form", "must be explicit or implicit");
+  // Parameter lists: np values each (the optional ones may be empty).
+  auto count_ok = [&](const char* f, std::size_t n, bool optional) -> std::string {
+    if (n == np || (optional && n == 0)) return "";
+    return prefix + "." + f + ": expected " + std::to_string(np) + " values (one per parameter" +
+           (optional ? ", or none" : "") + "), got " + std::to_string(n);
+  };
+  for (const std::string& e : {count_ok("parameter_defaults", def.parameter_defaults.size(), false),
+                               count_ok("parameter_lower", def.parameter_lower.size(), true),
+                               count_ok("parameter_upper", def.parameter_upper.size(), true),
+                               count_ok("parameter_kinds", def.parameter_kinds.size(), true),
+                               count_ok("parameter_docs", def.parameter_docs.size(), true)})
+    if (!e.empty()) {
+      if (error) *error = e;
+      return nullptr;
+    }
   if (def.equations.size() != nx + nz)
     return fail(prefix + ".equations",
                 "expected " + std::to_string(nx + nz) + " equations (" + std::to_string(nx) +
-                    " differential" + (def.form == EquationForm::EXPLICIT ? " right-hand sides" : "") +
+                    " differential" + (form == EquationForm::EXPLICIT ? " right-hand sides" : "") +
                     " + " + std::to_string(nz) + " algebraic), got " + std::to_string(def.equations.size()));
 
   // Names.
@@ -756,23 +787,35 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
   for (std::size_t i = 0; i < nu && err.empty(); ++i)
     err = declare(prefix + ".controls[" + std::to_string(i) + "]", def.controls[i],
                   {SymKind::CONTROL, static_cast<int>(i), U0 + static_cast<int>(i)});
+  std::vector<ParameterInfo> params(np);
   for (std::size_t i = 0; i < np && err.empty(); ++i) {
-    const ParameterInfo& pi = def.parameters[i];
-    const std::string f = prefix + ".parameters[" + std::to_string(i) + "]";
-    err = declare(f + ".name", pi.name, {SymKind::PARAMETER, static_cast<int>(i), P0 + static_cast<int>(i)});
+    const std::string I = "[" + std::to_string(i) + "]";
+    err = declare(prefix + ".parameters" + I, def.parameters[i],
+                  {SymKind::PARAMETER, static_cast<int>(i), P0 + static_cast<int>(i)});
     if (!err.empty()) break;
-    if (too_long(pi.doc)) err = f + ".doc: " + len_msg;
-    else if (pi.kind != ParameterKind::PHYSICAL && pi.kind != ParameterKind::ONLINE)
-      err = f + ".kind: must be physical or online (a defined model's dimensions come from its lists)";
-    else if (std::isnan(pi.lower)) err = f + ".lower: must not be nan";
-    else if (std::isnan(pi.upper)) err = f + ".upper: must not be nan";
+    ParameterInfo& pi = params[i];
+    pi.name = def.parameters[i];
+    pi.default_value = def.parameter_defaults[i];
+    pi.lower = def.parameter_lower.empty() ? -HUGE_VAL : def.parameter_lower[i];
+    pi.upper = def.parameter_upper.empty() ? HUGE_VAL : def.parameter_upper[i];
+    pi.kind = ParameterKind::PHYSICAL;
+    if (!def.parameter_docs.empty()) pi.doc = def.parameter_docs[i];
+    const std::string kind = def.parameter_kinds.empty() ? "physical" : def.parameter_kinds[i];
+    if (too_long(pi.doc)) err = prefix + ".parameter_docs" + I + ": " + len_msg;
+    else if (kind == "online") pi.kind = ParameterKind::ONLINE;
+    else if (kind != "physical")
+      err = prefix + ".parameter_kinds" + I + ": must be \"physical\" or \"online\", got \"" +
+            kind.substr(0, 64) + "\" (a defined model's dimensions come from its lists)";
+    if (!err.empty()) break;
+    if (std::isnan(pi.lower)) err = prefix + ".parameter_lower" + I + ": must not be nan";
+    else if (std::isnan(pi.upper)) err = prefix + ".parameter_upper" + I + ": must not be nan";
     else if (pi.lower > pi.upper)
-      err = f + ".lower: " + num(pi.lower) + " is above upper " + num(pi.upper);
+      err = prefix + ".parameter_lower" + I + ": " + num(pi.lower) + " is above the upper bound " + num(pi.upper);
     else if (!std::isfinite(pi.default_value))
-      err = f + ".default: must be finite, got " + num(pi.default_value);
+      err = prefix + ".parameter_defaults" + I + " (" + pi.name + "): must be finite, got " + num(pi.default_value);
     else if (pi.default_value < pi.lower || pi.default_value > pi.upper)
-      err = f + ".default: " + num(pi.default_value) + " is outside the admissible range [" +
-            num(pi.lower) + ", " + num(pi.upper) + "]";
+      err = prefix + ".parameter_defaults" + I + " (" + pi.name + "): " + num(pi.default_value) +
+            " is outside the admissible range [" + num(pi.lower) + ", " + num(pi.upper) + "]";
   }
   if (!err.empty()) {
     if (error) *error = err;
@@ -787,17 +830,16 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     Graph g(nin, input_flags, limits.max_operations);
     // Definitions, in order.
     for (std::size_t i = 0; i < def.definitions.size(); ++i) {
-      const auto& d = def.definitions[i];
       field = prefix + ".definitions[" + std::to_string(i) + "]";
-      if (too_long(d.expression)) return fail(field + ".expression", len_msg);
-      if (too_long(d.name)) return fail(field + ".name", len_msg);
+      if (too_long(def.definitions[i])) return fail(field, len_msg);
       int node = -1;
+      std::string name;
       try {
-        node = Parser(d.expression, scope, g, limits.max_depth).equation(false);
+        node = Parser(def.definitions[i], scope, g, limits.max_depth).named(&name);
       } catch (const Failure& f) {
-        return fail(field + ".expression", f.msg);
+        return fail(field, f.msg);
       }
-      err = declare(field + ".name", d.name, {SymKind::DEFINITION, static_cast<int>(i), node});
+      err = declare(field, name, {SymKind::DEFINITION, static_cast<int>(i), node});
       if (!err.empty()) {
         if (error) *error = err;
         return nullptr;
@@ -808,14 +850,14 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     for (std::size_t i = 0; i < def.equations.size(); ++i) {
       field = prefix + ".equations[" + std::to_string(i) + "]";
       if (too_long(def.equations[i])) return fail(field, len_msg);
-      const bool rhs = def.form == EquationForm::EXPLICIT && i < nx;
+      const bool rhs = form == EquationForm::EXPLICIT && i < nx;
       int node = -1;
       try {
         node = Parser(def.equations[i], scope, g, limits.max_depth).equation(!rhs);
       } catch (const Failure& f) {
         return fail(field, f.msg);
       }
-      if (def.form == EquationForm::EXPLICIT && (g.at(node).flags & USES_XDOT))
+      if (form == EquationForm::EXPLICIT && (g.at(node).flags & USES_XDOT))
         return fail(field, std::string("uses der(); in the explicit form ") +
                                (rhs ? "equation " + std::to_string(i) + " is the right-hand side F in der(" +
                                           def.states[i] + ") = F"
@@ -828,26 +870,23 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     std::unordered_set<std::string> out_names;
     auto model = std::make_shared<CompiledModel>();
     for (std::size_t i = 0; i < def.outputs.size(); ++i) {
-      const auto& o = def.outputs[i];
       field = prefix + ".outputs[" + std::to_string(i) + "]";
-      if (too_long(o.name)) return fail(field + ".name", len_msg);
-      if (too_long(o.expression)) return fail(field + ".expression", len_msg);
-      if (!valid_identifier(o.name))
-        return fail(field + ".name", "'" + o.name + "' is not a valid name (a letter or '_', then letters, digits, '_')");
-      if (!out_names.insert(o.name).second) return fail(field + ".name", "'" + o.name + "' is declared twice");
+      if (too_long(def.outputs[i])) return fail(field, len_msg);
       int node = -1;
+      std::string name;
       try {
-        node = Parser(o.expression, scope, g, limits.max_depth).equation(false);
+        node = Parser(def.outputs[i], scope, g, limits.max_depth).named(&name);
       } catch (const Failure& f) {
-        return fail(field + ".expression", f.msg);
+        return fail(field, f.msg);
       }
+      if (!out_names.insert(name).second) return fail(field, "output '" + name + "' is declared twice");
       const auto fl = g.at(node).flags;
       if (fl & (USES_XDOT | USES_Z))
-        return fail(field + ".expression", std::string("depends on ") +
+        return fail(field, std::string("depends on ") +
                                                ((fl & USES_XDOT) ? "der()" : "an algebraic state") +
                                                "; outputs are functions of the states x, controls u and parameters p");
       outs.push_back(node);
-      model->info.output_names.push_back(o.name);
+      model->info.output_names.push_back(name);
       model->info.output_uses_u.push_back((fl & USES_U) != 0);
     }
     field = prefix;
@@ -885,11 +924,11 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     info.nx = static_cast<int>(nx);
     info.nz = static_cast<int>(nz);
     info.nu = static_cast<int>(nu);
-    info.parameters = def.parameters;
+    info.parameters = std::move(params);
     info.state_names = def.states;
     info.algebraic_names = def.algebraic_states;
     info.control_names = def.controls;
-    model->form = def.form;
+    model->form = form;
     return model;
   } catch (const Failure& f) {
     return fail(field, f.msg);
@@ -954,8 +993,18 @@ inline double eval_partials(Op op, double a, double b, double& da, double& db) {
       da = b * std::pow(a, b - 1.0);
       db = r == 0.0 ? 0.0 : r * std::log(a);
       break;
-    case Op::SIN: r = std::sin(a); da = std::cos(a); break;
-    case Op::COS: r = std::cos(a); da = -std::sin(a); break;
+    case Op::SIN: {
+      double c;
+      ::sincos(a, &r, &c);  // one call for the value and the partial
+      da = c;
+      break;
+    }
+    case Op::COS: {
+      double sn;
+      ::sincos(a, &sn, &r);
+      da = -sn;
+      break;
+    }
     case Op::TAN: r = std::tan(a); da = 1.0 + r * r; break;
     case Op::ASIN: r = std::asin(a); da = 1.0 / std::sqrt(1.0 - a * a); break;
     case Op::ACOS: r = std::acos(a); da = -1.0 / std::sqrt(1.0 - a * a); break;

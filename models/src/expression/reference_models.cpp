@@ -16,6 +16,16 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 std::string paren(double v) { return v < 0 ? "(" + num(v) + ")" : num(v); }
+void set_parameters(ModelDefinition& d, const std::vector<ParameterInfo>& ps) {
+  for (const auto& p : ps) {
+    d.parameters.push_back(p.name);
+    d.parameter_defaults.push_back(p.default_value);
+    d.parameter_lower.push_back(p.lower);
+    d.parameter_upper.push_back(p.upper);
+    d.parameter_kinds.push_back(p.kind == ParameterKind::ONLINE ? "online" : "physical");
+    d.parameter_docs.push_back(p.doc);
+  }
+}
 }  // namespace
 
 ModelDefinition delta_robot_definition() {
@@ -26,9 +36,9 @@ ModelDefinition delta_robot_definition() {
   d.states = info.state_names;
   d.algebraic_states = info.algebraic_names;
   d.controls = info.control_names;
-  d.parameters = info.parameters;
-  d.form = EquationForm::IMPLICIT;
-  auto def = [&](const std::string& n, const std::string& e) { d.definitions.push_back({n, e}); };
+  set_parameters(d, info.parameters);
+  d.form = "implicit";
+  auto def = [&](const std::string& n, const std::string& e) { d.definitions.push_back(n + " = " + e); };
   for (int k = 0; k < 3; ++k) {
     const std::string K = std::to_string(k + 1), th = "theta" + K, dth = "dtheta" + K;
     const std::string ca = paren(kCosAlpha[k]), sa = paren(kSinAlpha[k]);
@@ -76,10 +86,10 @@ ModelDefinition delta_robot_definition() {
   }
   for (int i = 0; i < 3; ++i)
     d.equations.push_back(std::string("der(I") + std::to_string(i + 1) + ") = p" + c[i] + " - p_ref_" + c[i]);
-  for (int i = 0; i < 6; ++i) d.outputs.push_back({q[i], q[i]});
+  for (int i = 0; i < 6; ++i) d.outputs.push_back(std::string(q[i]) + " = " + q[i]);
   for (int k = 1; k <= 3; ++k) {
     const std::string K = std::to_string(k);
-    d.outputs.push_back({"c" + K, "dx" + K + "*dx" + K + " + dy" + K + "*dy" + K + " + dz" + K + "*dz" + K + " - l*l"});
+    d.outputs.push_back("c" + K + " = dx" + K + "*dx" + K + " + dy" + K + "*dy" + K + " + dz" + K + "*dz" + K + " - l*l");
   }
   return d;
 }
@@ -93,20 +103,20 @@ ModelDefinition chain_definition(int nm, EquationForm form) {
   for (int i = 1; i <= nmf; ++i)
     for (int j = 0; j < 6; ++j) d.states.push_back(std::string(comp[j]) + std::to_string(i));
   d.controls = {"ux", "uy", "uz"};
-  for (int i = 1; i < static_cast<int>(info.parameters.size()); ++i) d.parameters.push_back(info.parameters[i]);
-  d.form = form;
+  set_parameters(d, std::vector<ParameterInfo>(info.parameters.begin() + 1, info.parameters.end()));
+  d.form = form == EquationForm::EXPLICIT ? "explicit" : "implicit";
   const char* c[3] = {"x", "y", "z"};
   // Link i (0-based) ends at point i+1: d = p_{i+1} - p_i (p_0 = origin), force s d.
   for (int i = 0; i < nmf; ++i) {
     const std::string I = std::to_string(i), P = std::to_string(i + 1), Q = std::to_string(i);
     for (int j = 0; j < 3; ++j)
-      d.definitions.push_back({std::string("d") + c[j] + "_" + I,
-                               i == 0 ? std::string("p") + c[j] + P
-                                      : std::string("p") + c[j] + P + " - p" + c[j] + Q});
-    d.definitions.push_back({"n_" + I, "sqrt(dx_" + I + "*dx_" + I + " + dy_" + I + "*dy_" + I + " + dz_" + I + "*dz_" + I + ")"});
-    d.definitions.push_back({"s_" + I, "D*(1 - L/n_" + I + ")"});
+      d.definitions.push_back(std::string("d") + c[j] + "_" + I + " = " +
+                              (i == 0 ? std::string("p") + c[j] + P
+                                      : std::string("p") + c[j] + P + " - p" + c[j] + Q));
+    d.definitions.push_back("n_" + I + " = sqrt(dx_" + I + "*dx_" + I + " + dy_" + I + "*dy_" + I + " + dz_" + I + "*dz_" + I + ")");
+    d.definitions.push_back("s_" + I + " = D*(1 - L/n_" + I + ")");
     for (int j = 0; j < 3; ++j)
-      d.definitions.push_back({std::string("F") + c[j] + "_" + I, "s_" + I + "*d" + c[j] + "_" + I});
+      d.definitions.push_back(std::string("F") + c[j] + "_" + I + " = s_" + I + "*d" + c[j] + "_" + I);
   }
   const bool ex = form == EquationForm::EXPLICIT;
   std::vector<std::string> diff, rhs;
@@ -138,8 +148,8 @@ ModelDefinition pendulum_definition() {
   d.states = info.state_names;
   d.algebraic_states = info.algebraic_names;
   d.controls = info.control_names;
-  d.parameters = info.parameters;
-  d.form = EquationForm::IMPLICIT;
+  set_parameters(d, info.parameters);
+  d.form = "implicit";
   d.equations = {
       "der(px) - vx",
       "der(py) - vy",
@@ -147,7 +157,7 @@ ModelDefinition pendulum_definition() {
       "m*der(vy) + 2*py*lambda + m*g",
       "px*der(vx) + py*der(vy) + vx*vx + vy*vy",
   };
-  d.outputs = {{"px", "px"}, {"py", "py"}, {"F", "F"}};
+  d.outputs = {"px = px", "py = py", "F = F"};
   return d;
 }
 
