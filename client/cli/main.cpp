@@ -222,7 +222,10 @@ int main(int argc, char** argv) {
       sub.cancel();
       const int n = received.load();
       std::cerr << "[watch] " << n << " solutions in " << elapsed() << " s" << std::endl;
-      if (n == 0 && !c.wait_for_service(lc::Milliseconds(0))) {
+      // Discovery can take longer than a short --seconds on a loaded host: before saying that
+      // no service is there, give the match the request timeout (it returns at once when
+      // the service has matched).
+      if (n == 0 && !c.wait_for_service(warned_no_service ? lc::Milliseconds(0) : timeout)) {
         if (!warned_no_service)
           std::cerr << "[watch] warning: no solution arrived and no liftmpc-service matched on domain " << domain
                     << " (transport " << transport << "): is it running, on the same domain and transport?"
