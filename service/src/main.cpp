@@ -5,7 +5,9 @@
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
 //
-// Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr.
+// Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr. Statistics lines every
+// --stats-period seconds when something changed (an OCP's samples or errors, the set
+// of OCPs), and at once on SIGUSR1.
 // --definitions DIR: every DIR/*.json (sorted by name) is read and validated before
 // anything starts (all errors, each "FILE: field: reason"), then defined through the
 // definition topic like a client's, by a client participant that lives as long as
@@ -33,6 +35,17 @@
 #include "liftmpc/version.hpp"
 
 namespace {
+
+/// True when the OCPs, or the samples / errors of one, differ.
+bool statistics_changed(const std::vector<liftmpc::service::OcpStatistics>& now,
+                        const std::vector<liftmpc::service::OcpStatistics>& before) {
+  if (now.size() != before.size()) return true;
+  for (const auto& o : now) {
+    const auto it = std::find_if(before.begin(), before.end(), [&](const auto& b) { return b.ocp_id == o.ocp_id; });
+    if (it == before.end() || it->samples != o.samples || it->errors != o.errors) return true;
+  }
+  return false;
+}
 
 struct StartupDefinition {
   std::string file;
@@ -99,7 +112,9 @@ int main(int argc, char** argv) {
                  "both | shm | udp (loopback only) | profile (as the XML profile / Fast DDS defaults say)")
       ->check(CLI::IsMember({"both", "shm", "udp", "profile"}));
   app.add_option("--threads", opts.threads, "worker threads (0 = max(2, hardware threads))")->check(CLI::Range(0, 256));
-  app.add_option("--stats-period", stats_period, "seconds between statistics lines (0 = none)")
+  app.add_option("--stats-period", stats_period,
+                 "seconds between statistics lines, printed only when something changed (0 = none; "
+                 "SIGUSR1 prints them at once)")
       ->check(CLI::Range(0.0, 86400.0));
   app.add_option("--depth", opts.participant.history_depth, "KEEP_LAST depth per OCP of estimates/solutions")
       ->check(CLI::Range(1, 10000));
@@ -144,6 +159,7 @@ int main(int argc, char** argv) {
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGINT);
   sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGUSR1);  // statistics on request
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   std::vector<StartupDefinition> startup;
@@ -204,6 +220,7 @@ int main(int argc, char** argv) {
             << (startup.empty() ? "" : ", " + std::to_string(startup.size()) + " startup definition(s)") << std::endl;
 
   std::vector<liftmpc::service::OcpStatistics> previous;
+  auto last_report = std::chrono::steady_clock::now();  // the time `previous` describes
   for (;;) {
     timespec timeout{};
     const double period = stats_period > 0 ? stats_period : 3600.0;
@@ -215,10 +232,18 @@ int main(int argc, char** argv) {
       std::cerr << "[liftmpc-service] " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ": shutting down" << std::endl;
       break;
     }
-    if (stats_period > 0) {
+    const bool requested = sig == SIGUSR1;
+    if (requested || stats_period > 0) {
       try {
-        std::cerr << service->statistics_report(&previous, stats_period) << std::endl;
-        previous = service->statistics();
+        std::vector<liftmpc::service::OcpStatistics> now = service->statistics();
+        if (requested || statistics_changed(now, previous)) {
+          const auto t = std::chrono::steady_clock::now();
+          const double interval_s = std::chrono::duration<double>(t - last_report).count();
+          std::cerr << service->statistics_report(&previous, interval_s) << (requested ? " (SIGUSR1)" : "")
+                    << std::endl;
+          previous = std::move(now);
+          last_report = t;
+        }
       } catch (...) {
       }
     }

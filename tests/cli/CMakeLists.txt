@@ -1,5 +1,5 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
-# subcommand, the warnings of `watch`, `liftmpc-service --definitions`. Domain ids 60, 61, 67.
+# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed. Domain ids 60, 61, 67, 68.
 # liftmpc-fit and liftmpc-bench join once their parsers are CLI11 (engineer arch);
 # until then their --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
@@ -24,4 +24,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/definitions.sh $<TARGET_FILE:liftmpc-service>
       $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 67 ${CMAKE_CURRENT_BINARY_DIR}/tmp-definitions)
   set_tests_properties(cli_service_definitions PROPERTIES TIMEOUT 120)
+endif()
+if(TARGET liftmpc-service AND TARGET liftmpc-client)
+  add_test(NAME cli_service_statistics
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stats.sh $<TARGET_FILE:liftmpc-service>
+      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 68 ${CMAKE_CURRENT_BINARY_DIR}/tmp-stats)
+  set_tests_properties(cli_service_statistics PROPERTIES TIMEOUT 60)
 endif()
