@@ -204,34 +204,27 @@ int main(int argc, char** argv) {
       });
       std::cerr << "[watch] domain " << domain << ", OCP " << (ocp_id.empty() ? "(all)" : ocp_id)
                 << ": waiting for solutions (Ctrl-C stops)" << std::endl;
+      // First the service (at most --timeout-ms; discovery on a loaded host can take
+      // seconds), then --seconds of watching.
+      bool matched = false;
+      const auto wait_end = std::chrono::steady_clock::now() + timeout;
+      while (!matched && !g_stop.load() && std::chrono::steady_clock::now() < wait_end)
+        matched = c.wait_for_service(lc::Milliseconds(100));
+      if (!matched && !g_stop.load())
+        std::cerr << "[watch] warning: no liftmpc-service matched on domain " << domain << " (transport "
+                  << transport << ") within " << timeout_ms
+                  << " ms: is it running, on the same domain and transport? (still watching)" << std::endl;
       const auto t0 = std::chrono::steady_clock::now();
       const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-      bool warned_no_service = false;
       while (!g_stop.load()) {
         if (watch_count > 0 && received.load() >= watch_count) break;
         if (watch_seconds > 0 && elapsed() > watch_seconds) break;
-        if (!warned_no_service && elapsed() * 1000.0 > timeout_ms) {
-          warned_no_service = true;
-          if (received.load() == 0 && !c.wait_for_service(lc::Milliseconds(0)))
-            std::cerr << "[watch] warning: no liftmpc-service matched on domain " << domain << " (transport "
-                      << transport << ") within " << timeout_ms
-                      << " ms: is it running, on the same domain and transport?" << std::endl;
-        }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       sub.cancel();
       const int n = received.load();
       std::cerr << "[watch] " << n << " solutions in " << elapsed() << " s" << std::endl;
-      // Discovery can take longer than a short --seconds on a loaded host: before saying that
-      // no service is there, give the match the request timeout (it returns at once when
-      // the service has matched).
-      if (n == 0 && !c.wait_for_service(warned_no_service ? lc::Milliseconds(0) : timeout)) {
-        if (!warned_no_service)
-          std::cerr << "[watch] warning: no solution arrived and no liftmpc-service matched on domain " << domain
-                    << " (transport " << transport << "): is it running, on the same domain and transport?"
-                    << std::endl;
-        return 1;
-      }
+      if (n == 0 && !matched && !c.wait_for_service(lc::Milliseconds(0))) return 1;  // warned above
       if (n == 0) {
         std::cerr << "[watch] warning: no solution"
                   << (ocp_id.empty() ? std::string(" of any OCP") : " for OCP '" + ocp_id + "'")
