@@ -13,6 +13,7 @@
 #include "liftmpc/collocation.hpp"
 #include "liftmpc/integrator.hpp"
 #include "liftmpc/model.hpp"
+#include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/registry.hpp"
 
@@ -463,6 +464,27 @@ TEST(IntegratorInexact, ConvergeToExactSolutionAndSensitivities_Chain) {
                            0, 1.496478, 0.6983220, 0, 0, 0};
   check_inexact_convergence(*m, x, {0.3, -0.5, 0.2}, 4, 1, 0.25);
   check_inexact_convergence(*m, x, {0.3, -0.5, 0.2}, 3, 2, 0.25);
+}
+
+TEST(IntegratorInexact, ChainsOfEveryKernelWidth) {
+  // The padded kernels (small_kernels.hpp) work on nk rounded up to a multiple of 8:
+  // nm = 2, 3, 4 give nk = 6, 12, 18 (1, 2, 3 vectors per column) and nm = 7 gives
+  // nk = 36 (5 vectors: the generic fallback of the products, transformations and
+  // Gauss-Jordan inverses). Every scheme: sensitivities vs finite differences and the
+  // inexact schemes' convergence to the exact solution.
+  for (int nm : {2, 3, 7}) {
+    std::string err;
+    const std::vector<double> prm = {static_cast<double>(nm), 0.03, 1.0, 0.033, 9.81};
+    auto m = create_model("chain", prm, &err);
+    ASSERT_TRUE(m) << err;
+    std::vector<double> x;
+    ASSERT_TRUE(chain_rest_position(nm, {0.9, 0.1, 0.2}, prm, x, &err)) << err;
+    for (std::size_t i = 0; i < x.size(); i += 6) x[i + 3] = 0.1, x[i + 5] = -0.05;  // moving
+    SCOPED_TRACE("nm = " + std::to_string(nm));
+    check_sensitivities(*m, x, {0.3, -0.5, 0.2}, 3, 1, 0.25);
+    check_inexact_convergence(*m, x, {0.3, -0.5, 0.2}, 4, 1, 0.25);
+    check_inexact_convergence(*m, x, {0.3, -0.5, 0.2}, 3, 2, 0.25);
+  }
 }
 
 TEST(IntegratorInexact, ConvergeToExactSolutionAndSensitivities_Dae) {
