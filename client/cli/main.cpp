@@ -3,7 +3,7 @@
 //   liftmpc-client [--domain D] [--profile XML] [--transport both|shm|udp|profile] <command>
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
-//     watch --ocp ID [--count N] [--seconds S]   prints solutions as they arrive (one JSON per line)
+//     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
 //     remove --ocp ID               removes an OCP; prints the status
 //     closed-loop [...]             the delta-robot closed-loop demo (see --help)
 //
@@ -111,6 +111,11 @@ int main(int argc, char** argv) {
   watch->add_option("--ocp", ocp_id, "OCP id (empty: every OCP)");
   watch->add_option("--count", watch_count, "stop after N solutions (0: never)")->check(CLI::NonNegativeNumber);
   watch->add_option("--seconds", watch_seconds, "stop after S seconds (0: never)")->check(CLI::NonNegativeNumber);
+  std::string watch_format = "json";
+  watch->add_option("--format", watch_format,
+                    "json (one RtiSolution per line), table (one short line per solution) or csv (a header, "
+                    "then one row per solution)")
+      ->check(CLI::IsMember({"json", "table", "csv"}));
 
   auto* remove = app.add_subcommand("remove", "remove an OCP; prints the status");
   remove->add_option("--ocp", ocp_id, "OCP id")->required();
@@ -197,9 +202,31 @@ int main(int argc, char** argv) {
       lc::Client c(domain, opts);
       std::mutex mu;
       std::atomic<int> received{0};
+      if (watch_format == "csv")
+        std::cout << "ocp_id,sequence,stamp_ns,status,feedback_us,preparation_us,qp_iterations,cost,u0" << std::endl;
+      if (watch_format == "table")
+        std::cout << "ocp_id               sequence  status             feedback_us  preparation_us  qp_it  u0"
+                  << std::endl;
       auto sub = c.subscribe(ocp_id, [&](const liftmpc::RtiSolution& s) {
         std::lock_guard<std::mutex> lk(mu);
-        std::cout << liftmpc::to_json(s, -1) << std::endl;
+        if (watch_format == "json") {
+          std::cout << liftmpc::to_json(s, -1) << std::endl;
+        } else {
+          std::ostringstream u0;
+          u0.precision(watch_format == "csv" ? 17 : 5);
+          for (std::size_t i = 0; i < s.u0.size(); ++i) u0 << (i ? (watch_format == "csv" ? ";" : " ") : "") << s.u0[i];
+          char buf[256];
+          if (watch_format == "csv") {
+            std::cout << s.ocp_id << ',' << s.sequence << ',' << s.stamp_ns << ',' << liftmpc::to_string(s.status)
+                      << ',' << s.stats.feedback_us << ',' << s.stats.preparation_us << ',' << s.stats.qp_iterations
+                      << ',' << s.stats.cost << ',' << u0.str() << std::endl;
+          } else {
+            std::snprintf(buf, sizeof buf, "%-20s %9llu  %-17s %12.1f %15.1f %6d  ", s.ocp_id.c_str(),
+                          static_cast<unsigned long long>(s.sequence), liftmpc::to_string(s.status),
+                          s.stats.feedback_us, s.stats.preparation_us, s.stats.qp_iterations);
+            std::cout << buf << u0.str() << (s.message.empty() ? "" : "  " + s.message) << std::endl;
+          }
+        }
         ++received;
       });
       std::cerr << "[watch] domain " << domain << ", OCP " << (ocp_id.empty() ? "(all)" : ocp_id)

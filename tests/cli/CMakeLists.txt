@@ -1,5 +1,5 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
-# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed. Domain ids 60, 61, 67, 68.
+# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format. Domain ids 60, 61, 67, 68, 69.
 # liftmpc-fit and liftmpc-bench join once their parsers are CLI11 (engineer arch);
 # until then their --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
@@ -30,4 +30,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stats.sh $<TARGET_FILE:liftmpc-service>
       $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 68 ${CMAKE_CURRENT_BINARY_DIR}/tmp-stats)
   set_tests_properties(cli_service_statistics PROPERTIES TIMEOUT 60)
+endif()
+if(TARGET liftmpc-service AND TARGET liftmpc-client)
+  add_test(NAME cli_watch_formats
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/watch_formats.sh $<TARGET_FILE:liftmpc-service>
+      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 69 ${CMAKE_CURRENT_BINARY_DIR}/tmp-watch-formats)
+  set_tests_properties(cli_watch_formats PROPERTIES TIMEOUT 120)
 endif()
