@@ -225,7 +225,7 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
                 std::to_string(options.domain_id) + " with transport " + to_string(options.transport));
   }
   for (TopicId t : kAllTopics) {
-    fdds::TypeSupport type = make_safe_type(t, options.release_large_payloads);
+    fdds::TypeSupport type = make_safe_type(t, options.service_limits);
     if (!ok(type.register_type(p->participant_, type_name(t)))) {
       return fail(std::string("type: cannot register ") + type_name(t));
     }

@@ -44,7 +44,7 @@ class SafeTypeSupport : public SafeTypeBase {
  public:
   SafeTypeSupport(uint32_t max_bytes, bool release_large) : release_large_(release_large) {
     setName(generated_.getName());
-    m_typeSize = max_bytes;
+    m_typeSize = max_bytes > 0 ? max_bytes : generated_.m_typeSize;
     m_isGetKeyDefined = true;
   }
 
@@ -133,9 +133,13 @@ uint32_t max_sample_bytes(TopicId t) {
   return 1u << 20;
 }
 
-fdds::TypeSupport make_safe_type(TopicId t, bool release_large_payloads, uint32_t max_bytes) {
-  const uint32_t m = max_bytes > 0 ? max_bytes : max_sample_bytes(t);
-  const bool r = release_large_payloads;
+fdds::TypeSupport make_safe_type(TopicId t, bool service_limits, uint32_t max_bytes) {
+  // Without the service's limits (or for the topics the service only writes)
+  // the generated size stays: it is the initial payload size of writers and
+  // default readers, which grow as needed.
+  const bool read_by_service = t == TopicId::DEFINITION || t == TopicId::REMOVAL || t == TopicId::ESTIMATE;
+  const uint32_t m = max_bytes > 0 ? max_bytes : (service_limits && read_by_service ? max_sample_bytes(t) : 0);
+  const bool r = service_limits;
   switch (t) {
     case TopicId::DEFINITION: return fdds::TypeSupport(new SafeTypeSupport<msg::OcpDefinition, msg::OcpDefinitionPubSubType>(m, r));
     case TopicId::STATUS: return fdds::TypeSupport(new SafeTypeSupport<msg::OcpStatus, msg::OcpStatusPubSubType>(m, r));

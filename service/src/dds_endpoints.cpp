@@ -171,7 +171,7 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   impl->opts = options;
   dds::ParticipantOptions po = options.participant;
   if (po.name.empty() || po.name == "liftmpc") po.name = "liftmpc-service";
-  po.release_large_payloads = true;  // the service never reads a topic it writes
+  po.service_limits = true;  // bounded reader payloads; the service never reads a topic it writes
   impl->participant = dds::Participant::create(po, error);
   if (!impl->participant) return nullptr;
   // Writers before readers: a definition received at once can be answered.

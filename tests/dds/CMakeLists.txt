@@ -11,3 +11,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc_solver)
   target_compile_definitions(test_dds_service PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
   add_dependencies(test_dds_service liftmpc-service)
 endif()
+
+# Hostile and careless peers against real service processes (domains 10..29).
+if(TARGET liftmpc-service AND TARGET liftmpc_solver)
+  liftmpc_add_test(test_dds_hardening SOURCES test_dds_hardening.cpp LIBS liftmpc_dds liftmpc_solver)
+  target_compile_definitions(test_dds_hardening PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+  add_dependencies(test_dds_hardening liftmpc-service)
+endif()

@@ -27,10 +27,13 @@ struct ParticipantOptions {
   std::string participant_profile;  ///< participant profile name in that file; empty = its default
   std::string name = "liftmpc";     ///< participant name (seen by discovery tools)
   int history_depth = 8;            ///< KEEP_LAST depth per OCP of estimate and solution (>= 1)
-  /// Give the pages of large received payloads back to the kernel after
-  /// deserialization (safe_type_support.hpp). Only for a process that never
-  /// writes a topic it also reads (liftmpc-service).
-  bool release_large_payloads = false;
+  /// The service's limits for hostile input (safe_type_support.hpp): the
+  /// types of the topics it reads (definition, removal, estimate) get the
+  /// topic's maximum sample size (its PREALLOCATED readers drop larger
+  /// samples before allocating), and the pages of large received payloads
+  /// are given back to the kernel after deserialization. Only for a process
+  /// that never writes a topic it also reads (liftmpc-service).
+  bool service_limits = false;
 };
 
 }  // namespace liftmpc::dds

@@ -13,17 +13,21 @@
 //   keys that fit its 255-character buffer); the generated getKey threw on 256
 //   characters or more. It uses no shared buffer, so concurrent writers of one
 //   type do not race either.
-// - m_typeSize is the topic's maximum sample size (max_sample_bytes below).
-//   A reader with history_memory_policy PREALLOCATED_MEMORY_MODE (the
-//   service's readers) gets payload buffers of exactly that size and Fast DDS
-//   drops any larger sample (also a fragmented one whose announced size is
-//   larger) before allocating for it: a hostile peer cannot make it allocate
-//   without limit. Writers keep growing as needed (PREALLOCATED_WITH_REALLOC).
+// - With service_limits (ParticipantOptions; liftmpc-service), m_typeSize of
+//   the topics the service reads is the topic's maximum sample size
+//   (max_sample_bytes below). A reader with history_memory_policy
+//   PREALLOCATED_MEMORY_MODE (the service's readers) gets payload buffers of
+//   exactly that size (calloc: pages become resident only when written), and
+//   Fast DDS drops any larger sample (also a fragmented one whose announced
+//   size is larger) before allocating for it, marking it irrelevant (no
+//   resend loop): a hostile peer cannot make it allocate without limit.
+//   Otherwise the generated size stays (the initial payload size of writers
+//   and default readers, which grow as needed).
 // - After deserializing a sample larger than kReleaseAboveBytes, the pages
 //   inside its payload buffer are returned to the kernel (madvise DONTNEED;
 //   the buffer stays allocated for reuse, its contents are not needed after
 //   the deserialization), so an oversized sample does not keep its memory.
-//   Only with release_large_payloads (ParticipantOptions): a process that
+//   Only with service_limits (ParticipantOptions): a process that
 //   writes and reads one topic may share payload buffers between its writer
 //   and reader (intraprocess delivery), and the writer still needs them.
 //
@@ -53,9 +57,8 @@ class SafeTypeBase : public eprosima::fastdds::dds::TopicDataType {
   virtual uint64_t rejected() const = 0;
 };
 
-/// The type support of topic `t` (type_name(t)); `max_bytes` 0 = max_sample_bytes(t).
-eprosima::fastdds::dds::TypeSupport make_safe_type(TopicId t, bool release_large_payloads = false,
-                                                   uint32_t max_bytes = 0);
+/// The type support of topic `t` (type_name(t)); `max_bytes` > 0 overrides m_typeSize.
+eprosima::fastdds::dds::TypeSupport make_safe_type(TopicId t, bool service_limits = false, uint32_t max_bytes = 0);
 
 /// Samples rejected by a type support made by make_safe_type (0 for any other).
 uint64_t rejected_samples(const eprosima::fastdds::dds::TypeSupport& type);

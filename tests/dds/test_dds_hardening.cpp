@@ -1,0 +1,400 @@
+// liftmpc-service against hostile and careless peers (issue 10): real service
+// processes, a raw-DDS test client and a raw Fast DDS publisher, loopback only.
+// Each test uses its own domain id (10..29).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/utils/md5.h>
+
+#include "dds_harness.hpp"
+#include "liftmpc/problems.hpp"
+
+namespace {
+
+using namespace liftmpc;
+using liftmpc::ddstest::TestClient;
+using liftmpc::ddstest::ServiceProcess;
+namespace fdds = eprosima::fastdds::dds;
+using namespace std::chrono_literals;
+
+const std::string kService = LIFTMPC_SERVICE_BIN;
+
+OcpDefinition robot(const std::string& id, int stages = 2) {
+  OcpDefinition d = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, stages, 1);
+  d.id = id;
+  return d;
+}
+
+StateEstimate robot_estimate(const std::string& id, uint64_t seq) {
+  StateEstimate e;
+  e.ocp_id = id;
+  e.sequence = seq;
+  e.stamp_ns = static_cast<int64_t>(seq) * 1000;
+  e.x0 = problems::delta_robot_equilibrium_state();
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + i);
+  return e;
+}
+
+// Resident set size of a process (kB), from /proc/<pid>/status.
+long rss_kb(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
+// A Fast DDS participant (shared memory only) that publishes raw bytes under
+// the type name of a liftmpc topic: what a buggy or hostile peer can send.
+class RawPublisher {
+ public:
+  struct Sample {
+    std::vector<unsigned char> bytes;  // the whole serialized payload, encapsulation included
+    std::string key;                   // the key hash is computed from it (MD5)
+  };
+  class RawType : public fdds::TopicDataType {
+   public:
+    explicit RawType(const char* name) {
+      setName(name);
+      m_typeSize = 1 << 20;
+      m_isGetKeyDefined = true;
+    }
+    bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* p) override {
+      auto* s = static_cast<Sample*>(data);
+      if (s->bytes.size() > p->max_size) return false;
+      std::memcpy(p->data, s->bytes.data(), s->bytes.size());
+      p->length = static_cast<uint32_t>(s->bytes.size());
+      return true;
+    }
+    bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t*, void*) override { return false; }
+    std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+      return [data] { return static_cast<uint32_t>(static_cast<Sample*>(data)->bytes.size()); };
+    }
+    void* createData() override { return new Sample(); }
+    void deleteData(void* d) override { delete static_cast<Sample*>(d); }
+    bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* h, bool) override {
+      const std::string& k = static_cast<Sample*>(data)->key;
+      MD5 md5;
+      md5.init();
+      md5.update(reinterpret_cast<const unsigned char*>(k.data()), static_cast<unsigned int>(k.size()));
+      md5.finalize();
+      for (int i = 0; i < 16; ++i) h->value[i] = md5.digest[i];
+      return true;
+    }
+  };
+
+  RawPublisher(int domain, liftmpc::dds::TopicId topic) {
+    // UDPv4 on 127.0.0.1 with the initial peer 127.0.0.1, as liftmpc's participants.
+    auto* f = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantQos q = f->get_default_participant_qos();
+    q.name("liftmpc-raw-publisher");
+    q.transport().use_builtin_transports = false;
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList = {"127.0.0.1"};
+    q.transport().user_transports.push_back(udp);
+    eprosima::fastrtps::rtps::Locator_t peer;
+    peer.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+    q.wire_protocol().builtin.initialPeersList.push_back(peer);
+    eprosima::fastrtps::rtps::Locator_t meta = peer;
+    meta.port = 0;
+    q.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(meta);
+    part_ = f->create_participant(domain, q);
+    if (!part_) throw std::runtime_error("raw participant");
+    fdds::TypeSupport type(new RawType(liftmpc::dds::type_name(topic)));
+    type.register_type(part_);
+    topic_ = part_->create_topic(liftmpc::dds::topic_name(topic), liftmpc::dds::type_name(topic), fdds::TOPIC_QOS_DEFAULT);
+    pub_ = part_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    writer_ = pub_->create_datawriter(topic_, liftmpc::dds::default_writer_qos(topic), nullptr, fdds::StatusMask::none());
+    if (!topic_ || !pub_ || !writer_) throw std::runtime_error("raw writer");
+  }
+  ~RawPublisher() {
+    part_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(part_);
+  }
+  bool wait_matched(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      fdds::PublicationMatchedStatus st;
+      writer_->get_publication_matched_status(st);
+      if (st.current_count > 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+  void write(Sample s) {
+    if (!writer_->write(&s)) throw std::runtime_error("raw write failed");
+  }
+
+ private:
+  fdds::DomainParticipant* part_ = nullptr;
+  fdds::Topic* topic_ = nullptr;
+  fdds::Publisher* pub_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+class Hardening : public ::testing::Test {
+ protected:
+  void start_service(int domain, std::vector<std::string> extra = {}) {
+    domain_ = domain;
+    service_.start(kService, domain, extra);
+  }
+  void TearDown() override {
+    if (service_.running()) {
+      EXPECT_TRUE(service_.alive()) << "liftmpc-service died";
+      EXPECT_EQ(service_.stop(), 0) << "liftmpc-service did not stop cleanly on SIGTERM";
+    }
+    if (HasFailure()) {
+      std::cerr << "---- service log (" << service_.log_path() << ") ----\n" << service_.log() << "----\n";
+      service_.keep_log();
+    }
+    if (domain_ >= 0) liftmpc::ddstest::cleanup_shm(domain_, start_time_);
+  }
+  OcpStatus define(TestClient& c, const OcpDefinition& d) {
+    const std::size_t before = c.status_count(d.id);
+    c.define(d);
+    OcpStatus st;
+    EXPECT_TRUE(c.wait_status(d.id, &st, 30s, before)) << "no status for " << d.id;
+    return st;
+  }
+  std::time_t start_time_ = std::time(nullptr);
+  int domain_ = -1;
+  ServiceProcess service_;
+};
+
+// Bytes of a sample whose encapsulation (first two bytes) no CDR reader knows.
+std::vector<unsigned char> bad_encapsulation() {
+  return {0x7f, 0x7f, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00, 'r', 'o', 'b', 'o', 't', 0x00, 0x00, 0x00};
+}
+
+TEST_F(Hardening, BadCdrEncapsulationOnDefinitionAndEstimateDoesNotKillTheService) {
+  start_service(10);
+  TestClient c(10);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  ASSERT_EQ(define(c, robot("robot")).code, OcpStatusCode::ACCEPTED);
+  {
+    RawPublisher est(10, liftmpc::dds::TopicId::ESTIMATE), def(10, liftmpc::dds::TopicId::DEFINITION);
+    ASSERT_TRUE(est.wait_matched(15s));
+    ASSERT_TRUE(def.wait_matched(15s));
+    std::this_thread::sleep_for(300ms);  // both directions matched (the reader side too)
+    for (int i = 0; i < 5; ++i) {
+      est.write({bad_encapsulation(), "robot"});
+      def.write({bad_encapsulation(), "robot"});
+      // Truncated: a valid encapsulation, then a string length beyond the payload.
+      est.write({{0x00, 0x01, 0x00, 0x00, 0xff, 0xff, 0xff, 0x7f, 'x'}, "x"});
+      def.write({{0x00, 0x01, 0x00, 0x00}, "y"});
+    }
+    std::this_thread::sleep_for(500ms);
+  }
+  ASSERT_TRUE(service_.alive()) << "the service died on a bad sample";
+  // Still serving, the OCP is still there.
+  const RtiSolution s = c.solve(robot_estimate("robot", 1));
+  EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+  EXPECT_EQ(s.u0.size(), 3u);
+}
+
+TEST_F(Hardening, KeysOf256And300CharactersAreAnsweredNotFatal) {
+  start_service(11);
+  TestClient c(11);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  for (std::size_t n : {255u, 256u, 300u, 5000u}) {
+    const std::string id(n, 'k');
+    // Estimate for an unknown long id: answered UNKNOWN_OCP (the answer's key is as long).
+    StateEstimate e = robot_estimate(id, n);
+    const RtiSolution s = c.solve(e, 10s);
+    EXPECT_EQ(s.status, SolveStatus::UNKNOWN_OCP) << n;
+    EXPECT_EQ(s.ocp_id, id);
+    EXPECT_TRUE(s.u0.empty() && s.U.empty() && s.X.empty());
+    // A definition with that id: rejected above the id limit, with the field.
+    OcpDefinition d = robot(id);
+    const OcpStatus st = define(c, d);
+    if (n <= 256) {
+      EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << n << ": " << st.message;
+    } else {
+      EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << n;
+      EXPECT_NE(st.message.find("id"), std::string::npos) << st.message;
+    }
+    ASSERT_TRUE(service_.alive()) << "died on a key of " << n << " characters";
+  }
+  // Served afterwards.
+  const RtiSolution s = c.solve(robot_estimate(std::string(256, 'k'), 1));
+  EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+}
+
+TEST_F(Hardening, OversizedEstimatesAreDroppedOrAnsweredAndTheMemoryIsGivenBack) {
+  start_service(12);
+  TestClient c(12);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  ASSERT_EQ(define(c, robot("robot")).code, OcpStatusCode::ACCEPTED);
+  uint64_t seq = 0;
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(c.solve(robot_estimate("robot", ++seq)).status, SolveStatus::SUCCESS);
+  const long base = rss_kb(service_.pid());
+  ASSERT_GT(base, 0);
+  // 10^7 doubles (80 MB): larger than the estimate topic's maximum sample size
+  // (4 MiB): dropped by the reader before anything is allocated for it.
+  {
+    StateEstimate big = robot_estimate("robot", ++seq);
+    big.x0.assign(10000000, 1.0);
+    c.send(big);
+  }
+  // 400000 doubles (3.2 MB, below the maximum): answered INVALID_INPUT, repeatedly.
+  for (int i = 0; i < 10; ++i) {
+    StateEstimate big = robot_estimate("robot", ++seq);
+    big.x0.assign(400000, 1.0);
+    const RtiSolution s = c.solve(big, 30s);
+    EXPECT_EQ(s.status, SolveStatus::INVALID_INPUT);
+    EXPECT_NE(s.message.find("x0"), std::string::npos) << s.message;
+    EXPECT_TRUE(s.u0.empty() && s.U.empty() && s.X.empty());
+  }
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(c.solve(robot_estimate("robot", ++seq)).status, SolveStatus::SUCCESS);
+  std::this_thread::sleep_for(300ms);
+  const long after = rss_kb(service_.pid());
+  std::cerr << "service RSS: " << base << " kB before, " << after << " kB after the oversized estimates\n";
+  EXPECT_LT(after - base, 12 * 1024) << "the service kept the memory of the oversized samples";
+  ASSERT_TRUE(service_.alive());
+}
+
+TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssBounded) {
+  start_service(13);
+  TestClient c(13);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  OcpDefinition d = robot("x", 1);
+  d.N = 5;
+  auto cycle = [&](int from, int to) {
+    // Batches of 20 ids: define, solve once, remove.
+    for (int b = from; b < to; b += 20) {
+      for (int i = b; i < b + 20; ++i) {
+        d.id = "ocp-" + std::to_string(i);
+        c.define(d);
+      }
+      for (int i = b; i < b + 20; ++i) {
+        const std::string id = "ocp-" + std::to_string(i);
+        OcpStatus st;
+        ASSERT_TRUE(c.wait_status(id, &st, 30s)) << id;
+        ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+        ASSERT_EQ(c.solve(robot_estimate(id, 1)).status, SolveStatus::SUCCESS);
+        c.remove(id);
+      }
+      for (int i = b; i < b + 20; ++i) {
+        const std::string id = "ocp-" + std::to_string(i);
+        OcpStatus st;
+        ASSERT_TRUE(c.wait_status(id, &st, 30s, 1)) << id;
+        ASSERT_EQ(st.code, OcpStatusCode::REMOVED);
+      }
+    }
+  };
+  cycle(0, 400);  // warm-up: pools and maps reach their working size
+  ASSERT_FALSE(HasFatalFailure());
+  std::this_thread::sleep_for(200ms);
+  const long base = rss_kb(service_.pid());
+  cycle(400, 2400);
+  ASSERT_FALSE(HasFatalFailure());
+  std::this_thread::sleep_for(200ms);
+  const long after = rss_kb(service_.pid());
+  const double per_id = (after - base) * 1024.0 / 2000.0;
+  std::cerr << "service RSS " << base << " kB -> " << after << " kB over 2000 define/solve/remove cycles ("
+            << per_id << " bytes per id)\n";
+  // The service's own tables forget removed ids (tests/service OcpTable); what
+  // remains (~4 KB per id measured) is Fast DDS's per-instance state of the
+  // readers and writers (docs/dds.md). Bound: the issue's 6 KB per id.
+  EXPECT_LT(per_id, 5.0 * 1024) << "the service keeps more memory per removed id than before";
+}
+
+TEST_F(Hardening, DefinitionBeyondTheMemoryBudgetIsRejectedNamingTheBudget) {
+  start_service(14, {"--memory-budget-mb", "40"});
+  TestClient c(14);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  OcpDefinition small = robot("small");
+  ASSERT_EQ(define(c, small).code, OcpStatusCode::ACCEPTED);
+  OcpDefinition big = robot("big", 4);
+  big.N = 400;  // condensed QP (N nu)^2 and (N+1) nx N nu: ~ 60 MB
+  const OcpStatus st = define(c, big);
+  EXPECT_EQ(st.code, OcpStatusCode::REJECTED);
+  EXPECT_NE(st.message.find("memory budget"), std::string::npos) << st.message;
+  EXPECT_NE(st.message.find("40 MB"), std::string::npos) << st.message;
+  EXPECT_NE(st.message.find("--memory-budget-mb"), std::string::npos) << st.message;
+  // The accepted one keeps running.
+  EXPECT_EQ(c.solve(robot_estimate("small", 1)).status, SolveStatus::SUCCESS);
+  const RtiSolution s = c.solve(robot_estimate("big", 1));
+  EXPECT_EQ(s.status, SolveStatus::UNKNOWN_OCP);
+  EXPECT_NE(s.message.find("memory budget"), std::string::npos) << s.message;
+}
+
+TEST_F(Hardening, ErrorSolutionsCarryNoStaleTrajectory) {
+  start_service(15);
+  TestClient c(15);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  ASSERT_EQ(define(c, robot("robot")).code, OcpStatusCode::ACCEPTED);
+  RtiSolution s = c.solve(robot_estimate("robot", 1));
+  ASSERT_EQ(s.status, SolveStatus::SUCCESS);
+  ASSERT_EQ(s.u0.size(), 3u);
+  StateEstimate wrong = robot_estimate("robot", 2);
+  wrong.x0.resize(5);
+  s = c.solve(wrong);
+  EXPECT_EQ(s.status, SolveStatus::INVALID_INPUT);
+  EXPECT_TRUE(s.u0.empty()) << s.u0.size();
+  EXPECT_TRUE(s.U.empty());
+  EXPECT_TRUE(s.X.empty());
+  StateEstimate nan = robot_estimate("robot", 3);
+  nan.x0[2] = std::nan("");
+  s = c.solve(nan);
+  EXPECT_EQ(s.status, SolveStatus::INVALID_INPUT);
+  EXPECT_TRUE(s.u0.empty() && s.U.empty() && s.X.empty());
+  s = c.solve(robot_estimate("robot", 4));
+  EXPECT_EQ(s.status, SolveStatus::SUCCESS);
+  EXPECT_EQ(s.u0.size(), 3u);
+}
+
+TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
+  // One worker, no inline feedback, short queue wait: 6 long-horizon robots at
+  // 50 Hz need more than one worker can give.
+  start_service(16, {"--threads", "1", "--inline-limit-us", "0", "--max-wait-ms", "40", "--queue", "8"});
+  TestClient c(16);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  const int K = 6, samples = 50;
+  for (int k = 0; k < K; ++k) {
+    OcpDefinition d = robot("r" + std::to_string(k), 4);
+    d.N = 60;
+    ASSERT_EQ(define(c, d).code, OcpStatusCode::ACCEPTED);
+  }
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 1; i <= samples; ++i) {
+    for (int k = 0; k < K; ++k) c.send(robot_estimate("r" + std::to_string(k), i));
+    next += 20ms;
+    std::this_thread::sleep_until(next);
+  }
+  ASSERT_TRUE(c.wait_solutions(K * samples, 20s)) << c.solutions().size() << " of " << K * samples << " answered";
+  int ok = 0, not_ready = 0, other = 0;
+  for (const auto& [key, s] : c.solutions()) {
+    if (s.status == SolveStatus::SUCCESS)
+      ++ok;
+    else if (s.status == SolveStatus::NOT_READY && s.message.find("overloaded") != std::string::npos)
+      ++not_ready;
+    else
+      ++other;
+    if (s.status != SolveStatus::SUCCESS) EXPECT_TRUE(s.u0.empty() && s.X.empty());
+  }
+  std::cerr << "overload: " << ok << " solved, " << not_ready << " NOT_READY (overloaded), " << other << " other, of "
+            << K * samples << "\n";
+  EXPECT_EQ(ok + not_ready + other, K * samples);
+  EXPECT_EQ(c.solutions_received(), static_cast<std::size_t>(K * samples)) << "an estimate was answered twice";
+  EXPECT_GT(not_ready, 0) << "not overloaded: make the OCPs longer";
+  EXPECT_GT(ok, 0);
+  EXPECT_EQ(other, 0);
+}
+
+}  // namespace
