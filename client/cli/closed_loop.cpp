@@ -1,6 +1,11 @@
-// Closed-loop demo: liftmpc-service controls a simulated delta robot over DDS.
+// Closed loop: liftmpc-service controls a simulated plant over DDS.
 //
-// The controller is the delta-robot benchmark OCP (problems::delta_robot) with the
+// run_closed_loop_file (--ocp FILE.json): any definition; the plant is the same model
+// (the registry resolves it by name; optionally other parameters, --plant-params)
+// simulated by liftmpc::Simulator; every state, control and model output is written
+// by its name from the model.
+//
+// The default (no --ocp): the delta-robot benchmark. The controller is the delta-robot benchmark OCP (problems::delta_robot) with the
 // chosen integrator; the plant is the same DAE simulated separately and more
 // accurately (the STANDARD collocation integrator with more steps and Newton
 // iterations), so the loop has a model/plant mismatch of integration error only.
@@ -21,6 +26,8 @@
 #include <vector>
 
 #include "liftmpc/integrator.hpp"
+#include "liftmpc/json.hpp"
+#include "liftmpc/simulator.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/problems.hpp"
 #include "liftmpc/registry.hpp"
@@ -164,7 +171,15 @@ std::string plot(const std::string& dir, double torque_bound, double u_bound, co
 
 }  // namespace
 
+int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt);
+
 int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
+  if (!opt.ocp_file.empty()) return run_closed_loop_file(client, opt);
+  if (!opt.x0_text.empty() || !opt.plant_params_text.empty()) {
+    std::cerr << "closed-loop: --x0 and --plant-params need --ocp FILE.json (the benchmark starts at its "
+                 "equilibrium with the benchmark's parameters)\n";
+    return 2;
+  }
   namespace fs = std::filesystem;
   using clock = std::chrono::steady_clock;
   const auto timeout = client::Milliseconds(opt.timeout_ms);
@@ -186,7 +201,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     return 2;
   }
   OcpDefinition def = problems::delta_robot(opt.scheme, opt.stages, opt.steps, target_points[0]);
-  def.id = opt.ocp_id;
+  def.id = opt.ocp_id.empty() ? std::string("delta_robot_closed_loop") : opt.ocp_id;
 
   const auto info = model_info(def.model);
   if (!info) {
@@ -415,6 +430,363 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
             << "  solutions not SUCCESS: " << not_success << "\n"
             << "  CSV: " << csv << "\n  PNG: " << png_msg << std::endl;
 
+  if (!opt.keep_ocp) {
+    try {
+      client.remove(def.id, timeout);
+    } catch (const client::Error& e) {
+      std::cerr << "closed-loop: remove: " << e.what() << "\n";
+    }
+  }
+  return exit_code;
+}
+
+
+namespace {
+
+/// "v1,v2,..." -> values; false and *error naming `flag`[i] on a bad item.
+bool parse_list(const std::string& flag, const std::string& text, std::vector<double>& out, std::string* error) {
+  out.clear();
+  std::stringstream ss(text);
+  std::string item;
+  for (int i = 0; std::getline(ss, item, ','); ++i) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used > 0 && used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(v)) {
+      *error = flag + "[" + std::to_string(i) + "]: '" + item + "' is not a finite number";
+      return false;
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) {
+    *error = flag + ": no values (expected v1,v2,...)";
+    return false;
+  }
+  return true;
+}
+
+/// A CSV / gnuplot-safe column name: the model's name, or `fallback` when empty.
+std::string column_name(const std::vector<std::string>& names, std::size_t i, const std::string& fallback) {
+  std::string n = i < names.size() ? names[i] : std::string();
+  if (n.empty()) n = fallback + std::to_string(i);
+  for (char& c : n)
+    if (c == ',' || c == '\'' || c == '"' || std::isspace(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+/// The stage cost 1/2 |y - yref|^2_W of the definition's cost at (x, u) (stage 0's yref).
+struct StageCost {
+  Matrix Vx, Vu, W;
+  std::vector<int> out_idx;  // model output index per nonlinear cost row
+  std::vector<double> yref;  // ny
+  int ny_lin = 0;
+  std::vector<double> y_all, y;
+  double operator()(const Model& m, const double* x, const double* u, const double* p) {
+    const int ny = static_cast<int>(yref.size());
+    for (int r = 0; r < ny_lin; ++r) {
+      double v = 0;
+      for (int c = 0; c < Vx.cols; ++c) v += Vx(r, c) * x[c];
+      for (int c = 0; c < Vu.cols; ++c) v += Vu(r, c) * u[c];
+      y[static_cast<std::size_t>(r)] = v - yref[static_cast<std::size_t>(r)];
+    }
+    if (!out_idx.empty()) {
+      m.outputs(x, u, p, y_all.data());
+      for (std::size_t j = 0; j < out_idx.size(); ++j)
+        y[ny_lin + j] = y_all[static_cast<std::size_t>(out_idx[j])] - yref[ny_lin + j];
+    }
+    double c = 0;
+    for (int a = 0; a < ny; ++a)
+      for (int b = 0; b < ny; ++b) c += y[static_cast<std::size_t>(a)] * W(a, b) * y[static_cast<std::size_t>(b)];
+    return 0.5 * c;
+  }
+};
+
+std::string plot_generic(const std::string& dir, const std::vector<std::string>& header, int nx, int nu, int ny,
+                         const std::string& title) {
+  namespace fs = std::filesystem;
+  const fs::path gp = fs::path(dir) / "closed_loop.gp";
+  const fs::path png = fs::path(dir) / "closed_loop.png";
+  const int panels = 3 + (ny > 0 ? 1 : 0) + 1;  // states, controls, [outputs], stage cost, timings
+  {
+    std::ofstream s(gp);
+    if (!s) return "cannot write " + gp.string();
+    const std::string csv = "'closed_loop.csv'";
+    // columns: 1 t_s, 2.. states, then controls, outputs, stage_cost, feedback_us, preparation_us, status, roundtrip_us
+    const auto series = [&](int first, int count, const char* style) {
+      std::string out;
+      for (int i = 0; i < count; ++i) {
+        out += (i == 0 ? csv : std::string("''")) + " using 1:" + std::to_string(first + i) + " skip 1 with " +
+               style + " lw 1.5 title '" + header[static_cast<std::size_t>(first - 1 + i)] + "'";
+        if (i + 1 < count) out += ", ";
+      }
+      return out;
+    };
+    const int c_x = 2, c_u = c_x + nx, c_y = c_u + nu, c_cost = c_y + ny;
+    s << "# generated by liftmpc-client closed-loop --ocp; re-run in this folder: gnuplot closed_loop.gp\n"
+      << "# reads closed_loop.csv, writes closed_loop.png\n"
+      << "set datafile separator ','\n"
+      << "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
+      << "  set terminal pngcairo noenhanced size 1100," << 300 * panels << " font ',10'\n"
+      << "} else {\n"
+      << "  set terminal png size 1100," << 300 * panels << "\n"
+      << "}\n"
+      << "set output 'closed_loop.png'\n"
+      << "set termoption noenhanced\n"
+      << "set multiplot layout " << panels << ",1 title '" << title << "'\n"
+      << "set grid\nset key outside right\nset lmargin 12\nset rmargin 24\n"
+      << "set format x ''\n"
+      << "set ylabel 'states x'\nplot " << series(c_x, nx, "lines") << "\n"
+      << "set ylabel 'controls u'\nplot " << series(c_u, nu, "steps") << "\n";
+    if (ny > 0) s << "set ylabel 'outputs y'\nplot " << series(c_y, ny, "lines") << "\n";
+    s << "set ylabel 'stage cost'\nset logscale y\n"
+      << "plot " << csv << " using 1:($" << c_cost << " > 1e-12 ? $" << c_cost
+      << " : 1e-12) skip 1 with lines lw 2 title 'stage_cost'\n"
+      << "set format x '%g'\nset xlabel 't [s]'\nset ylabel 'time [us]'\n"
+      << "plot " << csv << " using 1:" << c_cost + 1 << " skip 1 with lines lw 2 title 'feedback', '' using 1:"
+      << c_cost + 2 << " skip 1 with lines lw 2 title 'preparation', '' using 1:" << c_cost + 4
+      << " skip 1 with lines lw 2 title 'round trip'\n"
+      << "unset multiplot\n";
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+    return "gnuplot not found (install gnuplot-nox); the script is " + gp.string();
+  const std::string cmd = "cd " + shell_quote(dir) + " && gnuplot closed_loop.gp 2>&1";
+  if (std::system(cmd.c_str()) != 0) return "gnuplot failed on " + gp.string();
+  if (!fs::exists(png)) return "gnuplot wrote no " + png.string();
+  return {};
+}
+
+}  // namespace
+
+int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
+  namespace fs = std::filesystem;
+  using clock = std::chrono::steady_clock;
+  const auto timeout = client::Milliseconds(opt.timeout_ms);
+  const std::string where = "closed-loop: --ocp " + opt.ocp_file + ": ";
+  if (!(opt.duration > 0)) {
+    std::cerr << "closed-loop: --duration must be > 0\n";
+    return 2;
+  }
+  std::string text, err;
+  OcpDefinition def;
+  if (!read_text_file(opt.ocp_file, &text, &err) || !from_json(text, def, &err)) {
+    std::cerr << where << err << "\n";
+    return 2;
+  }
+  if (!opt.ocp_id.empty()) def.id = opt.ocp_id;
+  if (def.id.empty()) def.id = "closed_loop";
+  if (!(def.Ts > 0) || !std::isfinite(def.Ts)) {
+    std::cerr << where << "Ts: must be > 0 and finite\n";
+    return 2;
+  }
+
+  // --- the plant: the same model by name, the file's or --plant-params parameters ----
+  std::vector<double> plant_params = def.model_parameters;
+  if (!opt.plant_params_text.empty() && !parse_list("--plant-params", opt.plant_params_text, plant_params, &err)) {
+    std::cerr << "closed-loop: " << err << "\n";
+    return 2;
+  }
+  SimulatorSettings ss;
+  ss.stages = opt.plant_stages;
+  ss.steps = opt.plant_steps;
+  ss.newton_iterations = opt.plant_newton;
+  auto sim = Simulator::create(def.model, plant_params, def.Ts, ss, &err);
+  if (!sim) {
+    std::cerr << "closed-loop: plant" << (opt.plant_params_text.empty() ? "" : " (--plant-params)") << ": " << err
+              << "\n";
+    return 2;
+  }
+  const Model& model = sim->model();
+  const ModelInfo& info = model.info();
+  const int nx = model.nx(), nu = model.nu(), ny = model.ny();
+  const std::vector<double> p_plant = model.parameters();
+
+  std::vector<double> x;
+  if (!opt.x0_text.empty()) {
+    if (!parse_list("--x0", opt.x0_text, x, &err)) {
+      std::cerr << "closed-loop: " << err << "\n";
+      return 2;
+    }
+  } else {
+    x = def.x_init;
+  }
+  if (x.empty()) {
+    std::cerr << where << "x_init: empty; give the initial state with --x0 v1,...,v" << nx << "\n";
+    return 2;
+  }
+  if (static_cast<int>(x.size()) != nx) {
+    std::cerr << "closed-loop: " << (opt.x0_text.empty() ? "x_init" : "--x0") << ": " << x.size()
+              << " values, the model '" << def.model << "' has nx = " << nx << "\n";
+    return 2;
+  }
+
+  // --- the stage cost (for the CSV column stage_cost) -------------------------------
+  StageCost cost;
+  cost.Vx = def.cost.Vx;
+  cost.Vu = def.cost.Vu;
+  cost.W = def.cost.W;
+  cost.ny_lin = std::max(def.cost.Vx.rows, def.cost.Vu.rows);
+  for (const std::string& o : def.cost.outputs) {
+    const int j = info.output_index(o);
+    if (j < 0) {
+      std::cerr << where << "cost.outputs: '" << o << "' is not an output of model '" << def.model << "'\n";
+      return 2;
+    }
+    cost.out_idx.push_back(j);
+  }
+  const int ny_cost = cost.ny_lin + static_cast<int>(cost.out_idx.size());
+  const bool cost_ok = (def.cost.Vx.rows == 0 || def.cost.Vx.cols == nx) &&
+                       (def.cost.Vu.rows == 0 || def.cost.Vu.cols == nu) &&
+                       (def.cost.Vx.rows == 0 || def.cost.Vu.rows == 0 || def.cost.Vx.rows == def.cost.Vu.rows) &&
+                       cost.W.rows == ny_cost && cost.W.cols == ny_cost;
+  if (!cost_ok) {
+    std::cerr << where << "cost: Vx / Vu / W do not fit nx = " << nx << ", nu = " << nu << ", ny = " << ny_cost
+              << " (the service would reject it too)\n";
+    return 2;
+  }
+  cost.yref.assign(static_cast<std::size_t>(ny_cost), 0.0);
+  if (def.cost.yref.size() >= static_cast<std::size_t>(ny_cost))
+    std::copy(def.cost.yref.begin(), def.cost.yref.begin() + ny_cost, cost.yref.begin());  // ny or stage 0 of N*ny
+  cost.y.assign(static_cast<std::size_t>(ny_cost), 0.0);
+  cost.y_all.assign(static_cast<std::size_t>(ny), 0.0);
+
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec) {
+    std::cerr << "closed-loop: --out: cannot create '" << opt.out_dir << "': " << ec.message() << "\n";
+    return 2;
+  }
+  const std::string csv = (fs::path(opt.out_dir) / "closed_loop.csv").string();
+  std::vector<std::string> header{"t_s"};
+  for (int i = 0; i < nx; ++i) header.push_back(column_name(info.state_names, static_cast<std::size_t>(i), "x"));
+  for (int i = 0; i < nu; ++i) header.push_back(column_name(info.control_names, static_cast<std::size_t>(i), "u"));
+  for (int i = 0; i < ny; ++i) header.push_back(column_name(info.output_names, static_cast<std::size_t>(i), "y"));
+  for (const char* h : {"stage_cost", "feedback_us", "preparation_us", "status", "roundtrip_us"}) header.push_back(h);
+  std::ofstream out(csv);
+  if (!out) {
+    std::cerr << "closed-loop: cannot write " << csv << "\n";
+    return 2;
+  }
+  for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
+  out << '\n';
+  out.precision(10);
+
+  // --- define ----------------------------------------------------------------------
+  std::cout << "[closed-loop] defining OCP '" << def.id << "' from " << opt.ocp_file << " (" << def.model
+            << ", N=" << def.N << ", Ts=" << def.Ts << " s, integrator " << to_string(def.integrator.scheme)
+            << " S=" << def.integrator.stages << " Ns=" << def.integrator.steps << ") on domain "
+            << client.domain_id() << std::endl;
+  OcpStatus st;
+  try {
+    st = client.define(def, timeout);
+  } catch (const client::Error& e) {
+    std::cerr << "closed-loop: " << e.what() << "\n";
+    return 1;
+  }
+  if (st.code != OcpStatusCode::ACCEPTED) {
+    std::cerr << "closed-loop: OCP " << to_string(st.code) << ": " << st.message << "\n";
+    return 1;
+  }
+  if (st.dims.nx != nx || st.dims.nu != nu) {
+    std::cerr << "closed-loop: the service's OCP has nx=" << st.dims.nx << " nu=" << st.dims.nu
+              << " but the plant has nx=" << nx << " nu=" << nu << " (--plant-params changes a structural "
+              << "parameter?)\n";
+    if (!opt.keep_ocp) {
+      try { client.remove(def.id, timeout); } catch (const client::Error&) {}
+    }
+    return 2;
+  }
+  std::cout << "[closed-loop] accepted: nx=" << nx << " nu=" << nu << " ny=" << ny << "; plant STANDARD S="
+            << ss.stages << " Ns=" << ss.steps << " L=" << ss.newton_iterations << ", parameters "
+            << (opt.plant_params_text.empty() ? "as the OCP" : "--plant-params") << std::endl;
+
+  // --- the loop --------------------------------------------------------------------
+  const int n = std::max(1, static_cast<int>(std::lround(opt.duration / def.Ts)));
+  std::vector<double> u(static_cast<std::size_t>(nu), 0.0), y(static_cast<std::size_t>(ny), 0.0),
+      x_next(static_cast<std::size_t>(nx));
+  std::vector<double> fb, pr, rtt;
+  double cost_first = std::nan(""), cost_last = std::nan("");
+  int not_success = 0, samples = 0, exit_code = 0;
+  StateEstimate est;
+  est.ocp_id = def.id;
+  RtiSolution sol;
+  const auto t_start = clock::now();
+  for (int k = 0; k < n; ++k) {
+    const double t = k * def.Ts;
+    est.sequence = client.next_sequence(def.id);
+    est.stamp_ns = static_cast<int64_t>(std::llround(t * 1e9));
+    est.x0 = x;
+    if (opt.realtime) std::this_thread::sleep_until(t_start + std::chrono::microseconds(std::llround(t * 1e6)));
+    const auto t0 = clock::now();
+    try {
+      sol = client.solve(est, timeout);
+    } catch (const client::Error& e) {
+      std::cerr << "closed-loop: sample " << k << " (t = " << t << " s): " << e.what() << "\n";
+      exit_code = 1;
+      break;
+    }
+    const double rt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
+    bool u_ok = static_cast<int>(sol.u0.size()) == nu;
+    for (double v : sol.u0) u_ok = u_ok && std::isfinite(v);
+    if (u_ok) std::copy(sol.u0.begin(), sol.u0.end(), u.begin());
+    else std::fill(u.begin(), u.end(), 0.0);
+    if (sol.status != SolveStatus::SUCCESS && not_success++ < 5)
+      std::cerr << "closed-loop: sample " << k << ": " << to_string(sol.status) << ": " << sol.message
+                << (u_ok ? " (applying its u0)" : " (applying u = 0)") << "\n";
+    if (ny > 0) model.outputs(x.data(), u.data(), p_plant.data(), y.data());
+    const double c = cost(model, x.data(), u.data(), p_plant.data());
+    if (k == 0) cost_first = c;
+    cost_last = c;
+    out << t;
+    for (double v : x) out << ',' << v;
+    for (double v : u) out << ',' << v;
+    for (double v : y) out << ',' << v;
+    out << ',' << c << ',' << sol.stats.feedback_us << ',' << sol.stats.preparation_us << ','
+        << to_string(sol.status) << ',' << rt << '\n';
+    fb.push_back(sol.stats.feedback_us);
+    pr.push_back(sol.stats.preparation_us);
+    rtt.push_back(rt);
+    ++samples;
+
+    if (!sim->step(x.data(), u.data(), p_plant.data(), x_next.data())) {
+      std::cerr << "closed-loop: plant integration failed at t = " << t << " s: " << sim->last_error() << "\n";
+      exit_code = 1;
+      break;
+    }
+    x = x_next;
+    if ((opt.progress_every > 0 && (k + 1) % opt.progress_every == 0) || k + 1 == n)
+      std::cout << "[closed-loop] t=" << fmt("%6.2f", t + def.Ts) << " s  stage cost " << fmt("%.4g", c)
+                << "  feedback " << fmt("%.0f", sol.stats.feedback_us) << " us  round trip " << fmt("%.0f", rt)
+                << " us" << std::endl;
+  }
+  out.flush();
+  if (!out) {
+    std::cerr << "closed-loop: cannot write " << csv << "\n";
+    return 2;
+  }
+  out.close();
+
+  std::string png_msg = "skipped (--no-plot)";
+  if (opt.plot && samples > 0) {
+    const std::string title = "liftmpc closed loop: " + fs::path(opt.ocp_file).filename().string() + " (" +
+                              def.model + ", " + to_string(def.integrator.scheme) + ")";
+    std::string safe_title = title;
+    for (char& ch : safe_title)
+      if (ch == '\'' || ch == '"' || ch == '\n') ch = '_';
+    const std::string perr = plot_generic(opt.out_dir, header, nx, nu, ny, safe_title);
+    png_msg = perr.empty() ? (fs::path(opt.out_dir) / "closed_loop.png").string() : "not written: " + perr;
+  }
+  std::cout << "[closed-loop] summary: " << samples << " samples of " << n << " (Ts = " << def.Ts
+            << " s), stage cost " << fmt("%.4g", cost_first) << " -> " << fmt("%.4g", cost_last) << "\n"
+            << "  median feedback " << fmt("%.1f", median(fb)) << " us, median preparation "
+            << fmt("%.1f", median(pr)) << " us (service); median round trip " << fmt("%.1f", median(rtt))
+            << " us (client)\n"
+            << "  solutions not SUCCESS: " << not_success << "\n"
+            << "  CSV: " << csv << "\n  PNG: " << png_msg << std::endl;
   if (!opt.keep_ocp) {
     try {
       client.remove(def.id, timeout);

@@ -1,5 +1,7 @@
-// The closed-loop demo of liftmpc-client: the delta-robot benchmark OCP solved by
-// liftmpc-service over DDS, the plant simulated here by a more accurate integrator.
+// The closed loop of liftmpc-client: an OCP solved by liftmpc-service over DDS, the
+// plant (the same model, optionally other parameters) simulated here by the solver's
+// Simulator (a finer STANDARD collocation integrator). Without --ocp FILE it runs the
+// delta-robot benchmark with its four targets; with it, any definition file.
 #pragma once
 
 #include <string>
@@ -9,10 +11,13 @@
 namespace liftmpc::cli {
 
 struct ClosedLoopOptions {
-  std::string ocp_id = "delta_robot_closed_loop";
-  IntegratorScheme scheme = IntegratorScheme::SINGLE_NEWTON;  ///< the OCP's integrator
-  int stages = 4;                 ///< S of the OCP's integrator
-  int steps = 1;                  ///< N_s of the OCP's integrator
+  std::string ocp_file;           ///< --ocp FILE.json (empty: the delta-robot benchmark)
+  std::string ocp_id;             ///< --id (empty: the file's id, or delta_robot_closed_loop)
+  std::string x0_text;            ///< --x0 v1,v2,... (file mode; default: the file's x_init)
+  std::string plant_params_text;  ///< --plant-params p1,p2,... (file mode; default: the file's)
+  IntegratorScheme scheme = IntegratorScheme::SINGLE_NEWTON;  ///< the OCP's integrator (benchmark only)
+  int stages = 4;                 ///< S of the OCP's integrator (benchmark only)
+  int steps = 1;                  ///< N_s of the OCP's integrator (benchmark only)
   int plant_stages = 4;           ///< plant: STANDARD Gauss-Legendre, S
   int plant_steps = 4;            ///< plant: N_s
   int plant_newton = 10;          ///< plant: L Newton iterations

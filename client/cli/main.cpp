@@ -5,7 +5,7 @@
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
 //     remove --ocp ID               removes an OCP; prints the status
-//     closed-loop [...]             the delta-robot closed-loop demo (see --help)
+//     closed-loop [--ocp FILE] [...] closed loop on a simulated plant (default: delta robot; see --help)
 //
 // Every command takes --help (defaults shown) and --version.
 // Exit codes: 0 ok, 1 the service rejected / failed / timed out (watch: no solution
@@ -124,10 +124,16 @@ int main(int argc, char** argv) {
   liftmpc::cli::ClosedLoopOptions cl;
   std::string scheme = "single";
   auto* closed = app.add_subcommand("closed-loop",
-                                    "delta-robot closed loop: the service controls a simulated plant; "
-                                    "writes closed_loop.csv and closed_loop.png");
-  closed->add_option("--ocp", cl.ocp_id, "OCP id")->capture_default_str();
-  closed->add_option("--scheme", scheme, "OCP integrator: standard, exact, reuse, simplified, single")
+                                    "closed loop: the service controls a simulated plant (the delta-robot "
+                                    "benchmark, or --ocp FILE.json); writes closed_loop.csv and closed_loop.png");
+  closed->add_option("--ocp", cl.ocp_file,
+                     "OCP definition file (JSON, docs/ocp.md); default: the delta-robot benchmark")
+      ->check(CLI::ExistingFile);
+  closed->add_option("--id", cl.ocp_id, "OCP id (default: the file's id, or delta_robot_closed_loop)");
+  closed->add_option("--x0", cl.x0_text, "with --ocp: initial plant state v1,...,v_nx (default: the file's x_init)");
+  closed->add_option("--plant-params", cl.plant_params_text,
+                     "with --ocp: plant model parameters p1,...,p_np (default: the file's; shows model mismatch)");
+  closed->add_option("--scheme", scheme, "benchmark OCP integrator: standard, exact, reuse, simplified, single")
       ->check(CLI::IsMember({"standard", "exact", "reuse", "simplified", "single"}))
       ->capture_default_str();
   closed->add_option("--stages", cl.stages, "OCP integrator stages S")->capture_default_str();

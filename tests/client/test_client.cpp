@@ -2,10 +2,11 @@
 //
 // Every test has its own DDS domain id (ctest runs tests in parallel) and uses
 // the UDP loopback transport, so a killed process leaves no /dev/shm files.
-// Domain ids of this suite: 171..179 (tests/dds uses its own range).
+// Domain ids of this suite: 171..179, 95..96 (closed-loop --ocp; tests/dds uses its own range).
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include "liftmpc/client.hpp"
 #include "liftmpc/json.hpp"
 #include "liftmpc/problems.hpp"
+#include "liftmpc/registry.hpp"
 #include "process.hpp"
 
 namespace lc = liftmpc::client;
@@ -410,4 +412,129 @@ TEST(ClientCli, ClosedLoopSmokeWritesCsvAndPlot) {
   EXPECT_NE(script.find("'closed_loop.csv'"), std::string::npos) << script;
   EXPECT_EQ(script.find(dir), std::string::npos) << script;
   EXPECT_EQ(script.find("'/"), std::string::npos) << script;
+}
+
+// closed-loop --ocp FILE: any definition; the plant is the same model through the
+// solver's Simulator. Starts away from the chain's rest position (the reference)
+// and checks the CSV: the model's names as columns, finite values, the state
+// approaching the reference, the stage cost falling, a PNG without absolute paths.
+namespace {
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+}  // namespace
+
+TEST(ClientCli, ClosedLoopOcpFileChainMovesTowardTheReference) {
+  const std::string dir = test_dir();
+  std::string text, err;
+  liftmpc::OcpDefinition def;
+  ASSERT_TRUE(liftmpc::read_text_file(std::string(LIFTMPC_EXAMPLES_DIR) + "/chain4.json", &text, &err) &&
+              liftmpc::from_json(text, def, &err))
+      << err;
+  // examples/chain4.json weighs the states by 0.01 (it settles over tens of seconds):
+  // the same OCP with state weights 10 and control weights 0.1 settles within 8 s.
+  for (int i = 0; i < def.cost.W.rows; ++i) def.cost.W(i, i) = i < 18 ? 10.0 : 0.1;
+  for (int i = 0; i < def.cost.W_N.rows; ++i) def.cost.W_N(i, i) = 10.0;
+  const std::string file = dir + "/chain4_tracking.json";
+  {
+    std::ofstream f(file);
+    f << liftmpc::to_json(def);
+  }
+  auto model = liftmpc::create_model(def.model, def.model_parameters, &err);
+  ASSERT_TRUE(model) << err;
+  const int nx = model->nx(), nu = model->nu();
+  ASSERT_EQ(def.x_init.size(), static_cast<std::size_t>(nx));
+  const std::vector<double> x_ref = def.x_init;  // the rest position, also the cost's yref
+  std::vector<double> x0 = x_ref;
+  for (int i = 0; i < nx; i += 6) x0[static_cast<std::size_t>(i) + 1] += 0.15;  // every mass moved by 0.15 m in y
+  const auto dist = [&](const std::vector<double>& x) {
+    double s = 0;
+    for (int i = 0; i < nx; ++i) s += (x[i] - x_ref[i]) * (x[i] - x_ref[i]);
+    return std::sqrt(s);
+  };
+
+  Service svc(95, dir);
+  const int samples = 32;  // Ts = 0.25 s
+  const auto r = liftmpc::test::run(cli(95) + "--timeout-ms 30000 closed-loop --ocp " + file + " --x0 " + join(x0) +
+                                    " --duration " + std::to_string(samples * def.Ts) + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("summary"), std::string::npos) << r.out;
+
+  std::ifstream csv(dir + "/closed_loop.csv");
+  ASSERT_TRUE(csv.good());
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> header = split_csv(line);
+  std::vector<std::string> expected{"t_s"};
+  for (const auto& n : model->info().state_names) expected.push_back(n);
+  for (const auto& n : model->info().control_names) expected.push_back(n);
+  for (const auto& n : model->info().output_names) expected.push_back(n);
+  for (const char* n : {"stage_cost", "feedback_us", "preparation_us", "status", "roundtrip_us"}) expected.push_back(n);
+  ASSERT_EQ(header, expected) << line;
+  ASSERT_EQ(header[1], "px1");  // the chain's own names, not x0, x1, ...
+  const std::size_t c_cost = 1 + static_cast<std::size_t>(nx + nu + model->ny());
+
+  std::vector<std::vector<double>> X;
+  std::vector<double> cost;
+  while (std::getline(csv, line)) {
+    const auto f = split_csv(line);
+    ASSERT_EQ(f.size(), header.size()) << line;
+    EXPECT_EQ(f[c_cost + 3], "SUCCESS") << line;
+    std::vector<double> x;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (i == c_cost + 3) continue;
+      const double v = std::stod(f[i]);
+      EXPECT_TRUE(std::isfinite(v)) << header[i] << " in " << line;
+      if (i >= 1 && i <= static_cast<std::size_t>(nx)) x.push_back(v);
+    }
+    X.push_back(x);
+    cost.push_back(std::stod(f[c_cost]));
+  }
+  ASSERT_EQ(X.size(), static_cast<std::size_t>(samples));
+  for (int i = 0; i < nx; ++i) EXPECT_DOUBLE_EQ(X[0][i], x0[i]) << header[1 + i];  // the plant starts at --x0
+  const double d0 = dist(X.front()), d_end = dist(X.back());
+  EXPECT_NEAR(d0, 0.15 * std::sqrt(3.0), 1e-6);
+  EXPECT_LT(d_end, 0.1 * d0) << "the state did not approach the reference: |x - x_ref| " << d0 << " -> " << d_end;
+  EXPECT_LT(cost.back(), 0.01 * cost.front());
+  EXPECT_TRUE(fs::exists(dir + "/closed_loop.png")) << r.out;
+  std::ifstream gp(dir + "/closed_loop.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(script.find(dir), std::string::npos) << script;
+  EXPECT_EQ(script.find("'/"), std::string::npos) << script;
+  EXPECT_NE(script.find("'px1'"), std::string::npos) << script;
+}
+
+// Model mismatch: the plant's parameters from --plant-params (a heavier chain);
+// bad input to the new options is refused with the flag's name (exit code 2).
+TEST(ClientCli, ClosedLoopOcpFilePlantParamsAndBadInput) {
+  const std::string dir = test_dir();
+  const std::string file = std::string(LIFTMPC_EXAMPLES_DIR) + "/chain4.json";
+  const std::string base = cli(96) + "--timeout-ms 30000 closed-loop --no-plot --ocp " + file + " --out " + dir + " ";
+  // Refused before any DDS traffic (no service needed).
+  auto r = liftmpc::test::run(base + "--x0 1,2,3" + " 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--x0: 3 values"), std::string::npos) << r.out;
+  r = liftmpc::test::run(base + "--plant-params 4,0.03,abc,0.033,9.81" + " 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--plant-params[2]"), std::string::npos) << r.out;
+  r = liftmpc::test::run(base + "--plant-params 4,-1,1,0.033,9.81" + " 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("plant (--plant-params)"), std::string::npos) << r.out;
+  r = liftmpc::test::run(cli(96) + "closed-loop --no-plot --x0 1,2 --out " + dir + " 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("need --ocp"), std::string::npos) << r.out;
+
+  Service svc(96, dir);
+  r = liftmpc::test::run(base + "--duration 2 --plant-params 4,0.045,1,0.033,9.81");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("parameters --plant-params"), std::string::npos) << r.out;
+  std::ifstream csv(dir + "/closed_loop.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 8);  // 2 s at Ts = 0.25
 }
