@@ -34,8 +34,9 @@ inline Eigen::MatrixXd random_spd(int n, double cond, std::mt19937& rng) {
 /// Kinds of a constraint (bound or row) in a generated QP.
 enum class Kind { ACTIVE_LOWER, ACTIVE_UPPER, WEAK_ACTIVE, EQUALITY, INACTIVE, ONE_SIDED_LOWER, ONE_SIDED_UPPER, FREE };
 
+/// `degenerate`: whether weakly active constraints (active, zero multiplier) may occur.
 inline TestQp random_qp(int n, int m, double cond, double active_fraction, std::mt19937& rng,
-                        bool with_equalities = true) {
+                        bool with_equalities = true, bool degenerate = true) {
   std::normal_distribution<double> N(0, 1);
   std::uniform_real_distribution<double> U(0, 1);
   TestQp p;
@@ -64,6 +65,7 @@ inline TestQp random_qp(int n, int m, double cond, double active_fraction, std::
       const double r2 = U(rng);
       kind = r2 < 0.4 ? Kind::ACTIVE_LOWER : r2 < 0.8 ? Kind::ACTIVE_UPPER : r2 < 0.9 ? Kind::WEAK_ACTIVE : Kind::EQUALITY;
       if (!with_equalities && kind == Kind::EQUALITY) kind = Kind::ACTIVE_UPPER;
+      if (!degenerate && kind == Kind::WEAK_ACTIVE) kind = Kind::ACTIVE_LOWER;
       --budget;
     } else {
       const double r2 = U(rng);

@@ -331,3 +331,131 @@ TEST(OcpSolver, StageTermsAreTheCostThePreparationUsed) {
   }
   EXPECT_NEAR(total, solver->cost(), 1e-10 * (1 + total));
 }
+
+// ------------------------------------------------------------ QP paths
+
+namespace {
+ExecutionOptions with_qp(QpSolverKind k) {
+  ExecutionOptions e;
+  e.qp_solver = k;
+  return e;
+}
+}  // namespace
+
+TEST(OcpSolverQpPaths, RiccatiGivesTheLqrFeedbackLikeTheDensePath) {
+  const int N = 15;
+  OcpDefinition def = lti_ocp(N, IntegratorScheme::EXACT_LIFTED);
+  std::string err;
+  auto dense = OcpSolver::create(def, with_qp(QpSolverKind::DENSE), &err);
+  auto ric = OcpSolver::create(def, with_qp(QpSolverKind::RICCATI), &err);
+  ASSERT_TRUE(dense && ric) << err;
+  EXPECT_EQ(ric->qp_solver(), QpSolverKind::RICCATI);
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::Vector2d x0(0.5 * (trial + 1), -0.3 * trial + 0.1);
+    RtiSolution a = dense->make_solution(), b = ric->make_solution();
+    ASSERT_EQ(dense->feedback(x0, a), SolveStatus::SUCCESS) << a.message;
+    ASSERT_EQ(ric->feedback(x0, b), SolveStatus::SUCCESS) << b.message;
+    for (std::size_t i = 0; i < a.U.size(); ++i) EXPECT_NEAR(a.U[i], b.U[i], 1e-9 * (1 + std::abs(a.U[i])));
+    for (std::size_t i = 0; i < a.X.size(); ++i) EXPECT_NEAR(a.X[i], b.X[i], 1e-9 * (1 + std::abs(a.X[i])));
+    EXPECT_NEAR(a.stats.kkt_residual, b.stats.kkt_residual, 1e-9);
+    dense->prepare(false);
+    ric->prepare(false);
+  }
+}
+
+TEST(OcpSolverQpPaths, ChainSqpOptimumWithRiccati) {
+  for (int nm : {3, 4}) {
+    OcpDefinition def = problems::chain(nm, IntegratorScheme::EXACT_LIFTED, 3, 1);
+    def.options.mode = SolverMode::SQP;
+    def.options.max_sqp_iterations = 200;
+    def.options.sqp_tolerance = 1e-10;
+    std::string err;
+    auto dense = OcpSolver::create(def, with_qp(QpSolverKind::DENSE), &err);
+    auto ric = OcpSolver::create(def, with_qp(QpSolverKind::RICCATI), &err);
+    ASSERT_TRUE(dense && ric) << err;
+    const std::vector<double> x0 = problems::chain_x0(nm);
+    const Eigen::Map<const Eigen::VectorXd> x(x0.data(), static_cast<Eigen::Index>(x0.size()));
+    RtiSolution a, b;
+    ASSERT_EQ(dense->solve_sqp(x, a), SolveStatus::SUCCESS) << a.message;
+    ASSERT_EQ(ric->solve_sqp(x, b), SolveStatus::SUCCESS) << b.message;
+    const double ref = problems::chain_reference_cost(nm);
+    EXPECT_NEAR(b.stats.cost, ref, 1e-6 * ref) << "nm " << nm;
+    for (std::size_t i = 0; i < a.U.size(); ++i) EXPECT_NEAR(a.U[i], b.U[i], 1e-8 * (1 + std::abs(a.U[i]))) << i;
+    for (std::size_t i = 0; i < a.X.size(); ++i) EXPECT_NEAR(a.X[i], b.X[i], 1e-8 * (1 + std::abs(a.X[i]))) << i;
+  }
+}
+
+TEST(OcpSolverQpPaths, DeltaRobotRtiStepsAgreeWithActiveBounds) {
+  // A target that saturates the torque bounds for part of the horizon; both
+  // paths run the same RTI iterations from the same start.
+  for (int N : {10, 40}) {
+    OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1, {0.1, -0.08, -0.5});
+    def.N = N;
+    const std::vector<RtiSolution> a = run_rti(def, with_qp(QpSolverKind::DENSE), 8);
+    const std::vector<RtiSolution> b = run_rti(def, with_qp(QpSolverKind::RICCATI), 8);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t s = 0; s < a.size(); ++s) {
+      ASSERT_EQ(a[s].status, SolveStatus::SUCCESS) << a[s].message;
+      ASSERT_EQ(b[s].status, SolveStatus::SUCCESS) << b[s].message;
+      // 1e-8 relative to the largest entry (torques reach the bound 20).
+      double du = 0, dx = 0, su = 0, sx = 0;
+      for (std::size_t i = 0; i < a[s].U.size(); ++i) {
+        du = std::max(du, std::abs(a[s].U[i] - b[s].U[i]));
+        su = std::max(su, std::abs(a[s].U[i]));
+      }
+      for (std::size_t i = 0; i < a[s].X.size(); ++i) {
+        dx = std::max(dx, std::abs(a[s].X[i] - b[s].X[i]));
+        sx = std::max(sx, std::abs(a[s].X[i]));
+      }
+      EXPECT_LE(du, 1e-8 * (1 + su)) << "N=" << N << " sample " << s;
+      EXPECT_LE(dx, 1e-8 * (1 + sx)) << "N=" << N << " sample " << s;
+    }
+  }
+}
+
+TEST(OcpSolverQpPaths, RiccatiFeedbackAndPrepareDoNotAllocate) {
+  OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1, {0.05, 0.05, -0.55});
+  def.N = 40;
+  std::string err;
+  auto solver = OcpSolver::create(def, with_qp(QpSolverKind::RICCATI), &err);
+  ASSERT_TRUE(solver) << err;
+  Eigen::VectorXd x0 = Eigen::Map<const Eigen::VectorXd>(def.x_init.data(), 18);
+  RtiSolution sol = solver->make_solution();
+  solver->feedback(x0, sol);
+  solver->prepare();
+  test::AllocationCounter counter;
+  for (int i = 0; i < 5; ++i) {
+    solver->feedback(x0, sol);
+    solver->prepare();
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(sol.status, SolveStatus::SUCCESS) << sol.message;
+}
+
+TEST(OcpSolverQpPaths, AutoPicksByHorizon) {
+  std::string err;
+  OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1);
+  const int cross = riccati_crossover_N(18, 3);
+  def.N = std::max(1, cross - 1);
+  auto a = OcpSolver::create(def, &err);
+  ASSERT_TRUE(a) << err;
+  EXPECT_EQ(a->qp_solver(), QpSolverKind::DENSE);
+  def.N = cross;
+  auto b = OcpSolver::create(def, &err);
+  ASSERT_TRUE(b) << err;
+  EXPECT_EQ(b->qp_solver(), QpSolverKind::RICCATI);
+}
+
+TEST(OcpSolverQpPaths, RiccatiReportsAnInfeasibleQp) {
+  OcpDefinition def = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, 4, 1);
+  std::string err;
+  auto solver = OcpSolver::create(def, with_qp(QpSolverKind::RICCATI), &err);
+  ASSERT_TRUE(solver) << err;
+  std::vector<double> x0 = def.x_init;
+  x0[12] = 3.0;
+  const Eigen::MatrixXd X_before = solver->X();
+  RtiSolution sol;
+  const SolveStatus s = solver->feedback(Eigen::Map<const Eigen::VectorXd>(x0.data(), 18), sol);
+  EXPECT_TRUE(s == SolveStatus::QP_INFEASIBLE || s == SolveStatus::QP_MAX_ITERATIONS) << to_string(s);
+  EXPECT_EQ((solver->X() - X_before).cwiseAbs().maxCoeff(), 0.0);
+}

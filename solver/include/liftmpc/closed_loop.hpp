@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/simulator.hpp"
 #include "liftmpc/types.hpp"
 
@@ -16,6 +17,7 @@ namespace liftmpc {
 struct ClosedLoopOptions {
   int samples_per_target = 50;  ///< 1 s per target at Ts = 0.02
   SimulatorSettings plant;      ///< the plant's (finer) integrator
+  ExecutionOptions exec;        ///< the controller's QP path and preparation threads
 };
 
 struct ClosedLoopRecord {

@@ -28,7 +28,7 @@ std::vector<ClosedLoopRecord> run_delta_robot_closed_loop(
     const OcpDefinition& def, const ClosedLoopOptions& options, std::string* error,
     const std::function<void(const ClosedLoopRecord&)>& on_sample) {
   std::vector<ClosedLoopRecord> records;
-  auto solver = OcpSolver::create(def, error);
+  auto solver = OcpSolver::create(def, options.exec, error);
   if (!solver) return records;
   auto plant = Simulator::create(def.model, def.model_parameters, def.Ts, options.plant, error);
   if (!plant) return records;

@@ -41,9 +41,13 @@ const char* to_string(QpSolverKind k) {
 }
 
 int riccati_crossover_N(int nx, int nu) {
+  // Measured on the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
+  // docs/qp.md): the dense path is faster at N <= 80, the Riccati path at 160.
+  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati
+  // path's with N (nx + nu)^3 per interior point iteration; one number for now.
   (void)nx;
   (void)nu;
-  return 1 << 30;  // the Riccati path is not there yet: AUTO = DENSE
+  return 120;
 }
 
 /// Phase timings and the last feedback's numbers.
@@ -116,11 +120,7 @@ bool OcpSolver::Impl::setup(const OcpDefinition& d_in, const ExecutionOptions& e
 
   if (exec.qp_solver == QpSolverKind::AUTO)
     exec.qp_solver = def.N >= riccati_crossover_N(layout.nx, layout.nu) ? QpSolverKind::RICCATI : QpSolverKind::DENSE;
-  if (exec.qp_solver == QpSolverKind::RICCATI) {
-    if (error) *error = "qp_solver: RICCATI is not implemented yet";
-    return false;
-  }
-  qp = rti::make_condensed_path(layout);
+  qp = exec.qp_solver == QpSolverKind::RICCATI ? rti::make_riccati_path(layout) : rti::make_condensed_path(layout);
   return true;
 }
 

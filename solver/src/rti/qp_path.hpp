@@ -43,5 +43,6 @@ class QpPath {
 };
 
 std::unique_ptr<QpPath> make_condensed_path(const OcpLayout& layout);
+std::unique_ptr<QpPath> make_riccati_path(const OcpLayout& layout);
 
 }  // namespace liftmpc::rti

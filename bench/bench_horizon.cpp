@@ -1,0 +1,108 @@
+// requires: liftmpc_solver
+// liftmpc-bench horizon [--json] [--reps R] [--threads T] [--N a,b,...]
+// The cost of a longer horizon: the delta-robot closed loop of Table 2
+// (single Newton, S = 4, N_s = 1, 200 samples through the 4 targets) with
+// N = 10, 20, 40, 80, 160, 320 intervals (Ts = 0.02 each) for each QP path
+// (dense = full condensing + active set, riccati = stage-wise interior point).
+// Per N and path: preparation and feedback medians and p99 over all samples
+// of R repetitions (the first sample, the set-up's preparation, is skipped),
+// the QP iterations, and the ratio of (prepare + feedback) to N = 20.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "liftmpc/closed_loop.hpp"
+#include "liftmpc/ocp_solver.hpp"
+#include "liftmpc/problems.hpp"
+#include "machine.hpp"
+
+using namespace liftmpc;
+using liftmpc::bench::summarize;
+using liftmpc::bench::Summary;
+
+int liftmpc_bench_horizon(int argc, char** argv) {
+  bool json = false;
+  int reps = 3, threads = 1;
+  std::vector<int> Ns = {10, 20, 40, 80, 160, 320};
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--json")) json = true;
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--N") && i + 1 < argc) {
+      Ns.clear();
+      for (char* t = std::strtok(argv[++i], ","); t; t = std::strtok(nullptr, ",")) Ns.push_back(std::atoi(t));
+    } else {
+      std::fprintf(stderr, "usage: liftmpc-bench horizon [--json] [--reps R] [--threads T] [--N a,b,...]\n");
+      return 2;
+    }
+  }
+  struct Row {
+    int N;
+    QpSolverKind path;
+    std::vector<double> prep, fb, total, qp_it;
+    int failures = 0;
+  };
+  std::vector<Row> rows;
+  for (int N : Ns)
+    for (QpSolverKind k : {QpSolverKind::DENSE, QpSolverKind::RICCATI}) rows.push_back({N, k, {}, {}, {}, {}, 0});
+  for (int rep = 0; rep < reps; ++rep) {
+    for (Row& r : rows) {
+      OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1);
+      def.N = r.N;
+      ClosedLoopOptions opt;
+      opt.exec.qp_solver = r.path;
+      opt.exec.threads = threads;
+      std::string err;
+      const auto rec = run_delta_robot_closed_loop(def, opt, &err);
+      if (rec.empty()) {
+        std::fprintf(stderr, "horizon: N=%d %s: %s\n", r.N, to_string(r.path), err.c_str());
+        return 1;
+      }
+      for (std::size_t i = 1; i < rec.size(); ++i) {
+        const auto& s = rec[i].stats;
+        if (rec[i].status != SolveStatus::SUCCESS) ++r.failures;
+        r.prep.push_back(s.preparation_us);
+        r.fb.push_back(s.feedback_us);
+        r.total.push_back(s.total_us);
+        r.qp_it.push_back(s.qp_iterations);
+      }
+    }
+  }
+  std::map<int, double> best20;  // the faster path's total median at N = 20
+  for (const Row& r : rows)
+    if (r.N == 20) {
+      const double t = summarize(r.total).median;
+      if (!best20.count(0) || t < best20[0]) best20[0] = t;
+    }
+  const double ref = best20.count(0) ? best20[0] : 0;
+  if (json) {
+    std::printf("{\"benchmark\": \"horizon\", \"machine\": \"%s\", \"threads\": %d, \"repetitions\": %d, \"rows\": [",
+                bench::machine_description().c_str(), threads, reps);
+  } else {
+    std::printf("delta robot, single Newton S=4 Ns=1, closed loop 200 samples x %d repetitions, threads %d\n%s\n",
+                reps, threads, bench::machine_description().c_str());
+    std::printf("%5s %-8s %10s %10s %10s %10s %10s %8s %8s %6s\n", "N", "qp", "prep_med", "prep_p99", "fb_med",
+                "fb_p99", "total_med", "qp_it", "xN20", "fail");
+  }
+  bool first = true;
+  for (const Row& r : rows) {
+    const Summary p = summarize(r.prep), f = summarize(r.fb), t = summarize(r.total), q = summarize(r.qp_it);
+    const double ratio = ref > 0 ? t.median / ref : 0;
+    if (json) {
+      std::printf("%s\n  {\"N\": %d, \"qp_solver\": \"%s\", \"preparation_median_us\": %.2f, \"preparation_p99_us\": %.2f, "
+                  "\"feedback_median_us\": %.2f, \"feedback_p99_us\": %.2f, \"total_median_us\": %.2f, "
+                  "\"qp_iterations_median\": %.1f, \"ratio_to_best_N20\": %.3f, \"samples\": %zu, \"failures\": %d}",
+                  first ? "" : ",", r.N, to_string(r.path), p.median, p.p99, f.median, f.p99, t.median, q.median, ratio,
+                  t.samples, r.failures);
+    } else {
+      std::printf("%5d %-8s %10.1f %10.1f %10.1f %10.1f %10.1f %8.1f %8.2f %6d\n", r.N, to_string(r.path), p.median,
+                  p.p99, f.median, f.p99, t.median, q.median, ratio, r.failures);
+    }
+    first = false;
+  }
+  if (json) std::printf("\n]}\n");
+  return 0;
+}
