@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace liftmpc {
@@ -105,22 +106,6 @@ std::vector<double> read_doubles(const Json& j, const std::string& path) {
   return v;
 }
 
-std::vector<int32_t> read_int32s(const Json& j, const std::string& path) {
-  require_array(j, path);
-  std::vector<int32_t> v;
-  v.reserve(j.size());
-  for (std::size_t i = 0; i < j.size(); ++i) v.push_back(read_int32(j[i], idx(path, i)));
-  return v;
-}
-
-std::vector<std::string> read_strings(const Json& j, const std::string& path) {
-  require_array(j, path);
-  std::vector<std::string> v;
-  v.reserve(j.size());
-  for (std::size_t i = 0; i < j.size(); ++i) v.push_back(read_string(j[i], idx(path, i)));
-  return v;
-}
-
 /// Reads an object key by key; finish() rejects every key that was not asked for.
 class ObjectReader {
  public:
@@ -133,7 +118,6 @@ class ObjectReader {
     auto it = j_.find(key);
     if (it != j_.end()) f(*it, sub(path_, key));
   }
-  bool has(const char* key) const { return j_.contains(key); }
   void finish() const {
     for (auto it = j_.begin(); it != j_.end(); ++it) {
       bool ok = false;
@@ -199,182 +183,67 @@ Matrix read_matrix(const Json& j, const std::string& path) {
   return m;
 }
 
-template <class E, std::size_t K>
-E read_enum(const Json& j, const std::string& path, const std::pair<const char*, E> (&table)[K]) {
+template <class E>
+E read_enum(const Json& j, const std::string& path) {
   if (j.is_string()) {
     const auto& s = j.get_ref<const std::string&>();
-    for (const auto& [name, value] : table)
-      if (s == name) return value;
+    for (const auto& e : enum_names(E{}))
+      if (s == e.name) return e.value;
   } else if (j.is_number_integer()) {
     return static_cast<E>(read_int32(j, path));  // out-of-range values are reported by the validation
   }
   std::string list;
-  for (const auto& [name, value] : table) list += (list.empty() ? "\"" : ", \"") + std::string(name) + "\"";
+  for (const auto& e : enum_names(E{})) list += (list.empty() ? "\"" : ", \"") + std::string(e.name) + "\"";
   fail(path, "expected one of " + list + ", got " + type_of(j));
 }
 
-constexpr std::pair<const char*, IntegratorScheme> kSchemes[] = {
-    {"standard", IntegratorScheme::STANDARD},
-    {"exact", IntegratorScheme::EXACT_LIFTED},
-    {"reuse", IntegratorScheme::INEXACT_REUSE},
-    {"simplified", IntegratorScheme::SIMPLIFIED_NEWTON},
-    {"single", IntegratorScheme::SINGLE_NEWTON},
-};
-constexpr std::pair<const char*, SolverMode> kModes[] = {{"rti", SolverMode::RTI}, {"sqp", SolverMode::SQP}};
-constexpr std::pair<const char*, SolveStatus> kSolveStatuses[] = {
-    {"SUCCESS", SolveStatus::SUCCESS},
-    {"MAX_ITERATIONS", SolveStatus::MAX_ITERATIONS},
-    {"QP_INFEASIBLE", SolveStatus::QP_INFEASIBLE},
-    {"QP_MAX_ITERATIONS", SolveStatus::QP_MAX_ITERATIONS},
-    {"NUMERICAL_ERROR", SolveStatus::NUMERICAL_ERROR},
-    {"INVALID_INPUT", SolveStatus::INVALID_INPUT},
-    {"UNKNOWN_OCP", SolveStatus::UNKNOWN_OCP},
-    {"NOT_READY", SolveStatus::NOT_READY},
-};
-constexpr std::pair<const char*, OcpStatusCode> kStatusCodes[] = {
-    {"ACCEPTED", OcpStatusCode::ACCEPTED},
-    {"REJECTED", OcpStatusCode::REJECTED},
-    {"REMOVED", OcpStatusCode::REMOVED},
-    {"FAILED", OcpStatusCode::FAILED},
-};
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
 
-template <class E, std::size_t K>
-Json write_enum(E v, const std::pair<const char*, E> (&table)[K]) {
-  for (const auto& [name, value] : table)
-    if (value == v) return Json(name);
-  return Json(static_cast<int32_t>(v));  // not a named value: keep it exact
-}
+template <class T>
+void read_value(const Json& j, const std::string& path, T& out);
 
-Bounds read_bounds(const Json& j, const std::string& path) {
-  Bounds b;
+/// A described struct: one key per field (its field description), nothing else.
+template <class T>
+void read_object(const Json& j, const std::string& path, T& out) {
   ObjectReader o(j, path);
-  o.opt("idx", [&](const Json& v, const std::string& p) { b.idx = read_int32s(v, p); });
-  o.opt("lower", [&](const Json& v, const std::string& p) { b.lower = read_doubles(v, p); });
-  o.opt("upper", [&](const Json& v, const std::string& p) { b.upper = read_doubles(v, p); });
-  o.finish();
-  return b;
-}
-
-// Field readers: each assigns one member.
-#define LIFTMPC_F(key, member, reader) \
-  o.opt(key, [&](const Json& v, const std::string& p) { member = reader(v, p); })
-
-void read_def(const Json& j, OcpDefinition& d) {
-  ObjectReader o(j, "");
-  LIFTMPC_F("id", d.id, read_string);
-  LIFTMPC_F("model", d.model, read_string);
-  LIFTMPC_F("model_parameters", d.model_parameters, read_doubles);
-  LIFTMPC_F("N", d.N, read_int32);
-  LIFTMPC_F("Ts", d.Ts, read_double);
-  o.opt("integrator", [&](const Json& v, const std::string& path) {
-    ObjectReader o(v, path);
-    auto& s = d.integrator;
-    o.opt("scheme", [&](const Json& v, const std::string& p) { s.scheme = read_enum(v, p, kSchemes); });
-    LIFTMPC_F("stages", s.stages, read_int32);
-    LIFTMPC_F("steps", s.steps, read_int32);
-    LIFTMPC_F("newton_iterations", s.newton_iterations, read_int32);
-    o.finish();
-  });
-  o.opt("cost", [&](const Json& v, const std::string& path) {
-    ObjectReader o(v, path);
-    auto& c = d.cost;
-    LIFTMPC_F("Vx", c.Vx, read_matrix);
-    LIFTMPC_F("Vu", c.Vu, read_matrix);
-    LIFTMPC_F("outputs", c.outputs, read_strings);
-    LIFTMPC_F("W", c.W, read_matrix);
-    LIFTMPC_F("yref", c.yref, read_doubles);
-    LIFTMPC_F("Vx_N", c.Vx_N, read_matrix);
-    LIFTMPC_F("outputs_N", c.outputs_N, read_strings);
-    LIFTMPC_F("W_N", c.W_N, read_matrix);
-    LIFTMPC_F("yref_N", c.yref_N, read_doubles);
-    o.finish();
-  });
-  o.opt("constraints", [&](const Json& v, const std::string& path) {
-    ObjectReader o(v, path);
-    auto& k = d.constraints;
-    LIFTMPC_F("x", k.x, read_bounds);
-    LIFTMPC_F("u", k.u, read_bounds);
-    LIFTMPC_F("D", k.D, read_matrix);
-    LIFTMPC_F("lower_D", k.lower_D, read_doubles);
-    LIFTMPC_F("upper_D", k.upper_D, read_doubles);
-    LIFTMPC_F("x_N", k.x_N, read_bounds);
-    o.finish();
-  });
-  o.opt("options", [&](const Json& v, const std::string& path) {
-    ObjectReader o(v, path);
-    auto& s = d.options;
-    o.opt("mode", [&](const Json& v, const std::string& p) { s.mode = read_enum(v, p, kModes); });
-    LIFTMPC_F("max_sqp_iterations", s.max_sqp_iterations, read_int32);
-    LIFTMPC_F("sqp_tolerance", s.sqp_tolerance, read_double);
-    LIFTMPC_F("max_qp_iterations", s.max_qp_iterations, read_int32);
-    LIFTMPC_F("hessian_regularization", s.hessian_regularization, read_double);
-    o.finish();
-  });
-  LIFTMPC_F("x_init", d.x_init, read_doubles);
-  LIFTMPC_F("u_init", d.u_init, read_doubles);
-  o.finish();
-}
-
-void read_est(const Json& j, StateEstimate& e) {
-  ObjectReader o(j, "");
-  LIFTMPC_F("ocp_id", e.ocp_id, read_string);
-  LIFTMPC_F("sequence", e.sequence, read_uint64);
-  LIFTMPC_F("stamp_ns", e.stamp_ns, read_int64);
-  LIFTMPC_F("x0", e.x0, read_doubles);
-  LIFTMPC_F("yref", e.yref, read_doubles);
-  LIFTMPC_F("yref_N", e.yref_N, read_doubles);
-  LIFTMPC_F("parameters", e.parameters, read_doubles);
-  o.finish();
-}
-
-void read_sol(const Json& j, RtiSolution& s) {
-  ObjectReader o(j, "");
-  LIFTMPC_F("ocp_id", s.ocp_id, read_string);
-  LIFTMPC_F("sequence", s.sequence, read_uint64);
-  LIFTMPC_F("stamp_ns", s.stamp_ns, read_int64);
-  o.opt("status", [&](const Json& v, const std::string& p) { s.status = read_enum(v, p, kSolveStatuses); });
-  LIFTMPC_F("message", s.message, read_string);
-  LIFTMPC_F("u0", s.u0, read_doubles);
-  LIFTMPC_F("U", s.U, read_doubles);
-  LIFTMPC_F("X", s.X, read_doubles);
-  o.opt("stats", [&](const Json& v, const std::string& path) {
-    ObjectReader o(v, path);
-    auto& t = s.stats;
-    LIFTMPC_F("feedback_us", t.feedback_us, read_double);
-    LIFTMPC_F("preparation_us", t.preparation_us, read_double);
-    LIFTMPC_F("integration_us", t.integration_us, read_double);
-    LIFTMPC_F("condensing_us", t.condensing_us, read_double);
-    LIFTMPC_F("qp_us", t.qp_us, read_double);
-    LIFTMPC_F("total_us", t.total_us, read_double);
-    LIFTMPC_F("qp_iterations", t.qp_iterations, read_int32);
-    LIFTMPC_F("sqp_iterations", t.sqp_iterations, read_int32);
-    LIFTMPC_F("kkt_residual", t.kkt_residual, read_double);
-    LIFTMPC_F("cost", t.cost, read_double);
-    o.finish();
+  visit_fields(out, [&](const char* key, auto& member, auto) {
+    o.opt(key, [&](const Json& v, const std::string& p) { read_value(v, p, member); });
   });
   o.finish();
 }
 
-void read_status(const Json& j, OcpStatus& s) {
-  ObjectReader o(j, "");
-  LIFTMPC_F("ocp_id", s.ocp_id, read_string);
-  o.opt("code", [&](const Json& v, const std::string& p) { s.code = read_enum(v, p, kStatusCodes); });
-  LIFTMPC_F("message", s.message, read_string);
-  o.opt("dims", [&](const Json& v, const std::string& path) {
-    ObjectReader o(v, path);
-    auto& d = s.dims;
-    LIFTMPC_F("nx", d.nx, read_int32);
-    LIFTMPC_F("nz", d.nz, read_int32);
-    LIFTMPC_F("nu", d.nu, read_int32);
-    LIFTMPC_F("np", d.np, read_int32);
-    LIFTMPC_F("ny", d.ny, read_int32);
-    LIFTMPC_F("ny_N", d.ny_N, read_int32);
-    LIFTMPC_F("N", d.N, read_int32);
-    o.finish();
-  });
-  o.finish();
+/// Reads one field value of type T (the JSON form follows from the C++ type).
+template <class T>
+void read_value(const Json& j, const std::string& path, T& out) {
+  if constexpr (std::is_same_v<T, Matrix>) {
+    out = read_matrix(j, path);
+  } else if constexpr (Described<T>) {
+    read_object(j, path, out);
+  } else if constexpr (std::is_enum_v<T>) {
+    out = read_enum<T>(j, path);
+  } else if constexpr (std::is_same_v<T, double>) {
+    out = read_double(j, path);
+  } else if constexpr (std::is_same_v<T, int32_t>) {
+    out = read_int32(j, path);
+  } else if constexpr (std::is_same_v<T, uint64_t>) {
+    out = read_uint64(j, path);
+  } else if constexpr (std::is_same_v<T, int64_t>) {
+    out = read_int64(j, path);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    out = read_string(j, path);
+  } else if constexpr (IsVector<T>::value) {
+    require_array(j, path);
+    T v;
+    v.reserve(j.size());
+    for (std::size_t i = 0; i < j.size(); ++i) read_value(j[i], idx(path, i), v.emplace_back());
+    out = std::move(v);
+  } else {
+    static_assert(!sizeof(T), "no JSON form for this field type: add it to read_value and write_value");
+  }
 }
-#undef LIFTMPC_F
 
 /// Parses with duplicate-key and depth checks; throws Failure.
 Json parse(const std::string& text) {
@@ -426,11 +295,11 @@ Json parse(const std::string& text) {
   return j;
 }
 
-template <class T, class R>
-bool parse_into(const std::string& text, T& out, std::string* error, R reader) {
+template <class T>
+bool parse_into(const std::string& text, T& out, std::string* error) {
   try {
     T v{};
-    reader(parse(text), v);
+    read_object(parse(text), "", v);
     out = std::move(v);
     return true;
   } catch (const Failure& f) {
@@ -454,13 +323,6 @@ Json wd(double v) {
 Json wv(const std::vector<double>& v) {
   Json a = Json::array();
   for (double x : v) a.push_back(wd(x));
-  return a;
-}
-
-template <class T>
-Json wv_plain(const std::vector<T>& v) {
-  Json a = Json::array();
-  for (const auto& x : v) a.push_back(x);
   return a;
 }
 
@@ -495,12 +357,34 @@ Json wm(const Matrix& m) {
   return o;
 }
 
-Json wb(const Bounds& b) {
-  Json o = Json::object();
-  o["idx"] = wv_plain(b.idx);
-  o["lower"] = wv(b.lower);
-  o["upper"] = wv(b.upper);
-  return o;
+template <class E>
+Json write_enum(E v) {
+  if (const char* name = enum_name(v)) return Json(name);
+  return Json(static_cast<int32_t>(v));  // not a named value: keep it exact
+}
+
+/// Writes one field value of type T (the inverse of read_value).
+template <class T>
+Json write_value(const T& v) {
+  if constexpr (std::is_same_v<T, Matrix>) {
+    return wm(v);
+  } else if constexpr (Described<T>) {
+    Json o = Json::object();
+    visit_fields(v, [&](const char* key, const auto& member, auto) { o[key] = write_value(member); });
+    return o;
+  } else if constexpr (std::is_enum_v<T>) {
+    return write_enum(v);
+  } else if constexpr (std::is_same_v<T, double>) {
+    return wd(v);
+  } else if constexpr (IsVector<T>::value) {
+    Json a = Json::array();
+    for (const auto& x : v) a.push_back(write_value(x));
+    return a;
+  } else {
+    static_assert(std::is_integral_v<T> || std::is_same_v<T, std::string>,
+                  "no JSON form for this field type: add it to read_value and write_value");
+    return Json(v);
+  }
 }
 
 bool is_scalar(const Json& j) { return !j.is_array() && !j.is_object(); }
@@ -551,109 +435,22 @@ std::string dump(const Json& j, int indent) {
 
 }  // namespace
 
-std::string to_json(const OcpDefinition& d, int indent) {
-  Json j = Json::object();
-  j["id"] = d.id;
-  j["model"] = d.model;
-  j["model_parameters"] = wv(d.model_parameters);
-  j["N"] = d.N;
-  j["Ts"] = wd(d.Ts);
-  Json& ig = j["integrator"] = Json::object();
-  ig["scheme"] = write_enum(d.integrator.scheme, kSchemes);
-  ig["stages"] = d.integrator.stages;
-  ig["steps"] = d.integrator.steps;
-  ig["newton_iterations"] = d.integrator.newton_iterations;
-  Json& c = j["cost"] = Json::object();
-  c["Vx"] = wm(d.cost.Vx);
-  c["Vu"] = wm(d.cost.Vu);
-  c["outputs"] = wv_plain(d.cost.outputs);
-  c["W"] = wm(d.cost.W);
-  c["yref"] = wv(d.cost.yref);
-  c["Vx_N"] = wm(d.cost.Vx_N);
-  c["outputs_N"] = wv_plain(d.cost.outputs_N);
-  c["W_N"] = wm(d.cost.W_N);
-  c["yref_N"] = wv(d.cost.yref_N);
-  Json& k = j["constraints"] = Json::object();
-  k["x"] = wb(d.constraints.x);
-  k["u"] = wb(d.constraints.u);
-  k["D"] = wm(d.constraints.D);
-  k["lower_D"] = wv(d.constraints.lower_D);
-  k["upper_D"] = wv(d.constraints.upper_D);
-  k["x_N"] = wb(d.constraints.x_N);
-  Json& o = j["options"] = Json::object();
-  o["mode"] = write_enum(d.options.mode, kModes);
-  o["max_sqp_iterations"] = d.options.max_sqp_iterations;
-  o["sqp_tolerance"] = wd(d.options.sqp_tolerance);
-  o["max_qp_iterations"] = d.options.max_qp_iterations;
-  o["hessian_regularization"] = wd(d.options.hessian_regularization);
-  j["x_init"] = wv(d.x_init);
-  j["u_init"] = wv(d.u_init);
-  return dump(j, indent);
-}
-
-std::string to_json(const StateEstimate& e, int indent) {
-  Json j = Json::object();
-  j["ocp_id"] = e.ocp_id;
-  j["sequence"] = e.sequence;
-  j["stamp_ns"] = e.stamp_ns;
-  j["x0"] = wv(e.x0);
-  j["yref"] = wv(e.yref);
-  j["yref_N"] = wv(e.yref_N);
-  j["parameters"] = wv(e.parameters);
-  return dump(j, indent);
-}
-
-std::string to_json(const RtiSolution& s, int indent) {
-  Json j = Json::object();
-  j["ocp_id"] = s.ocp_id;
-  j["sequence"] = s.sequence;
-  j["stamp_ns"] = s.stamp_ns;
-  j["status"] = write_enum(s.status, kSolveStatuses);
-  j["message"] = s.message;
-  j["u0"] = wv(s.u0);
-  j["U"] = wv(s.U);
-  j["X"] = wv(s.X);
-  Json& t = j["stats"] = Json::object();
-  t["feedback_us"] = wd(s.stats.feedback_us);
-  t["preparation_us"] = wd(s.stats.preparation_us);
-  t["integration_us"] = wd(s.stats.integration_us);
-  t["condensing_us"] = wd(s.stats.condensing_us);
-  t["qp_us"] = wd(s.stats.qp_us);
-  t["total_us"] = wd(s.stats.total_us);
-  t["qp_iterations"] = s.stats.qp_iterations;
-  t["sqp_iterations"] = s.stats.sqp_iterations;
-  t["kkt_residual"] = wd(s.stats.kkt_residual);
-  t["cost"] = wd(s.stats.cost);
-  return dump(j, indent);
-}
-
-std::string to_json(const OcpStatus& s, int indent) {
-  Json j = Json::object();
-  j["ocp_id"] = s.ocp_id;
-  j["code"] = write_enum(s.code, kStatusCodes);
-  j["message"] = s.message;
-  Json& d = j["dims"] = Json::object();
-  d["nx"] = s.dims.nx;
-  d["nz"] = s.dims.nz;
-  d["nu"] = s.dims.nu;
-  d["np"] = s.dims.np;
-  d["ny"] = s.dims.ny;
-  d["ny_N"] = s.dims.ny_N;
-  d["N"] = s.dims.N;
-  return dump(j, indent);
-}
+std::string to_json(const OcpDefinition& d, int indent) { return dump(write_value(d), indent); }
+std::string to_json(const StateEstimate& e, int indent) { return dump(write_value(e), indent); }
+std::string to_json(const RtiSolution& s, int indent) { return dump(write_value(s), indent); }
+std::string to_json(const OcpStatus& s, int indent) { return dump(write_value(s), indent); }
 
 bool from_json(const std::string& text, OcpDefinition& out, std::string* error) {
-  return parse_into(text, out, error, read_def);
+  return parse_into(text, out, error);
 }
 bool from_json(const std::string& text, StateEstimate& out, std::string* error) {
-  return parse_into(text, out, error, read_est);
+  return parse_into(text, out, error);
 }
 bool from_json(const std::string& text, RtiSolution& out, std::string* error) {
-  return parse_into(text, out, error, read_sol);
+  return parse_into(text, out, error);
 }
 bool from_json(const std::string& text, OcpStatus& out, std::string* error) {
-  return parse_into(text, out, error, read_status);
+  return parse_into(text, out, error);
 }
 
 bool read_text_file(const std::string& path, std::string* text, std::string* error) {

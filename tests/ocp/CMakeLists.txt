@@ -5,3 +5,6 @@ target_compile_definitions(test_ocp_json PRIVATE LIFTMPC_EXAMPLES_DIR="${PROJECT
 # Writes the JSON of a benchmark problem (used to generate examples/*.json).
 add_executable(liftmpc_ocp_examples ocp_examples_main.cpp)
 target_link_libraries(liftmpc_ocp_examples PRIVATE liftmpc_json liftmpc_ocp liftmpc_models)
+# The one-contract rule: IDL vs the field descriptions of liftmpc/types.hpp.
+liftmpc_add_test(test_contract SOURCES test_contract.cpp LIBS liftmpc_types)
+target_compile_definitions(test_contract PRIVATE LIFTMPC_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/liftmpc.idl")

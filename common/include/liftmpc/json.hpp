@@ -1,6 +1,7 @@
 // JSON forms of the plain liftmpc structs (format: docs/ocp.md, "JSON format").
 //
-// - Every struct field has a key of the same name; a missing key keeps the
+// - Driven by the field descriptions of liftmpc/types.hpp (docs/architecture.md):
+//   every struct field has a key of the same name; a missing key keeps the
 //   struct's default; an unknown key, a duplicate key or a value of the wrong
 //   type is an error that names the key path (e.g. "cost.W.data[3]: expected a
 //   number, got string").

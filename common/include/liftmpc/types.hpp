@@ -1,9 +1,12 @@
 // liftmpc plain data types: the OCP description, state estimates, solutions and
 // statuses, shared by the solver, the service and the client library.
 //
-// These structs carry no Eigen and no DDS types. The IDL (idl/liftmpc.idl)
-// mirrors them field by field; the conversion lives in one place
-// (idl/include/liftmpc/dds/convert.hpp) that the service and the client share.
+// These structs carry no Eigen and no DDS types. Each wire struct describes its
+// fields ONCE, in its static `fields()` (LIFTMPC_FIELD lines, in declaration
+// order); the JSON reader/writer (common/src/json.cpp) and the DDS conversions
+// (idl/src/convert.cpp) are driven by that description. The IDL
+// (idl/liftmpc.idl) lists the same fields in the same order, checked by
+// tests/ocp/test_contract.cpp. How to add a field: docs/architecture.md.
 //
 // Conventions
 // - Matrices are dense, row-major: element (r, c) is data[r * cols + c].
@@ -13,9 +16,41 @@
 
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace liftmpc {
+
+// ------------------------------------------------------------ field descriptions
+//
+// Inside `template <class S, class V> static void fields(S& s, V&& v)`,
+// LIFTMPC_FIELD(name) calls
+//     v("name", s.name, get)
+// where `get` is a generic accessor: get(m) returns m.name(), the member of the
+// same name of any other object m (the generated DDS type). The name is the
+// JSON key, the C++ member and the DDS member (IDL `_sequence` is the escaped
+// spelling of `sequence`).
+#define LIFTMPC_FIELD(name) v(#name, s.name, [](auto& m) -> decltype(auto) { return m.name(); })
+
+/// True for the structs that carry a field description.
+template <class T>
+concept Described = requires(std::remove_const_t<T>& t) {
+  std::remove_const_t<T>::fields(t, [](const char*, auto&, auto) {});
+};
+
+/// Calls v(name, member, get) for every field of s, in declaration (= wire) order.
+/// s may be const (members are then const).
+template <Described T, class V>
+void visit_fields(T& s, V&& v) {
+  std::remove_const_t<T>::fields(s, v);
+}
+
+/// One named value of an enum (the names are the JSON spelling).
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
 
 /// Dense row-major matrix.
 struct Matrix {
@@ -39,6 +74,13 @@ struct Matrix {
   double& operator()(int32_t r, int32_t c) { return data[static_cast<std::size_t>(r) * cols + c]; }
   double operator()(int32_t r, int32_t c) const { return data[static_cast<std::size_t>(r) * cols + c]; }
   bool empty() const { return rows == 0 && cols == 0 && data.empty(); }
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(rows);
+    LIFTMPC_FIELD(cols);
+    LIFTMPC_FIELD(data);
+  }
 };
 
 /// The integrator schemes of the seed paper (Quirynen, Gros, Diehl 2015).
@@ -50,12 +92,29 @@ enum class IntegratorScheme : int32_t {
   SINGLE_NEWTON = 4,      ///< eq. (19)-(20), S = 3 and 4
 };
 
+inline constexpr EnumName<IntegratorScheme> kIntegratorSchemeNames[] = {
+    {IntegratorScheme::STANDARD, "standard"},
+    {IntegratorScheme::EXACT_LIFTED, "exact"},
+    {IntegratorScheme::INEXACT_REUSE, "reuse"},
+    {IntegratorScheme::SIMPLIFIED_NEWTON, "simplified"},
+    {IntegratorScheme::SINGLE_NEWTON, "single"},
+};
+constexpr const auto& enum_names(IntegratorScheme) { return kIntegratorSchemeNames; }
+
 /// Integrator settings of one OCP.
 struct IntegratorSettings {
   IntegratorScheme scheme = IntegratorScheme::EXACT_LIFTED;
   int32_t stages = 4;             ///< Gauss-Legendre stages S (1..4)
   int32_t steps = 1;              ///< integration steps per shooting interval N_s (1..100)
   int32_t newton_iterations = 5;  ///< L, the Newton iterations of STANDARD (1..100)
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(scheme);
+    LIFTMPC_FIELD(stages);
+    LIFTMPC_FIELD(steps);
+    LIFTMPC_FIELD(newton_iterations);
+  }
 };
 
 /// Least-squares cost  0.5 * sum_k |y_k - yref_k|^2_W + 0.5 |y_N - yref_N|^2_{W_N}
@@ -74,6 +133,19 @@ struct CostDefinition {
   std::vector<std::string> outputs_N; ///< terminal model outputs (depending on x only)
   Matrix W_N;                         ///< ny_N x ny_N
   std::vector<double> yref_N;         ///< ny_N; empty = 0
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(Vx);
+    LIFTMPC_FIELD(Vu);
+    LIFTMPC_FIELD(outputs);
+    LIFTMPC_FIELD(W);
+    LIFTMPC_FIELD(yref);
+    LIFTMPC_FIELD(Vx_N);
+    LIFTMPC_FIELD(outputs_N);
+    LIFTMPC_FIELD(W_N);
+    LIFTMPC_FIELD(yref_N);
+  }
 };
 
 /// Simple bounds lower <= v[idx[j]] <= upper on selected components.
@@ -82,6 +154,13 @@ struct Bounds {
   std::vector<double> lower;
   std::vector<double> upper;
   bool empty() const { return idx.empty(); }
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(idx);
+    LIFTMPC_FIELD(lower);
+    LIFTMPC_FIELD(upper);
+  }
 };
 
 /// Constraints. Bounds with +-inf (or +-1e20 and beyond) on one side are one-sided.
@@ -92,6 +171,16 @@ struct ConstraintsDefinition {
   std::vector<double> lower_D;   ///< nd
   std::vector<double> upper_D;   ///< nd
   Bounds x_N;                    ///< terminal state bounds on stage N
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(x);
+    LIFTMPC_FIELD(u);
+    LIFTMPC_FIELD(D);
+    LIFTMPC_FIELD(lower_D);
+    LIFTMPC_FIELD(upper_D);
+    LIFTMPC_FIELD(x_N);
+  }
 };
 
 enum class SolverMode : int32_t {
@@ -99,12 +188,24 @@ enum class SolverMode : int32_t {
   SQP = 1,  ///< iterate to `sqp_tolerance` (verification, or users who want it)
 };
 
+inline constexpr EnumName<SolverMode> kSolverModeNames[] = {{SolverMode::RTI, "rti"}, {SolverMode::SQP, "sqp"}};
+constexpr const auto& enum_names(SolverMode) { return kSolverModeNames; }
+
 struct SolverOptions {
   SolverMode mode = SolverMode::RTI;
   int32_t max_sqp_iterations = 50;  ///< SQP mode only
   double sqp_tolerance = 1e-10;     ///< SQP mode: stop when ||dW||_inf and the KKT residual fall below
   int32_t max_qp_iterations = 500;  ///< active-set changes allowed per QP
   double hessian_regularization = 1e-10;  ///< added to the condensed Hessian's diagonal
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(mode);
+    LIFTMPC_FIELD(max_sqp_iterations);
+    LIFTMPC_FIELD(sqp_tolerance);
+    LIFTMPC_FIELD(max_qp_iterations);
+    LIFTMPC_FIELD(hessian_regularization);
+  }
 };
 
 /// Everything a client defines about an OCP. Keyed by `id`.
@@ -120,6 +221,21 @@ struct OcpDefinition {
   SolverOptions options;
   std::vector<double> x_init;           ///< nx: initial guess for every x_k; empty = first x0
   std::vector<double> u_init;           ///< nu: initial guess for every u_k; empty = 0
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(id);
+    LIFTMPC_FIELD(model);
+    LIFTMPC_FIELD(model_parameters);
+    LIFTMPC_FIELD(N);
+    LIFTMPC_FIELD(Ts);
+    LIFTMPC_FIELD(integrator);
+    LIFTMPC_FIELD(cost);
+    LIFTMPC_FIELD(constraints);
+    LIFTMPC_FIELD(options);
+    LIFTMPC_FIELD(x_init);
+    LIFTMPC_FIELD(u_init);
+  }
 };
 
 /// A state estimate: triggers one feedback (and the next preparation).
@@ -131,6 +247,17 @@ struct StateEstimate {
   std::vector<double> yref;        ///< empty (keep), ny or N * ny
   std::vector<double> yref_N;      ///< empty (keep) or ny_N
   std::vector<double> parameters;  ///< empty (keep), np (all stages) or (N + 1) * np
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(ocp_id);
+    LIFTMPC_FIELD(sequence);
+    LIFTMPC_FIELD(stamp_ns);
+    LIFTMPC_FIELD(x0);
+    LIFTMPC_FIELD(yref);
+    LIFTMPC_FIELD(yref_N);
+    LIFTMPC_FIELD(parameters);
+  }
 };
 
 enum class SolveStatus : int32_t {
@@ -144,7 +271,17 @@ enum class SolveStatus : int32_t {
   NOT_READY = 7,          ///< the OCP exists but could not be set up (see message)
 };
 
-const char* to_string(SolveStatus s);
+inline constexpr EnumName<SolveStatus> kSolveStatusNames[] = {
+    {SolveStatus::SUCCESS, "SUCCESS"},
+    {SolveStatus::MAX_ITERATIONS, "MAX_ITERATIONS"},
+    {SolveStatus::QP_INFEASIBLE, "QP_INFEASIBLE"},
+    {SolveStatus::QP_MAX_ITERATIONS, "QP_MAX_ITERATIONS"},
+    {SolveStatus::NUMERICAL_ERROR, "NUMERICAL_ERROR"},
+    {SolveStatus::INVALID_INPUT, "INVALID_INPUT"},
+    {SolveStatus::UNKNOWN_OCP, "UNKNOWN_OCP"},
+    {SolveStatus::NOT_READY, "NOT_READY"},
+};
+constexpr const auto& enum_names(SolveStatus) { return kSolveStatusNames; }
 
 struct SolveStatistics {
   double feedback_us = 0;      ///< estimate in -> u0 out (embedding x0, QP, expansion)
@@ -157,6 +294,20 @@ struct SolveStatistics {
   int32_t sqp_iterations = 0;
   double kkt_residual = 0;     ///< inf-norm of the NLP KKT residual at the linearization point
   double cost = 0;             ///< objective at the linearization point
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(feedback_us);
+    LIFTMPC_FIELD(preparation_us);
+    LIFTMPC_FIELD(integration_us);
+    LIFTMPC_FIELD(condensing_us);
+    LIFTMPC_FIELD(qp_us);
+    LIFTMPC_FIELD(total_us);
+    LIFTMPC_FIELD(qp_iterations);
+    LIFTMPC_FIELD(sqp_iterations);
+    LIFTMPC_FIELD(kkt_residual);
+    LIFTMPC_FIELD(cost);
+  }
 };
 
 struct RtiSolution {
@@ -169,15 +320,45 @@ struct RtiSolution {
   std::vector<double> U;           ///< N * nu (predicted controls)
   std::vector<double> X;           ///< (N + 1) * nx (predicted states)
   SolveStatistics stats;
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(ocp_id);
+    LIFTMPC_FIELD(sequence);
+    LIFTMPC_FIELD(stamp_ns);
+    LIFTMPC_FIELD(status);
+    LIFTMPC_FIELD(message);
+    LIFTMPC_FIELD(u0);
+    LIFTMPC_FIELD(U);
+    LIFTMPC_FIELD(X);
+    LIFTMPC_FIELD(stats);
+  }
 };
 
 enum class OcpStatusCode : int32_t { ACCEPTED = 0, REJECTED = 1, REMOVED = 2, FAILED = 3 };
 
-const char* to_string(OcpStatusCode c);
+inline constexpr EnumName<OcpStatusCode> kOcpStatusCodeNames[] = {
+    {OcpStatusCode::ACCEPTED, "ACCEPTED"},
+    {OcpStatusCode::REJECTED, "REJECTED"},
+    {OcpStatusCode::REMOVED, "REMOVED"},
+    {OcpStatusCode::FAILED, "FAILED"},
+};
+constexpr const auto& enum_names(OcpStatusCode) { return kOcpStatusCodeNames; }
 
 /// Dimensions the service expects for an accepted OCP.
 struct OcpDimensions {
   int32_t nx = 0, nz = 0, nu = 0, np = 0, ny = 0, ny_N = 0, N = 0;
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(nx);
+    LIFTMPC_FIELD(nz);
+    LIFTMPC_FIELD(nu);
+    LIFTMPC_FIELD(np);
+    LIFTMPC_FIELD(ny);
+    LIFTMPC_FIELD(ny_N);
+    LIFTMPC_FIELD(N);
+  }
 };
 
 struct OcpStatus {
@@ -185,41 +366,31 @@ struct OcpStatus {
   OcpStatusCode code = OcpStatusCode::ACCEPTED;
   std::string message;  ///< "field: reason" lines for REJECTED/FAILED
   OcpDimensions dims;
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(ocp_id);
+    LIFTMPC_FIELD(code);
+    LIFTMPC_FIELD(message);
+    LIFTMPC_FIELD(dims);
+  }
 };
 
-inline const char* to_string(SolveStatus s) {
-  switch (s) {
-    case SolveStatus::SUCCESS: return "SUCCESS";
-    case SolveStatus::MAX_ITERATIONS: return "MAX_ITERATIONS";
-    case SolveStatus::QP_INFEASIBLE: return "QP_INFEASIBLE";
-    case SolveStatus::QP_MAX_ITERATIONS: return "QP_MAX_ITERATIONS";
-    case SolveStatus::NUMERICAL_ERROR: return "NUMERICAL_ERROR";
-    case SolveStatus::INVALID_INPUT: return "INVALID_INPUT";
-    case SolveStatus::UNKNOWN_OCP: return "UNKNOWN_OCP";
-    case SolveStatus::NOT_READY: return "NOT_READY";
-  }
-  return "UNKNOWN";
+/// The name of v in its enum's table, or nullptr when v is not a named value
+/// (e.g. an out-of-range number from the wire).
+template <class E>
+constexpr const char* enum_name(E v) {
+  for (const auto& e : enum_names(E{}))
+    if (e.value == v) return e.name;
+  return nullptr;
 }
 
-inline const char* to_string(OcpStatusCode c) {
-  switch (c) {
-    case OcpStatusCode::ACCEPTED: return "ACCEPTED";
-    case OcpStatusCode::REJECTED: return "REJECTED";
-    case OcpStatusCode::REMOVED: return "REMOVED";
-    case OcpStatusCode::FAILED: return "FAILED";
-  }
-  return "UNKNOWN";
-}
+/// True when v is one of the enum's named values.
+template <class E>
+constexpr bool is_named(E v) { return enum_name(v) != nullptr; }
 
-inline const char* to_string(IntegratorScheme s) {
-  switch (s) {
-    case IntegratorScheme::STANDARD: return "standard";
-    case IntegratorScheme::EXACT_LIFTED: return "exact";
-    case IntegratorScheme::INEXACT_REUSE: return "reuse";
-    case IntegratorScheme::SIMPLIFIED_NEWTON: return "simplified";
-    case IntegratorScheme::SINGLE_NEWTON: return "single";
-  }
-  return "unknown";
-}
+inline const char* to_string(SolveStatus s) { return is_named(s) ? enum_name(s) : "UNKNOWN"; }
+inline const char* to_string(OcpStatusCode c) { return is_named(c) ? enum_name(c) : "UNKNOWN"; }
+inline const char* to_string(IntegratorScheme s) { return is_named(s) ? enum_name(s) : "unknown"; }
 
 }  // namespace liftmpc

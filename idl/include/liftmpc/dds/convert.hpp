@@ -2,7 +2,9 @@
 // generated DDS types (liftmpc::msg, from idl/liftmpc.idl). The ONE place where
 // the wire format meets the library: the service and the client both use it.
 //
-// - Field by field, same names and order; enums travel as int32 values.
+// - Field by field, same names and order, driven by the field descriptions of
+//   liftmpc/types.hpp (idl/src/convert.cpp names no field); enums travel as
+//   int32 values.
 // - from_msg of a type with enum fields returns false (and "field: reason" in
 //   *error) when a value is outside the enum; the other fields are still copied
 //   (the enum field keeps the raw value cast to the enum type, so it never
@@ -42,11 +44,5 @@ void to_msg(const OcpDimensions& in, msg::OcpDimensions& out);
 void from_msg(const msg::OcpDimensions& in, OcpDimensions& out);
 void to_msg(const SolveStatistics& in, msg::SolveStatistics& out);
 void from_msg(const msg::SolveStatistics& in, SolveStatistics& out);
-
-/// True when v is a value of the enum (the ranges of types.hpp).
-bool valid_scheme(int32_t v);
-bool valid_mode(int32_t v);
-bool valid_solve_status(int32_t v);
-bool valid_ocp_status(int32_t v);
 
 }  // namespace liftmpc::dds
