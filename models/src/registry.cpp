@@ -4,6 +4,7 @@
 #include <cmath>
 #include <charconv>
 
+#include "liftmpc/model_adapter.hpp"
 #include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/models/mass_spring.hpp"

@@ -1,9 +1,9 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
 # subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format. Domain ids 60, 61, 67, 68, 69.
-# liftmpc-fit and liftmpc-bench join once their parsers are CLI11 (engineer arch);
-# until then their --version is checked by package_deb on the unpacked binaries.
+# liftmpc-bench joins once its parser is CLI11 (engineer arch); until then its
+# --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
-foreach(t liftmpc-service liftmpc-client)
+foreach(t liftmpc-service liftmpc-client liftmpc-fit)
   if(TARGET ${t})
     list(APPEND _cli_bins $<TARGET_FILE:${t}>)
   endif()

@@ -13,6 +13,7 @@
 #include "liftmpc/collocation.hpp"
 #include "liftmpc/integrator.hpp"
 #include "liftmpc/model.hpp"
+#include "liftmpc/model_adapter.hpp"
 #include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/registry.hpp"

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "alloc_counter.hpp"
+#include "liftmpc/model_adapter.hpp"
 #include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/models/pendulum.hpp"
