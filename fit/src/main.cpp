@@ -231,7 +231,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help / --version: 0; a usage error: the message, a --help hint and 2.
+    // --help / --version: 0; a usage error: the message, a --help hint and 2. An
+    // unknown option is named first (CLI11 would report a missing required one).
+    if (e.get_exit_code() != 0) {
+      const auto extra = app.remaining(true);
+      if (!extra.empty()) return fail(argv[1], "unknown option or argument '" + extra.front() + "' (see --help)");
+    }
     return app.exit(e) == 0 ? 0 : 2;
   }
   const std::string cmd = app.get_subcommands().front()->get_name();

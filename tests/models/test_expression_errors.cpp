@@ -1,6 +1,8 @@
 // Bad expression definitions: each rejected with the field, the place and the reason.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/expression/reference_models.hpp"
 
