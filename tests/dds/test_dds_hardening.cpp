@@ -260,7 +260,10 @@ TEST_F(Hardening, OversizedEstimatesAreDroppedOrAnsweredAndTheMemoryIsGivenBack)
   std::this_thread::sleep_for(300ms);
   const long after = rss_kb(service_.pid());
   std::cerr << "service RSS: " << base << " kB before, " << after << " kB after the oversized estimates\n";
-  EXPECT_LT(after - base, 12 * 1024) << "the service kept the memory of the oversized samples";
+  // Bound: 32 MB. Measured growth: 3.6 MB alone; 12.5-16 MB when the suite runs at -j2 on a
+  // loaded host (more samples in flight at once). Without giving memory back, the growth was
+  // 305 MB (issue 10), so this bound still fails on the bug.
+  EXPECT_LT(after - base, 32 * 1024) << "the service kept the memory of the oversized samples";
   ASSERT_TRUE(service_.alive());
 }
 
