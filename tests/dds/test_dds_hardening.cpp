@@ -362,16 +362,17 @@ TEST_F(Hardening, ErrorSolutionsCarryNoStaleTrajectory) {
 }
 
 TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
-  // One worker, no inline feedback, short queue wait: 6 long-horizon robots at
-  // 50 Hz need more than one worker can give.
+  // One worker, no inline feedback, short queue wait: 12 robots with N = 100 at 50 Hz
+  // need ~4x what one worker gives (preparation ~7 ms each on this machine kind); with
+  // 6 robots at N = 60 a quiet machine kept up and nothing was overloaded.
   start_service(16, {"--threads", "1", "--inline-limit-us", "0", "--max-wait-ms", "40", "--queue", "8"});
   TestClient c(16);
   ASSERT_TRUE(c.wait_service());
   ASSERT_TRUE(c.ping());
-  const int K = 6, samples = 50;
+  const int K = 12, samples = 50;
   for (int k = 0; k < K; ++k) {
     OcpDefinition d = robot("r" + std::to_string(k), 4);
-    d.N = 60;
+    d.N = 100;
     ASSERT_EQ(define(c, d).code, OcpStatusCode::ACCEPTED);
   }
   auto next = std::chrono::steady_clock::now();
