@@ -44,7 +44,7 @@ using namespace std::chrono_literals;
 // Removes /dev/shm/fastrtps_* and sem.fastrtps_* files that no live process
 // maps or holds open, restricted to (a) port segments of `domain` (ports
 // 7400 + 250 * domain .. + 249) and (b) participant segments created since
-// `since` and at least one second old. Used after a SIGKILL (Fast DDS cannot
+// `since` and at least five seconds older than the scan. Used after a SIGKILL (Fast DDS cannot
 // clean up for a killed process). Returns the number of files removed.
 // Mappings held by this process do not count: Fast DDS caches the segments of
 // remote (also dead) participants process-wide, and unlinking a name leaves
@@ -81,6 +81,11 @@ inline std::set<std::string> shm_files_in_use() {
 }
 
 inline int cleanup_shm(int domain, std::time_t since) {
+  // Only files older than the scan by a margin: scanning /proc takes seconds on a
+  // loaded machine, and a segment that another test's live process created
+  // meanwhile (not mapped yet when its maps were read) must not be unlinked
+  // (that made fresh shared-memory clients of parallel tests undiscoverable).
+  const std::time_t scan_start = std::time(nullptr);
   const std::set<std::string> used = shm_files_in_use();
   const int port_lo = 7400 + 250 * domain, port_hi = port_lo + 249;
   int removed = 0;
@@ -104,7 +109,8 @@ inline int cleanup_shm(int domain, std::time_t since) {
       std::string seg = core;
       if (seg.size() > 3 && seg.compare(seg.size() - 3, 3, "_el") == 0) seg.resize(seg.size() - 3);
       if (used.count(seg)) continue;  // lock file of a live segment
-      ours = stat(path.c_str(), &st) == 0 && st.st_mtime >= since && st.st_mtime + 1 <= now;
+      ours = stat(path.c_str(), &st) == 0 && st.st_mtime >= since && st.st_mtime + 5 <= scan_start &&
+             st.st_mtime + 1 <= now;
     }
     if (ours) victims.push_back(name);
   }
