@@ -11,6 +11,8 @@ packages=(
   gnuplot-nox
   dpkg-dev
   pybind11-dev python3-dev python3-numpy
+  openssl
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

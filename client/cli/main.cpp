@@ -1,6 +1,7 @@
 // liftmpc-client: command-line client of liftmpc-service.
 //
-//   liftmpc-client [--domain D] [--profile XML] [--transport both|shm|udp|profile] <command>
+//   liftmpc-client [--domain D] [--profile XML] [--participant-profile NAME]
+//                  [--transport both|shm|udp|profile] <command>
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
@@ -86,7 +87,11 @@ int main(int argc, char** argv) {
   std::string transport = "both";
   int timeout_ms = 5000;
   app.add_option("--domain", domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
+  std::string participant_profile;
   app.add_option("--profile", profile, "Fast DDS XML profile file (default: none)")->check(CLI::ExistingFile);
+  app.add_option("--participant-profile", participant_profile,
+                 "participant profile in --profile (default: the file's default one), e.g. liftmpc_client "
+                 "in profiles/secure.xml");
   app.add_option("--transport", transport,
                  "both (shm + UDP on 127.0.0.1), shm, udp (127.0.0.1) or profile (as the XML profile says)")
       ->check(CLI::IsMember({"both", "shm", "udp", "profile"}))
@@ -169,6 +174,7 @@ int main(int argc, char** argv) {
 
   lc::ClientOptions opts;
   opts.profile_file = profile;
+  opts.participant_profile = participant_profile;
   opts.transport = lc::parse_transport(transport);
   const auto timeout = lc::Milliseconds(timeout_ms);
   try {

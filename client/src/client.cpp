@@ -1,11 +1,25 @@
-// liftmpc::client implementation: one liftmpc::dds::Participant, writers for
-// definitions / removals / estimates, readers for statuses / solutions.
+// liftmpc::client implementation: one liftmpc::dds::Participant; the writers
+// (definitions, removals, estimates) and readers (statuses, solutions) are
+// created on first use, so a participant whose DDS Security permissions allow
+// only estimates and solutions can solve and subscribe.
+//
+// The first-sample window (docs/client.md): a writer's publication-matched
+// callback does not prove that the remote reader has matched the writer, nor
+// that the service's solution writer has matched this client's reader; an
+// estimate sent in that window may wait for a heartbeat (~3 s) or its answer
+// may never be sent to this client. Before the first estimate (and again after
+// a new service endpoint matched) the client therefore sends probe estimates for
+// its own reserved id "liftmpc/probe/<participant GUID prefix>" until one is
+// answered (any status: normally UNKNOWN_OCP). An answered probe proves both
+// paths; probes are resent with a growing interval (10 ms, doubling, at most
+// 200 ms) and are never delivered to subscriptions.
 //
 // Synchronization (see the thread-safety note of client.hpp):
 // - mu_ guards the pending solves, the status waiters, the sequence counters
 //   and the matched counts; cv_ signals status arrivals and matches.
 // - dispatch_mu_ (recursive) is held while subscription callbacks run, so that
 //   Subscription::cancel() can wait for a running callback, also from inside one.
+// - ep_mu creates the endpoints (once each, on first use).
 // - take_mu_ serializes taking samples of one reader (listener threads of
 //   different transports may call on_data_available concurrently).
 #include "liftmpc/client.hpp"
@@ -65,6 +79,10 @@ int64_t dds_now_ns() {
   return t.to_ns();
 }
 
+constexpr const char* kProbePrefix = "liftmpc/probe/";
+constexpr Milliseconds kProbeFirstInterval{10};
+constexpr Milliseconds kProbeMaxInterval{200};
+
 struct PendingSolve {
   std::promise<RtiSolution> promise;
   clock::time_point deadline;
@@ -109,6 +127,16 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   std::map<std::string, uint64_t> next_seq;  // next automatic sequence per OCP
   int matched_def = 0, matched_rem = 0, matched_est = 0, matched_status = 0, matched_sol = 0;
   bool stopping = false;
+  // Probe handshake (mu): the solve path is confirmed once a probe is answered;
+  // a newly matched service endpoint on the estimate / solution topic clears it.
+  std::string probe_id;
+  bool path_confirmed = false;
+  uint64_t probe_seq = 0;
+  clock::time_point next_probe_at{};
+  Milliseconds probe_interval{kProbeFirstInterval};
+  uint64_t probes_sent = 0;
+
+  std::mutex ep_mu;  // endpoint creation
 
   std::recursive_mutex dispatch_mu;
   std::mutex subs_mu;
@@ -144,10 +172,33 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
 
   std::string where() const { return part ? part->describe() : "domain " + std::to_string(domain); }
 
+  /// Why a service may be invisible although it runs: appended to "no service
+  /// matched" messages. Participants discover each other only over a transport
+  /// both have: `both` reaches `shm` and `udp`, but `shm` and `udp` never meet.
+  std::string unmatched_hint() const {
+    switch (options.transport) {
+      case Transport::SHM:
+        return "; this client uses shared memory only: a service started with --transport udp cannot be "
+               "discovered (use both on one side)";
+      case Transport::UDP:
+        return "; this client uses UDP only: a service started with --transport shm cannot be discovered "
+               "(use both on one side)";
+      case Transport::BOTH: return "";
+      case Transport::CONFIGURED: return "; check that the XML profile's transports match the service's";
+    }
+    return "";
+  }
+
   // --- matching -------------------------------------------------------------------
   // Endpoints are told apart by topic name: callbacks may arrive before
   // create_writer / create_reader have returned their pointers.
   static bool is_topic(const std::string& name, dds::TopicId t) { return name == dds::topic_name(t); }
+
+  void reset_probe() {  // mu held
+    path_confirmed = false;
+    probe_interval = kProbeFirstInterval;
+    next_probe_at = clock::time_point{};
+  }
 
   void on_publication_matched(fdds::DataWriter* w, const fdds::PublicationMatchedStatus& s) override {
     const std::string name = w->get_topic()->get_name();
@@ -155,7 +206,10 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       std::lock_guard<std::mutex> lk(mu);
       if (is_topic(name, dds::TopicId::DEFINITION)) matched_def = s.current_count;
       else if (is_topic(name, dds::TopicId::REMOVAL)) matched_rem = s.current_count;
-      else if (is_topic(name, dds::TopicId::ESTIMATE)) matched_est = s.current_count;
+      else if (is_topic(name, dds::TopicId::ESTIMATE)) {
+        matched_est = s.current_count;
+        if (s.current_count_change > 0) reset_probe();  // a new reader: confirm again
+      }
     }
     cv.notify_all();
   }
@@ -164,7 +218,10 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     {
       std::lock_guard<std::mutex> lk(mu);
       if (is_topic(name, dds::TopicId::STATUS)) matched_status = s.current_count;
-      else if (is_topic(name, dds::TopicId::SOLUTION)) matched_sol = s.current_count;
+      else if (is_topic(name, dds::TopicId::SOLUTION)) {
+        matched_sol = s.current_count;
+        if (s.current_count_change > 0) reset_probe();
+      }
     }
     cv.notify_all();
   }
@@ -192,6 +249,17 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       if (!dds::from_msg(sol_msg, sol, &err)) {
         // An out-of-range status from a foreign writer: deliver it with the reason.
         if (sol.message.empty()) sol.message = err;
+      }
+      if (is_probe_id(sol.ocp_id)) {
+        // Probe answers (this client's or another's) are never dispatched.
+        if (sol.ocp_id == probe_id) {
+          {
+            std::lock_guard<std::mutex> lk(mu);
+            path_confirmed = true;
+          }
+          cv.notify_all();
+        }
+        continue;
       }
       {
         std::lock_guard<std::mutex> lk(mu);
@@ -250,22 +318,60 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     }
   }
 
+  // --- endpoints (created on first use) ---------------------------------------------
+  static bool is_probe_id(const std::string& id) { return id.rfind(kProbePrefix, 0) == 0; }
+
+  /// The writer / reader of topic t, created on first use. Throws Error naming the
+  /// topic when Fast DDS refuses (e.g. DDS Security permissions do not allow it).
+  fdds::DataWriter* writer(dds::TopicId t) {
+    std::lock_guard<std::mutex> g(ep_mu);
+    fdds::DataWriter** slot = t == dds::TopicId::DEFINITION ? &def_w : t == dds::TopicId::REMOVAL ? &rem_w : &est_w;
+    if (*slot == nullptr) {
+      std::string err;
+      *slot = part->create_writer(t, this, fdds::StatusMask::publication_matched(), &err);
+      if (*slot == nullptr) throw Error(std::string("cannot create the DDS writer on ") + dds::topic_name(t) + ": " +
+                                        err + "; with DDS Security, the permissions must allow publishing it (" +
+                                        where() + ")");
+    }
+    return *slot;
+  }
+  fdds::DataReader* reader(dds::TopicId t) {
+    std::lock_guard<std::mutex> g(ep_mu);
+    fdds::DataReader** slot = t == dds::TopicId::STATUS ? &status_r : &sol_r;
+    if (*slot == nullptr) {
+      std::string err;
+      const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched();
+      *slot = part->create_reader(t, this, mask, &err);
+      if (*slot == nullptr) throw Error(std::string("cannot create the DDS reader on ") + dds::topic_name(t) + ": " +
+                                        err + "; with DDS Security, the permissions must allow subscribing to it (" +
+                                        where() + ")");
+    }
+    return *slot;
+  }
+  fdds::DataWriter* existing_def_writer() {
+    std::lock_guard<std::mutex> g(ep_mu);
+    return def_w;
+  }
+
   // --- requests -------------------------------------------------------------------
-  OcpStatus request_status(const char* verb, const std::string& ocp_id, fdds::DataWriter* w, void* sample,
+  template <class Msg>
+  OcpStatus request_status(const char* verb, const std::string& ocp_id, dds::TopicId topic, const Msg& sample,
                            std::vector<OcpStatusCode> codes, bool need_match, Milliseconds timeout) {
     const auto deadline = clock::now() + timeout;
+    fdds::DataWriter* w = writer(topic);
+    reader(dds::TopicId::STATUS);  // before the write: the answer must find a reader
     StatusWaiter waiter;
     waiter.ocp_id = ocp_id;
     waiter.codes = std::move(codes);
     std::unique_lock<std::mutex> lk(mu);
     if (need_match && !wait_until(lk, deadline, [&] { return matched_rem > 0; }))
       throw TimeoutError(std::string(verb) + " '" + ocp_id + "': no liftmpc-service matched within " +
-                         std::to_string(timeout.count()) + " ms (" + where() + ")");
+                         std::to_string(timeout.count()) + " ms (" + where() + unmatched_hint() + ")");
     waiter.after_ns = dds_now_ns();
     status_waiters.push_back(&waiter);
     lk.unlock();
     bool written;
-    if (w == def_w) {
+    if (topic == dds::TopicId::DEFINITION) {
       std::lock_guard<std::mutex> g(def_mu);
       written = part->write(w, sample);
     } else {
@@ -277,14 +383,41 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     if (!written) throw Error(std::string(verb) + " '" + ocp_id + "': the DDS write failed (" + where() + ")");
     if (!ok) {
       if (stopping) throw Error(std::string(verb) + " '" + ocp_id + "': the client is shutting down");
-      const bool service = matched_def > 0 && matched_status > 0;
+      const bool service = (topic == dds::TopicId::DEFINITION ? matched_def : matched_rem) > 0 && matched_status > 0;
       throw TimeoutError(std::string(verb) + " '" + ocp_id + "': no status within " +
                          std::to_string(timeout.count()) + " ms (" +
                          (service ? "a liftmpc-service is matched but did not answer"
                                   : "no liftmpc-service matched") +
-                         "; " + where() + ")");
+                         "; " + where() + (service ? std::string() : unmatched_hint()) + ")");
     }
     return waiter.status;
+  }
+
+  /// Waits (lk held) until the solve path is matched and confirmed by an answered
+  /// probe, sending probes as needed. False on timeout / shutdown. Several callers
+  /// may wait at once: they share the probe schedule (next_probe_at).
+  bool confirm_solve_path(std::unique_lock<std::mutex>& lk, clock::time_point deadline) {
+    if (!wait_until(lk, deadline, [&] { return matched_est > 0 && matched_sol > 0; })) return false;
+    while (!path_confirmed) {
+      if (stopping) return false;
+      const auto now = clock::now();
+      if (now >= deadline) return false;
+      if (now >= next_probe_at) {
+        msg::StateEstimate probe;
+        probe.ocp_id(probe_id);
+        probe.sequence(++probe_seq);
+        probe.stamp_ns(dds_now_ns());
+        next_probe_at = now + probe_interval;
+        probe_interval = std::min(probe_interval * 2, kProbeMaxInterval);
+        ++probes_sent;
+        lk.unlock();
+        (void)part->write(est_w, probe);  // a failed write is retried at the next interval
+        lk.lock();
+        continue;
+      }
+      cv.wait_until(lk, std::min(deadline, next_probe_at));
+    }
+    return true;
   }
 
   /// Registers the pending solve and writes the estimate. The returned future
@@ -297,13 +430,28 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       local.set_exception(std::make_exception_ptr(Error("solve: ocp_id: must not be empty")));
       return fut;
     }
+    if (is_probe_id(est.ocp_id)) {
+      local.set_exception(std::make_exception_ptr(
+          Error(what + ": ocp_id: ids starting with '" + std::string(kProbePrefix) + "' are reserved")));
+      return fut;
+    }
+    try {
+      writer(dds::TopicId::ESTIMATE);
+      reader(dds::TopicId::SOLUTION);
+    } catch (...) {
+      local.set_exception(std::current_exception());
+      return fut;
+    }
     msg::StateEstimate m;
     dds::to_msg(est, m);
     std::unique_lock<std::mutex> lk(mu);
-    if (!wait_until(lk, deadline, [&] { return matched_est > 0 && matched_sol > 0; })) {
-      local.set_exception(std::make_exception_ptr(
-          TimeoutError(what + ": no liftmpc-service matched within " + std::to_string(timeout.count()) +
-                       " ms (" + where() + ")")));
+    if (!confirm_solve_path(lk, deadline)) {
+      const bool matched = matched_est > 0 && matched_sol > 0;
+      local.set_exception(std::make_exception_ptr(TimeoutError(
+          what + (matched ? ": a liftmpc-service is matched but answered none of " + std::to_string(probes_sent) +
+                                " probe estimates within "
+                          : ": no liftmpc-service matched within ") +
+          std::to_string(timeout.count()) + " ms (" + where() + (matched ? std::string() : unmatched_hint()) + ")")));
       return fut;
     }
     const auto key = std::make_pair(est.ocp_id, est.sequence);
@@ -320,7 +468,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     nx = std::max(nx, est.sequence + 1);
     lk.unlock();
     cv.notify_all();  // the reaper may need an earlier wake-up
-    if (!part->write(est_w, &m)) {
+    if (!part->write(est_w, m)) {
       std::lock_guard<std::mutex> g(mu);
       auto it = pending.find(key);
       if (it != pending.end()) {
@@ -396,25 +544,19 @@ Client::Client(int domain_id, ClientOptions options) : impl_(std::make_shared<Im
   po.transport = to_dds(options.transport);
   po.profile_file = options.profile_file;
   po.name = options.participant_name;
+  po.participant_profile = options.participant_profile;
   std::string err;
   d.part = dds::Participant::create(po, &err);
   if (!d.part)
     throw Error("cannot create the DDS participant (domain " + std::to_string(domain_id) + ", transport " +
                 to_string(options.transport) + ", profile " +
                 (options.profile_file.empty() ? std::string("none") : options.profile_file) + "): " + err);
-  const auto pub_mask = fdds::StatusMask::publication_matched();
-  const auto sub_mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched();
-  auto check = [&](auto* e, const char* topic) {
-    if (!e) throw Error(std::string("cannot create the DDS endpoint on ") + topic + ": " + err);
-    return e;
-  };
-  // The pointers are written here, before any method that reads them can run
-  // (listeners identify endpoints by topic name, not by these pointers).
-  d.def_w = check(d.part->create_writer(dds::TopicId::DEFINITION, &d, pub_mask, &err), "liftmpc/ocp/definition");
-  d.rem_w = check(d.part->create_writer(dds::TopicId::REMOVAL, &d, pub_mask, &err), "liftmpc/ocp/removal");
-  d.est_w = check(d.part->create_writer(dds::TopicId::ESTIMATE, &d, pub_mask, &err), "liftmpc/estimate");
-  d.status_r = check(d.part->create_reader(dds::TopicId::STATUS, &d, sub_mask, &err), "liftmpc/ocp/status");
-  d.sol_r = check(d.part->create_reader(dds::TopicId::SOLUTION, &d, sub_mask, &err), "liftmpc/solution");
+  const auto& prefix = d.part->participant()->guid().guidPrefix;
+  std::ostringstream pid;
+  pid << kProbePrefix << std::hex;
+  for (auto byte : prefix.value) pid << (static_cast<unsigned>(byte) >> 4) << (static_cast<unsigned>(byte) & 15u);
+  d.probe_id = pid.str();
+  // Endpoints are created on first use (Impl::writer / Impl::reader).
   d.reaper = std::thread([&d] { d.reap(); });
 }
 
@@ -427,9 +569,22 @@ int Client::domain_id() const { return impl_->domain; }
 bool Client::wait_for_service(Milliseconds timeout) {
   Impl& d = *impl_;
   std::unique_lock<std::mutex> lk(d.mu);
-  return d.wait_until(lk, clock::now() + timeout, [&] {
-    return d.matched_def > 0 && d.matched_rem > 0 && d.matched_est > 0 && d.matched_status > 0 &&
-           d.matched_sol > 0;
+  const auto deadline = clock::now() + timeout;
+  lk.unlock();
+  d.writer(dds::TopicId::ESTIMATE);
+  d.reader(dds::TopicId::SOLUTION);
+  bool has_def, has_rem, has_status;
+  {
+    std::lock_guard<std::mutex> g(d.ep_mu);
+    has_def = d.def_w != nullptr;
+    has_rem = d.rem_w != nullptr;
+    has_status = d.status_r != nullptr;
+  }
+  lk.lock();
+  if (!d.confirm_solve_path(lk, deadline)) return false;
+  // The control endpoints this client has created (define / remove) matched too.
+  return d.wait_until(lk, deadline, [&] {
+    return (!has_def || d.matched_def > 0) && (!has_rem || d.matched_rem > 0) && (!has_status || d.matched_status > 0);
   });
 }
 
@@ -437,7 +592,7 @@ OcpStatus Client::define(const OcpDefinition& def, Milliseconds timeout) {
   if (def.id.empty()) throw Error("define: id: must not be empty");
   msg::OcpDefinition m;
   dds::to_msg(def, m);
-  return impl_->request_status("define", def.id, impl_->def_w, &m,
+  return impl_->request_status("define", def.id, dds::TopicId::DEFINITION, m,
                                {OcpStatusCode::ACCEPTED, OcpStatusCode::REJECTED, OcpStatusCode::FAILED},
                                /*need_match=*/false, timeout);
 }
@@ -446,17 +601,18 @@ OcpStatus Client::remove(const std::string& ocp_id, Milliseconds timeout) {
   if (ocp_id.empty()) throw Error("remove: ocp_id: must not be empty");
   msg::OcpRemoval m;
   dds::to_removal_msg(ocp_id, m);
-  OcpStatus st = impl_->request_status("remove", ocp_id, impl_->rem_w, &m,
+  OcpStatus st = impl_->request_status("remove", ocp_id, dds::TopicId::REMOVAL, m,
                                        {OcpStatusCode::REMOVED, OcpStatusCode::REJECTED, OcpStatusCode::FAILED},
                                        /*need_match=*/true, timeout);
-  if (st.code == OcpStatusCode::REMOVED) {
+  fdds::DataWriter* def_w = impl_->existing_def_writer();
+  if (st.code == OcpStatusCode::REMOVED && def_w != nullptr) {
     // Drop this client's definition of the id from the (transient-local) writer
     // history, so that a service started later does not define it again.
     // Unregistering (not disposing) does not make a running service remove anything.
     msg::OcpDefinition key;
     key.id(ocp_id);
     std::lock_guard<std::mutex> g(impl_->def_mu);
-    (void)impl_->def_w->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    (void)def_w->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
   }
   return st;
 }
@@ -500,6 +656,7 @@ std::future<RtiSolution> Client::solve_async(const StateEstimate& est, Milliseco
 
 Subscription Client::subscribe(const std::string& ocp_id, SolutionCallback cb) {
   if (!cb) throw Error("subscribe: the callback is empty");
+  impl_->reader(dds::TopicId::SOLUTION);
   auto e = std::make_shared<SubEntry>();
   e->ocp_id = ocp_id;
   e->cb = std::move(cb);

@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -9,6 +10,7 @@
 
 #include <filesystem>
 #include <tinyxml2.h>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <set>
@@ -26,6 +28,7 @@ namespace {
 
 constexpr int kMaxDomainId = 232;  // Fast DDS: higher ids overflow the port formula
 constexpr uint32_t kInitialPeersRange = 16;  // participants per host reachable via the initial peer
+const eprosima::fastrtps::Duration_t kAnnouncementPeriod(0, 250000000);  // 250 ms
 
 bool is_state_topic(TopicId t) { return t == TopicId::DEFINITION || t == TopicId::STATUS; }
 
@@ -44,6 +47,14 @@ void fill_common(Qos& q, TopicId t, int depth) {
   // not preallocate the default 100 samples.
   q.resource_limits().allocated_samples = is_state_topic(t) || t == TopicId::REMOVAL ? 1 : 2 * d;
   q.data_sharing().off();  // unbounded types: no zero-copy anyway; say so explicitly
+}
+
+// The factory's default participant QoS before any liftmpc profile file was
+// loaded: taken once, at the first Participant::create (before its file is
+// loaded), then only read.
+const fdds::DomainParticipantQos& initial_default_participant_qos() {
+  static const fdds::DomainParticipantQos q = fdds::DomainParticipantFactory::get_instance()->get_default_participant_qos();
+  return q;
 }
 
 // Fast DDS keeps XML profiles in one process-wide manager and refuses to load
@@ -87,6 +98,36 @@ std::string default_participant_profile(const std::string& file) {
     return {};
   };
   return walk(doc.FirstChildElement());
+}
+
+// Replaces each ${NAME} in `value` by the environment variable NAME. False (and
+// *why) for an unset variable or an unterminated "${".
+bool expand_env(std::string& value, std::string* why) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < value.size()) {
+    const std::size_t open = value.find("${", i);
+    if (open == std::string::npos) {
+      out.append(value, i, std::string::npos);
+      break;
+    }
+    const std::size_t close = value.find('}', open + 2);
+    if (close == std::string::npos) {
+      *why = "unterminated '${' in '" + value + "'";
+      return false;
+    }
+    out.append(value, i, open - i);
+    const std::string name = value.substr(open + 2, close - open - 2);
+    const char* v = name.empty() ? nullptr : std::getenv(name.c_str());
+    if (v == nullptr) {
+      *why = "environment variable " + (name.empty() ? std::string("(empty name)") : name) + " is not set";
+      return false;
+    }
+    out += v;
+    i = close + 1;
+  }
+  value = std::move(out);
+  return true;
 }
 
 }  // namespace
@@ -168,6 +209,7 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   std::unique_ptr<Participant> p(new Participant());
   p->options_ = options;
 
+  (void)initial_default_participant_qos();  // snapshot before this participant's file is loaded
   if (!options.profile_file.empty()) {
     std::string why;
     if (!load_profile_file_once(options.profile_file, &why)) return fail("profile_file: " + why);
@@ -176,9 +218,14 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
     return fail("participant_profile: '" + options.participant_profile + "' given without a profile_file");
   }
 
-  // Base QoS: the named profile, else the (XML) default. Never copy
-  // PARTICIPANT_QOS_DEFAULT: that would ignore the XML default profile.
-  fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  // Base QoS: the named profile, else the file's default one, else the process's
+  // default participant QoS as it was before liftmpc loaded any profile file (it
+  // includes a FASTRTPS_DEFAULT_PROFILES_FILE default profile). Loading a file
+  // whose participant profile is marked default changes the factory's default
+  // for every later participant of the process: taken as is, a participant
+  // without a profile file, created after a DDS Security profile was loaded,
+  // would silently authenticate with that file's identity.
+  fdds::DomainParticipantQos qos = initial_default_participant_qos();
   std::string profile = options.participant_profile;
   if (profile.empty() && !options.profile_file.empty()) profile = default_participant_profile(options.profile_file);
   if (!profile.empty() && !ok(factory->get_participant_qos_from_profile(profile, qos))) {
@@ -186,9 +233,22 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
                 "'");
   }
   p->participant_profile_ = profile;
+  // ${NAME} in property values (e.g. the DDS Security file URIs of
+  // profiles/secure.xml) come from the environment.
+  for (auto& prop : qos.properties().properties()) {
+    std::string why;
+    if (!expand_env(prop.value(), &why)) {
+      return fail("participant_profile: property " + prop.name() + " of profile '" + profile + "': " + why);
+    }
+  }
+  for (const auto& prop : qos.properties().properties())
+    if (prop.name() == "dds.sec.auth.plugin" && !prop.value().empty()) p->secure_ = true;
   qos.name(options.name);
 
   if (options.transport != Transport::CONFIGURED) {
+    // Announce every 250 ms (Fast DDS: 3 s): when the answer to a new participant's
+    // first announcement is lost, discovery waits for the next periodic one.
+    qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = kAnnouncementPeriod;
     auto& tr = qos.transport();
     tr.use_builtin_transports = false;
     tr.user_transports.clear();
@@ -201,6 +261,25 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
     builtin.metatrafficUnicastLocatorList.clear();
     qos.wire_protocol().default_unicast_locator_list.clear();
     qos.wire_protocol().default_multicast_locator_list.clear();
+    if (shm && udp) {
+      // Mixed transports: announce (and listen for announcements) on shared memory
+      // too, so that a BOTH participant discovers SHM-only ones (and they it) as well
+      // as UDP-only ones. The SHM locators are the SHM transport's own defaults (they
+      // carry the host id); the SHM "multicast" locator is a shared-memory port, not
+      // a network multicast group. An SHM-only and a UDP-only participant share no
+      // transport and cannot discover each other (docs/dds.md).
+      const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> t(
+          SharedMemTransportDescriptor().create_transport());
+      eprosima::fastrtps::rtps::LocatorList_t mc, uc;
+      const uint32_t mc_port = qos.wire_protocol().port.getMulticastPort(static_cast<uint32_t>(options.domain_id));
+      if (t && t->getDefaultMetatrafficMulticastLocators(mc, mc_port) && t->getDefaultMetatrafficUnicastLocators(uc, 0)) {
+        for (const auto& l : mc) {
+          builtin.metatrafficMulticastLocatorList.push_back(l);
+          builtin.initialPeersList.push_back(l);
+        }
+        for (const auto& l : uc) builtin.metatrafficUnicastLocatorList.push_back(l);
+      }
+    }
     if (udp) {
       auto d = std::make_shared<UDPv4TransportDescriptor>();
       d->interfaceWhiteList = {"127.0.0.1"};
@@ -222,7 +301,11 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   p->participant_ = factory->create_participant(options.domain_id, qos);
   if (p->participant_ == nullptr) {
     return fail("participant: Fast DDS could not create a participant on domain " +
-                std::to_string(options.domain_id) + " with transport " + to_string(options.transport));
+                std::to_string(options.domain_id) + " with transport " + to_string(options.transport) +
+                (p->secure_ ? std::string(" and DDS Security (profile '") + profile +
+                                  "'): check its certificate, key, governance and permissions files (Fast DDS "
+                                  "printed the reason above; docs/security.md)"
+                            : std::string()));
   }
   for (TopicId t : kAllTopics) {
     fdds::TypeSupport type = make_safe_type(t, options.service_limits);
@@ -295,24 +378,28 @@ void Participant::delete_reader(fdds::DataReader* r) {
   subscriber_->delete_datareader(r);
 }
 
-bool Participant::write(fdds::DataWriter* writer, void* sample) {
-  const fdds::Topic* t = writer->get_topic();
-  for (int i = 0; i < kTopicCount; ++i) {
-    if (topics_[i] == t) {
-      std::lock_guard<std::mutex> lock(write_mutex_[i]);
-      // DataWriter::write(void*) returns bool in Fast DDS 2.9 (not ReturnCode_t:
-      // wrapping it in ok() turned true into RETCODE_ERROR).
-      return writer->write(sample);
-    }
-  }
-  return writer->write(sample);
+bool Participant::write_on(TopicId t, fdds::DataWriter* writer, const void* sample) {
+  const int i = static_cast<int>(t);
+  if (writer == nullptr || writer->get_topic() != topics_[i]) return false;
+  std::lock_guard<std::mutex> lock(write_mutex_[i]);
+  // DataWriter::write(void*) returns bool in Fast DDS 2.9 (not ReturnCode_t:
+  // wrapping it in ok() turned true into RETCODE_ERROR). It does not modify the
+  // sample (the parameter is non-const in 2.9 only).
+  return writer->write(const_cast<void*>(sample));
 }
+
+bool Participant::write(fdds::DataWriter* w, const msg::OcpDefinition& s) { return write_on(TopicId::DEFINITION, w, &s); }
+bool Participant::write(fdds::DataWriter* w, const msg::OcpStatus& s) { return write_on(TopicId::STATUS, w, &s); }
+bool Participant::write(fdds::DataWriter* w, const msg::OcpRemoval& s) { return write_on(TopicId::REMOVAL, w, &s); }
+bool Participant::write(fdds::DataWriter* w, const msg::StateEstimate& s) { return write_on(TopicId::ESTIMATE, w, &s); }
+bool Participant::write(fdds::DataWriter* w, const msg::RtiSolution& s) { return write_on(TopicId::SOLUTION, w, &s); }
 
 std::string Participant::describe() const {
   std::string s = "domain " + std::to_string(options_.domain_id) + ", transport " + to_string(options_.transport);
   s += options_.transport == Transport::CONFIGURED ? " (as configured)" : " (loopback only)";
   s += ", profile " + (options_.profile_file.empty() ? std::string("none") : options_.profile_file);
   if (!participant_profile_.empty()) s += " (participant profile " + participant_profile_ + ")";
+  if (secure_) s += ", DDS Security on";
   return s;
 }
 

@@ -27,3 +27,14 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND T
   # The test starts these binaries: build them with it.
   add_dependencies(test_client liftmpc-service liftmpc-client)
 endif()
+
+# Fresh processes, mixed transports, endpoints on first use (domains 30..36).
+if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND TARGET liftmpc_json)
+  liftmpc_add_test(test_client_fresh SOURCES test_client_fresh.cpp
+    LIBS liftmpc_client liftmpc_dds liftmpc_json liftmpc_ocp)
+  target_compile_definitions(test_client_fresh PRIVATE
+    LIFTMPC_SERVICE_PATH="$<TARGET_FILE:liftmpc-service>"
+    LIFTMPC_CLIENT_PATH="$<TARGET_FILE:liftmpc-client>"
+    LIFTMPC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  add_dependencies(test_client_fresh liftmpc-service liftmpc-client)
+endif()

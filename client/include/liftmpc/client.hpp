@@ -1,7 +1,11 @@
 // liftmpc::client: the consumer API of liftmpc-service.
 //
 // A Client owns one Fast DDS participant (loopback-only transports by default,
-// see ClientOptions) with a writer and a reader on each liftmpc topic. It hides
+// see ClientOptions). Its endpoints are created on first use: define() needs the
+// definition writer and status reader, remove() the removal writer and status
+// reader, solve()/solve_async() the estimate writer and solution reader,
+// subscribe() the solution reader (so a participant whose DDS Security
+// permissions allow only estimates and solutions can solve). It hides
 // every DDS type: its interface uses only the plain structs of
 // liftmpc/types.hpp, and it has no solver dependency.
 //
@@ -18,6 +22,12 @@
 // client has seen for that OCP; solve(StateEstimate) sends the caller's
 // sequence as is. Two clients driving the same OCP must use distinct
 // sequence numbers (the service answers every estimate on one topic).
+//
+// First estimate: before it (and after a new service endpoint matched) the
+// client confirms the path in both directions with probe estimates for its
+// reserved id "liftmpc/probe/<GUID prefix>" (answered UNKNOWN_OCP, never
+// delivered to subscriptions): a fresh client's first solve is always answered.
+// Ids starting with "liftmpc/probe/" are reserved.
 //
 // Errors: timeouts throw TimeoutError (a liftmpc::client::Error, itself a
 // std::runtime_error) with a message that says what was waited for, how long,
@@ -70,6 +80,9 @@ struct ClientOptions {
   std::string profile_file;
   /// Transport choice (ignored for the parts an XML profile sets explicitly).
   Transport transport = Transport::BOTH;
+  /// Participant profile in profile_file to use; empty = the file's default one
+  /// (e.g. "liftmpc_estimator" of profiles/secure.xml, docs/security.md).
+  std::string participant_profile;
   /// Participant name, visible to DDS tools.
   std::string participant_name = "liftmpc-client";
 };
@@ -126,8 +139,11 @@ class Client {
 
   int domain_id() const;
 
-  /// Waits until a service's endpoints are matched on every topic
-  /// (definitions, estimates, solutions, statuses). False on timeout.
+  /// Waits until a service answers on the solve path (estimate writer and
+  /// solution reader matched in both directions: a probe estimate was answered)
+  /// and the control endpoints this client has already used (define / remove)
+  /// are matched. Creates the estimate writer and solution reader if needed.
+  /// False on timeout.
   bool wait_for_service(Milliseconds timeout = kDefaultTimeout);
 
   /// Publishes the definition and waits for the service's status for def.id

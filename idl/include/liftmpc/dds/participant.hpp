@@ -56,6 +56,14 @@
 
 #include "liftmpc/dds/participant_options.hpp"
 
+namespace liftmpc::msg {
+class OcpDefinition;
+class OcpStatus;
+class OcpRemoval;
+class StateEstimate;
+class RtiSolution;
+}  // namespace liftmpc::msg
+
 namespace liftmpc::dds {
 
 /// True when a Fast DDS return code is RETCODE_OK (avoids C++20's ambiguous
@@ -122,10 +130,24 @@ class Participant {
   void delete_reader(eprosima::fastdds::dds::DataReader* r);
 
   /// writer->write(sample) serialized per topic (see the thread-safety note).
-  /// `sample` is a liftmpc::msg type matching the writer's topic. True on RETCODE_OK.
-  bool write(eprosima::fastdds::dds::DataWriter* writer, void* sample);
+  /// Typed: the writer must belong to this participant and be on the sample's
+  /// topic; false (nothing written) when it is not, when writer is null, or
+  /// when Fast DDS refuses the write.
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::OcpDefinition& sample);
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::OcpStatus& sample);
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::OcpRemoval& sample);
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::StateEstimate& sample);
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::RtiSolution& sample);
+  /// The same through a pointer (null = false), so `write(w, &m)` reads as before.
+  template <class Msg>
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const Msg* sample) {
+    return sample != nullptr && write(writer, *sample);
+  }
 
-  /// "domain 7, transport both (loopback), profile none".
+  /// True when the participant QoS enables DDS Security (an authentication plugin).
+  bool secure() const { return secure_; }
+
+  /// "domain 7, transport both (loopback), profile none" (+ ", DDS Security on").
   std::string describe() const;
 
  private:
@@ -133,11 +155,13 @@ class Participant {
   ParticipantOptions options_;
   std::string participant_profile_;  // the XML participant profile used ("" = none)
   bool xml_loaded_ = false;
+  bool secure_ = false;  // the participant QoS names an authentication plugin (DDS Security)
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::array<eprosima::fastdds::dds::Topic*, kTopicCount> topics_{};
   std::array<std::mutex, kTopicCount> write_mutex_;
+  bool write_on(TopicId t, eprosima::fastdds::dds::DataWriter* writer, const void* sample);
 };
 
 }  // namespace liftmpc::dds

@@ -1,0 +1,21 @@
+# DDS Security: profiles/secure.xml with a test PKI from scripts/make_test_pki.sh
+# (openssl), against a real liftmpc-service. Domain ids 40..45.
+if(NOT TARGET liftmpc_client OR NOT TARGET liftmpc-service OR NOT TARGET liftmpc_ocp)
+  return()
+endif()
+find_program(LIFTMPC_OPENSSL openssl)
+if(NOT LIFTMPC_OPENSSL)
+  if(DEFINED ENV{CI})
+    message(FATAL_ERROR "tests/security: openssl not found (scripts/setup.sh installs it)")
+  endif()
+  message(WARNING "tests/security: openssl not found; the DDS Security tests are skipped")
+  return()
+endif()
+liftmpc_add_test(test_security SOURCES test_security.cpp LIBS liftmpc_client liftmpc_dds liftmpc_ocp)
+target_include_directories(test_security PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+target_compile_definitions(test_security PRIVATE
+  LIFTMPC_SERVICE_PATH="$<TARGET_FILE:liftmpc-service>"
+  LIFTMPC_PROFILES_DIR="${PROJECT_SOURCE_DIR}/profiles"
+  LIFTMPC_MAKE_PKI="${PROJECT_SOURCE_DIR}/scripts/make_test_pki.sh"
+  LIFTMPC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+add_dependencies(test_security liftmpc-service)

@@ -1,0 +1,273 @@
+// DDS Security (profiles/secure.xml + scripts/make_test_pki.sh) against a real
+// liftmpc-service process: authenticated clients define and solve; a participant
+// permitted only estimates and solutions solves and subscribes through the client
+// library but cannot define; an unauthenticated participant (no security, or a
+// certificate from another CA) discovers no endpoint, defines nothing, gets no
+// answer to its estimates and reads no solution. Domain ids 40..45.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <set>
+#include <string>
+#include <thread>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+#include "liftmpc/client.hpp"
+#include "liftmpc/dds/convert.hpp"
+#include "liftmpc/dds/participant.hpp"
+#include "liftmpc/msg/liftmpc.h"
+#include "liftmpc/problems.hpp"
+#include "process.hpp"
+
+namespace lc = liftmpc::client;
+namespace fs = std::filesystem;
+namespace fdds = eprosima::fastdds::dds;
+using liftmpc::OcpStatusCode;
+using liftmpc::SolveStatus;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kProfile = std::string(LIFTMPC_PROFILES_DIR) + "/secure.xml";
+
+std::string test_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  fs::path d = fs::path(LIFTMPC_TEST_TMP) / (std::string(info->test_suite_name()) + "." + info->name());
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+/// A test PKI in dir/pki made by scripts/make_test_pki.sh; LIFTMPC_PKI_DIR points at
+/// it (this process and the service it starts).
+std::string make_pki(const std::string& dir, const std::string& name = "pki") {
+  const std::string pki = dir + "/" + name;
+  const std::string cmd = std::string(LIFTMPC_MAKE_PKI) + " " + pki + " 40 45 > " + dir + "/" + name + ".log 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << liftmpc::test::read_file(dir + "/" + name + ".log");
+  return pki;
+}
+
+struct SecureService {
+  SecureService(int domain, const std::string& dir)
+      : log(dir + "/service.log"),
+        proc({LIFTMPC_SERVICE_PATH, "--domain", std::to_string(domain), "--transport", "udp", "--stats-period", "0",
+              "--profile", kProfile, "--participant-profile", "liftmpc_service"},
+             log) {}
+  ~SecureService() {
+    const int rc = proc.stop();
+    EXPECT_EQ(rc, 0) << "liftmpc-service did not stop cleanly; log:\n" << liftmpc::test::read_file(log);
+  }
+  std::string log;
+  liftmpc::test::Process proc;
+};
+
+lc::ClientOptions secure(const std::string& participant_profile) {
+  lc::ClientOptions o;
+  o.transport = lc::Transport::UDP;
+  o.profile_file = kProfile;
+  o.participant_profile = participant_profile;
+  return o;
+}
+
+liftmpc::OcpDefinition delta_robot(const std::string& id) {
+  auto def = liftmpc::problems::delta_robot(liftmpc::IntegratorScheme::SINGLE_NEWTON, 4, 1);
+  def.id = id;
+  return def;
+}
+
+/// Records what a raw participant sees: the names of discovered participants, the
+/// owners (GUID prefixes) of discovered endpoints, and the solutions it reads.
+struct Spy : fdds::DomainParticipantListener {
+  std::mutex mu;
+  std::map<std::string, std::string> name_of;  // GUID prefix -> participant name
+  std::set<std::string> endpoint_owners;       // GUID prefixes
+  std::atomic<int> solutions{0};
+  static std::string prefix(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+    std::ostringstream s;
+    s << p;
+    return s.str();
+  }
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lk(mu);
+    name_of[prefix(info.info.m_guid.guidPrefix)] = info.info.m_participantName.to_string();
+  }
+  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lk(mu);
+    endpoint_owners.insert(prefix(info.info.guid().guidPrefix));
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    std::lock_guard<std::mutex> lk(mu);
+    endpoint_owners.insert(prefix(info.info.guid().guidPrefix));
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    liftmpc::msg::RtiSolution m;
+    fdds::SampleInfo info;
+    while (liftmpc::dds::ok(r->take_next_sample(&m, &info)))
+      if (info.valid_data) ++solutions;
+  }
+  std::string dump() {
+    std::lock_guard<std::mutex> lk(mu);
+    std::ostringstream o;
+    for (const auto& [p, n] : name_of) o << "participant " << p << " '" << n << "'; ";
+    for (const auto& p : endpoint_owners) o << "endpoints of " << p << "; ";
+    return o.str();
+  }
+  /// Names of the other participants whose endpoints were discovered ("?" = unknown).
+  std::set<std::string> endpoint_owner_names(const std::string& own) {
+    std::lock_guard<std::mutex> lk(mu);
+    std::set<std::string> out;
+    for (const auto& p : endpoint_owners)
+      if (p != own) out.insert(name_of.count(p) ? name_of[p] : "?");
+    return out;
+  }
+};
+
+}  // namespace
+
+TEST(SecureProfile, PkiScriptMakesSignedDocumentsAndIdentities) {
+  const std::string dir = test_dir();
+  const std::string pki = make_pki(dir);
+  for (const char* f : {"ca.pem", "service.pem", "service.key", "client.pem", "client.key", "estimator.pem",
+                        "estimator.key", "governance.p7s", "permissions.p7s"})
+    EXPECT_TRUE(fs::exists(pki + "/" + f)) << f;
+  // The signatures verify against the CA, the certificates chain to it.
+  for (const char* doc : {"governance", "permissions"}) {
+    const std::string cmd = "openssl smime -verify -in " + pki + "/" + doc + ".p7s -CAfile " + pki +
+                            "/ca.pem -out /dev/null 2>/dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << doc;
+  }
+  for (const char* who : {"service", "client", "estimator"}) {
+    const std::string cmd = "openssl verify -CAfile " + pki + "/ca.pem " + pki + "/" + who + ".pem >/dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << who;
+  }
+}
+
+TEST(SecureProfile, MissingPkiVariableIsNamed) {
+  unsetenv("LIFTMPC_PKI_DIR");
+  try {
+    lc::Client c(40, secure("liftmpc_client"));
+    FAIL() << "a secure client without LIFTMPC_PKI_DIR was created";
+  } catch (const lc::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("LIFTMPC_PKI_DIR is not set"), std::string::npos) << m;
+  }
+}
+
+// Authenticated client: define, solve; the estimator identity: solve and subscribe
+// through the client library, define refused by the permissions.
+TEST(SecureProfile, AuthenticatedClientsAndEstimateOnlyIdentity) {
+  const std::string dir = test_dir();
+  const std::string pki = make_pki(dir);
+  setenv("LIFTMPC_PKI_DIR", pki.c_str(), 1);
+  SecureService svc(41, dir);
+
+  lc::Client client(41, secure("liftmpc_client"));
+  const auto st = client.define(delta_robot("robot"), 60s);
+  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message << "\n" << liftmpc::test::read_file(svc.log);
+  const auto sol = client.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 30s);
+  EXPECT_EQ(sol.status, SolveStatus::SUCCESS) << sol.message;
+  EXPECT_EQ(sol.u0.size(), 3u);
+
+  lc::Client estimator(41, secure("liftmpc_estimator"));
+  std::atomic<int> seen{0};
+  auto sub = estimator.subscribe("robot", [&](const liftmpc::RtiSolution&) { ++seen; });
+  liftmpc::StateEstimate est;
+  est.ocp_id = "robot";
+  est.sequence = 1000;
+  est.x0 = liftmpc::problems::delta_robot_equilibrium_state();
+  const auto es = estimator.solve(est, 30s);
+  EXPECT_EQ(es.status, SolveStatus::SUCCESS) << es.message;
+  EXPECT_EQ(es.sequence, 1000u);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (seen.load() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  EXPECT_GT(seen.load(), 0) << "the estimator's subscription saw no solution";
+
+  // Not permitted: the definition writer cannot be created; the error names the topic.
+  try {
+    estimator.define(delta_robot("intruder"), 5s);
+    ADD_FAILURE() << "the estimator identity defined an OCP";
+  } catch (const lc::TimeoutError& e) {
+    ADD_FAILURE() << "expected a permission error, got a timeout: " << e.what();
+  } catch (const lc::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("liftmpc/ocp/definition"), std::string::npos) << m;
+    EXPECT_NE(m.find("permissions"), std::string::npos) << m;
+  }
+  EXPECT_THROW(estimator.remove("robot", 5s), lc::Error);
+  // The OCP is untouched: the client still solves it.
+  EXPECT_EQ(client.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 30s).status,
+            SolveStatus::SUCCESS);
+}
+
+// Unauthenticated participants: one without DDS Security at all, one with a valid
+// certificate from another CA. Neither discovers the service's endpoints, defines,
+// gets an answer or reads the solutions the authenticated client receives.
+TEST(SecureProfile, UnauthenticatedParticipantsAreShutOut) {
+  const std::string dir = test_dir();
+  const std::string pki = make_pki(dir);
+  const std::string other = make_pki(dir, "other-ca");
+  setenv("LIFTMPC_PKI_DIR", pki.c_str(), 1);
+  SecureService svc(42, dir);
+  lc::Client client(42, secure("liftmpc_client"));
+  ASSERT_EQ(client.define(delta_robot("robot"), 60s).code, OcpStatusCode::ACCEPTED)
+      << liftmpc::test::read_file(svc.log);
+
+  // A raw participant without security, reading solutions and counting what it discovers.
+  Spy spy;
+  liftmpc::dds::ParticipantOptions po;
+  po.domain_id = 42;
+  po.transport = liftmpc::dds::Transport::UDP;
+  po.name = "eavesdropper";
+  std::string err;
+  auto raw = liftmpc::dds::Participant::create(po, &err);
+  ASSERT_TRUE(raw) << err;
+  raw->participant()->set_listener(&spy, fdds::StatusMask::none());
+  auto* sol_r = raw->create_reader(liftmpc::dds::TopicId::SOLUTION, &spy);
+  ASSERT_NE(sol_r, nullptr);
+
+  // The plain client library without security: every request times out, unanswered.
+  lc::ClientOptions plain;
+  plain.transport = lc::Transport::UDP;
+  plain.participant_name = "intruder";
+  lc::Client intruder(42, plain);
+  EXPECT_THROW(intruder.define(delta_robot("robot"), 2s), lc::TimeoutError);
+  EXPECT_THROW(intruder.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 2s), lc::TimeoutError);
+  EXPECT_THROW(intruder.remove("robot", 2s), lc::TimeoutError);
+
+  // A certificate from another CA (with a grant signed by that CA): not authenticated.
+  setenv("LIFTMPC_PKI_DIR", other.c_str(), 1);
+  {
+    lc::Client foreign(42, secure("liftmpc_client"));
+    EXPECT_THROW(foreign.define(delta_robot("robot"), 2s), lc::TimeoutError);
+    EXPECT_THROW(foreign.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 2s), lc::TimeoutError);
+  }
+  setenv("LIFTMPC_PKI_DIR", pki.c_str(), 1);
+
+  // Meanwhile the authenticated client is served, and its OCP is still the delta robot.
+  for (int i = 0; i < 10; ++i) {
+    const auto sol = client.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 30s);
+    ASSERT_EQ(sol.status, SolveStatus::SUCCESS) << sol.message;
+    EXPECT_EQ(sol.u0.size(), 3u);
+  }
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(spy.solutions.load(), 0) << "an unauthenticated reader received solutions";
+  // The eavesdropper sees that the secure participants exist (their SPDP announcement
+  // is in clear, as the DDS Security specification has it) but discovers the endpoints
+  // of the unsecured intruder at most, never the service's or the authenticated
+  // clients' (their endpoint discovery is protected).
+  const std::string own = Spy::prefix(raw->participant()->guid().guidPrefix);
+  for (const auto& name : spy.endpoint_owner_names(own))
+    EXPECT_EQ(name, "intruder") << "the eavesdropper discovered endpoints of a secure participant: "
+                                << spy.dump();
+  const std::string log = liftmpc::test::read_file(svc.log);
+  EXPECT_EQ(log.find("accepted ocp 'robot'"), log.rfind("accepted ocp 'robot'")) << "redefined by an intruder:\n"
+                                                                                  << log;
+  raw->participant()->set_listener(nullptr);
+}
