@@ -247,8 +247,9 @@ int main(int argc, char** argv) {
       // seconds), then --seconds of watching.
       bool matched = false;
       const auto wait_end = std::chrono::steady_clock::now() + timeout;
-      while (!matched && !g_stop.load() && std::chrono::steady_clock::now() < wait_end)
-        matched = c.wait_for_service(lc::Milliseconds(100));
+      // service_matched(): the solution reader matched (watch sends nothing, creates no writer).
+      while (!(matched = c.service_matched()) && !g_stop.load() && std::chrono::steady_clock::now() < wait_end)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
       if (!matched && !g_stop.load())
         std::cerr << "[watch] warning: no liftmpc-service matched on domain " << domain << " (transport "
                   << transport << ") within " << timeout_ms
@@ -263,7 +264,7 @@ int main(int argc, char** argv) {
       sub.cancel();
       const int n = received.load();
       std::cerr << "[watch] " << n << " solutions in " << elapsed() << " s" << std::endl;
-      if (n == 0 && !matched && !c.wait_for_service(lc::Milliseconds(0))) return 1;  // warned above
+      if (n == 0 && !matched && !c.service_matched()) return 1;  // warned above
       if (n == 0) {
         std::cerr << "[watch] warning: no solution"
                   << (ocp_id.empty() ? std::string(" of any OCP") : " for OCP '" + ocp_id + "'")

@@ -588,6 +588,28 @@ bool Client::wait_for_service(Milliseconds timeout) {
   });
 }
 
+bool Client::service_matched() const {
+  Impl& d = *impl_;
+  bool has[5];
+  {
+    std::lock_guard<std::mutex> g(d.ep_mu);
+    has[0] = d.def_w != nullptr;
+    has[1] = d.rem_w != nullptr;
+    has[2] = d.est_w != nullptr;
+    has[3] = d.status_r != nullptr;
+    has[4] = d.sol_r != nullptr;
+  }
+  std::lock_guard<std::mutex> lk(d.mu);
+  const int matched[5] = {d.matched_def, d.matched_rem, d.matched_est, d.matched_status, d.matched_sol};
+  bool any = false;
+  for (int i = 0; i < 5; ++i) {
+    if (!has[i]) continue;
+    any = true;
+    if (matched[i] == 0) return false;
+  }
+  return any;
+}
+
 OcpStatus Client::define(const OcpDefinition& def, Milliseconds timeout) {
   if (def.id.empty()) throw Error("define: id: must not be empty");
   msg::OcpDefinition m;

@@ -1,3 +1,7 @@
+# The ownership rule of the service, without DDS (service/src/ownership.cpp).
+liftmpc_add_test(test_ownership SOURCES test_ownership.cpp ${PROJECT_SOURCE_DIR}/service/src/ownership.cpp)
+target_include_directories(test_ownership PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
+
 # DDS Security: profiles/secure.xml with a test PKI from scripts/make_test_pki.sh
 # (openssl), against a real liftmpc-service. Domain ids 40..45.
 if(NOT TARGET liftmpc_client OR NOT TARGET liftmpc-service OR NOT TARGET liftmpc_ocp)

@@ -146,6 +146,11 @@ class Client {
   /// False on timeout.
   bool wait_for_service(Milliseconds timeout = kDefaultTimeout);
 
+  /// Non-blocking: true when this client has created at least one endpoint and a
+  /// service's endpoint is matched on each of them. Sends nothing and creates
+  /// nothing (unlike wait_for_service).
+  bool service_matched() const;
+
   /// Publishes the definition and waits for the service's status for def.id
   /// published after it: ACCEPTED (with the dimensions) or REJECTED / FAILED
   /// (with the message). Throws TimeoutError when none arrives in time.
