@@ -30,8 +30,12 @@ endif()
 
 # Fresh processes, mixed transports, endpoints on first use (domains 30..36).
 if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND TARGET liftmpc_json)
-  liftmpc_add_test(test_client_fresh SOURCES test_client_fresh.cpp
-    LIBS liftmpc_client liftmpc_dds liftmpc_json liftmpc_ocp)
+  # RUN_SERIAL: the 50-process test saturates both cores with two busy loops on
+  # purpose; nothing else runs meanwhile (it would make timing-based tests flaky).
+  add_executable(test_client_fresh test_client_fresh.cpp)
+  target_link_libraries(test_client_fresh PRIVATE liftmpc_client liftmpc_dds liftmpc_json liftmpc_ocp
+    GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_client_fresh DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   target_compile_definitions(test_client_fresh PRIVATE
     LIFTMPC_SERVICE_PATH="$<TARGET_FILE:liftmpc-service>"
     LIFTMPC_CLIENT_PATH="$<TARGET_FILE:liftmpc-client>"
