@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libceres-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev nlohmann-json3-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev
   gnuplot-nox
   dpkg-dev
   pybind11-dev python3-dev python3-numpy

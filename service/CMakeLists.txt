@@ -16,7 +16,9 @@ target_include_directories(liftmpc_service_core INTERFACE ${CMAKE_CURRENT_SOURCE
 target_link_libraries(liftmpc_service_core PUBLIC liftmpc_dds liftmpc_solver Threads::Threads)
 
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(liftmpc-service src/main.cpp)
+find_package(spdlog CONFIG REQUIRED)  # Debian: libspdlog-dev (scripts/setup.sh)
+add_executable(liftmpc-service src/main.cpp src/logging.cpp)
 # --definitions DIR: JSON files, the service's validation, a client that defines them.
-target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11 liftmpc_client liftmpc_json liftmpc_ocp)
+target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11 spdlog::spdlog liftmpc_client liftmpc_json
+                      liftmpc_ocp)
 install(TARGETS liftmpc-service RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -5,7 +5,8 @@
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
 //
-// Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr. Statistics lines every
+// Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr through spdlog, each with
+// an ISO 8601 UTC timestamp and a level (--log-level; logging.hpp). Statistics lines every
 // --stats-period seconds when something changed (an OCP's samples or errors, the set
 // of OCPs), and at once on SIGUSR1.
 // --definitions DIR: every DIR/*.json (sorted by name) is read and validated before
@@ -27,12 +28,14 @@
 #include <map>
 #include <malloc.h>
 #include <pthread.h>
+#include <sstream>
 
 #include "liftmpc/client.hpp"
 #include "liftmpc/json.hpp"
 #include "liftmpc/ocp_validate.hpp"
 #include "liftmpc/service/service.hpp"
 #include "liftmpc/version.hpp"
+#include "logging.hpp"
 
 namespace {
 
@@ -139,12 +142,37 @@ int main(int argc, char** argv) {
                  "total estimated solver memory of all OCPs in MB; definitions beyond it are REJECTED "
                  "(default: half of the machine's or cgroup's memory; 0 = unlimited)")
       ->check(CLI::Range(-1.0, 1e9));
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level,
+                 std::string("least severe level logged: ") + liftmpc::service::kLogLevelNames +
+                     " (info: definitions, removals, statistics; debug: also the options and Fast DDS warnings "
+                     "and infos)")
+      ->check([](const std::string& v) {
+        spdlog::level::level_enum l;
+        return liftmpc::service::parse_log_level(v, &l)
+                   ? std::string()
+                   : "unknown level '" + v + "' (expected " + liftmpc::service::kLogLevelNames + ")";
+      });
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);  // prints --help / --version, or the error and a hint
     return rc == 0 ? 0 : 2;      // usage errors: exit code 2 (CLI11's own codes vary)
   }
+  spdlog::level::level_enum level = spdlog::level::info;
+  liftmpc::service::parse_log_level(log_level, &level);
+  const std::shared_ptr<spdlog::logger> log = liftmpc::service::make_logger("liftmpc-service", level);
+  liftmpc::service::install_fastdds_consumer(log);
+  opts.log = [log](const std::string& line) { liftmpc::service::log_line(*log, line); };
+  // Shuts Fast DDS's log thread down on every return below.
+  struct FastDdsLogStop {
+    ~FastDdsLogStop() { liftmpc::service::shutdown_fastdds_log(); }
+  } fastdds_log_stop;
+  log->debug("options: domain {}, transport {}, profile '{}', threads {}, queue {}, depth {}, inline limit {} us, "
+             "max wait {} ms, memory budget {} MB (-1: default), worker nice {}, stats period {} s, definitions '{}'",
+             opts.participant.domain_id, transport, opts.participant.profile_file, opts.threads, opts.queue_capacity,
+             opts.participant.history_depth, opts.inline_feedback_limit_us, opts.max_wait_ms, budget_mb,
+             opts.worker_nice, stats_period, definitions_dir);
   if (budget_mb >= 0) opts.memory_budget_bytes = budget_mb * 1048576.0;
   // Large blocks (an oversized sample, a removed OCP's solver) always come from
   // their own mappings and go back to the kernel when freed (glibc would
@@ -167,14 +195,12 @@ int main(int argc, char** argv) {
     std::vector<std::string> errors;
     startup = load_definitions(definitions_dir, &errors);
     if (!errors.empty()) {
-      for (const std::string& e : errors) std::cerr << "[liftmpc-service] error: " << e << "\n";
-      std::cerr << "[liftmpc-service] error: --definitions " << definitions_dir << ": " << errors.size()
-                << " error(s); nothing started" << std::endl;
+      for (const std::string& e : errors) log->error("{}", e);
+      log->error("--definitions {}: {} error(s); nothing started", definitions_dir, errors.size());
       return 2;
     }
     if (startup.empty())
-      std::cerr << "[liftmpc-service] warning: --definitions " << definitions_dir << ": no *.json files"
-                << std::endl;
+      log->warn("--definitions {}: no *.json files", definitions_dir);
   }
 
   std::string error;
@@ -185,7 +211,7 @@ int main(int argc, char** argv) {
     error = e.what();
   }
   if (!service) {
-    std::cerr << "[liftmpc-service] error: " << error << std::endl;
+    log->error("{}", error);
     return 1;
   }
   // Startup definitions go through the definition topic like any client's; the
@@ -201,23 +227,24 @@ int main(int argc, char** argv) {
       definer = std::make_unique<liftmpc::client::Client>(opts.participant.domain_id, co);
       for (const StartupDefinition& sd : startup) {
         const liftmpc::OcpStatus st = definer->define(sd.def, std::chrono::seconds(30));
-        std::cerr << "[liftmpc-service] definitions: " << sd.file << ": ocp '" << sd.def.id << "' "
-                  << liftmpc::to_string(st.code) << (st.message.empty() ? "" : ": " + st.message) << std::endl;
+        log->log(st.code == liftmpc::OcpStatusCode::ACCEPTED ? spdlog::level::info : spdlog::level::err,
+                 "definitions: {}: ocp '{}' {}{}", sd.file, sd.def.id, liftmpc::to_string(st.code),
+                 st.message.empty() ? "" : ": " + st.message);
         failed = failed || st.code != liftmpc::OcpStatusCode::ACCEPTED;
       }
     } catch (const std::exception& e) {
-      std::cerr << "[liftmpc-service] error: --definitions: " << e.what() << std::endl;
+      log->error("--definitions: {}", e.what());
       failed = true;
     }
     if (failed) {
-      std::cerr << "[liftmpc-service] error: a startup definition was not accepted; stopping" << std::endl;
+      log->error("a startup definition was not accepted; stopping");
       service.reset();
       definer.reset();
       return 1;
     }
   }
-  std::cerr << "[liftmpc-service] ready: " << service->describe()
-            << (startup.empty() ? "" : ", " + std::to_string(startup.size()) + " startup definition(s)") << std::endl;
+  log->info("ready: {}{}", service->describe(),
+            startup.empty() ? "" : ", " + std::to_string(startup.size()) + " startup definition(s)");
 
   std::vector<liftmpc::service::OcpStatistics> previous;
   auto last_report = std::chrono::steady_clock::now();  // the time `previous` describes
@@ -229,7 +256,7 @@ int main(int argc, char** argv) {
     siginfo_t info;
     const int sig = sigtimedwait(&stop_signals, &info, &timeout);
     if (sig == SIGINT || sig == SIGTERM) {
-      std::cerr << "[liftmpc-service] " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ": shutting down" << std::endl;
+      log->info("{}: shutting down", sig == SIGINT ? "SIGINT" : "SIGTERM");
       break;
     }
     const bool requested = sig == SIGUSR1;
@@ -239,8 +266,10 @@ int main(int argc, char** argv) {
         if (requested || statistics_changed(now, previous)) {
           const auto t = std::chrono::steady_clock::now();
           const double interval_s = std::chrono::duration<double>(t - last_report).count();
-          std::cerr << service->statistics_report(&previous, interval_s) << (requested ? " (SIGUSR1)" : "")
-                    << std::endl;
+          // One log line per report line (each with its timestamp and level).
+          std::istringstream report(service->statistics_report(&previous, interval_s) +
+                                    (requested ? " (SIGUSR1)" : ""));
+          for (std::string line; std::getline(report, line);) log->info("{}", line);
           previous = std::move(now);
           last_report = t;
         }
@@ -250,6 +279,6 @@ int main(int argc, char** argv) {
   }
   service.reset();
   definer.reset();
-  std::cerr << "[liftmpc-service] stopped" << std::endl;
+  log->info("stopped");
   return 0;
 }

@@ -70,7 +70,7 @@ log="$tmp/empty.log"
 "$service" --domain "$domain" --transport udp --stats-period 0 --definitions "$tmp/empty" >"$log" 2>&1 &
 pid=$!
 wait_ready $pid "$log" || fail "service with an empty --definitions folder not ready"
-grep -q "warning: --definitions .*: no \*.json files" "$log" || fail "no warning for an empty folder"
+grep -q "warning \[liftmpc-service\] --definitions .*: no \*.json files" "$log" || fail "no warning for an empty folder"
 kill -INT $pid 2>/dev/null
 wait $pid || fail "service (empty folder) exit code $?"
 exit $fails

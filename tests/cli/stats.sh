@@ -16,7 +16,7 @@ trap 'kill -INT $pid 2>/dev/null; wait $pid 2>/dev/null' EXIT
 for _ in $(seq 1 300); do grep -q ready "$log" && break; sleep 0.1; done
 grep -q ready "$log" || { cat "$log"; echo "FAIL: not ready" >&2; exit 1; }
 sleep 1.5
-n=$(grep -c "^stats:" "$log")
+n=$(grep -c "\] stats:" "$log")
 [ "$n" -eq 0 ] || fail "an idle service printed $n statistics lines"
 c=("$client" --domain "$domain" --transport udp)
 "${c[@]}" define "$examples/chain4.json" >/dev/null || fail "define"
@@ -24,16 +24,16 @@ x0=$(/usr/bin/python3 -c "import json,sys; print(','.join(repr(v) for v in json.
 "${c[@]}" solve --ocp chain4 --x0 "$x0" >/dev/null || fail "solve 1"
 "${c[@]}" solve --ocp chain4 --x0 "$x0" >/dev/null || fail "solve 2"
 sleep 1.5
-n=$(grep -c "^stats:" "$log")
+n=$(grep -c "\] stats:" "$log")
 [ "$n" -ge 1 ] || fail "no statistics after the solves"
 grep -q "stats ocp 'chain4' (chain): samples 2 " "$log" || fail "the report does not count 2 samples"
 before=$n
 sleep 1.5
-n=$(grep -c "^stats:" "$log")
+n=$(grep -c "\] stats:" "$log")
 [ "$n" -eq "$before" ] || fail "unchanged statistics were printed again ($before -> $n lines)"
 kill -USR1 $pid
 sleep 0.5
-grep -q "^stats: .*(SIGUSR1)" "$log" || fail "SIGUSR1 printed no statistics"
+grep -q "\] stats: .*(SIGUSR1)" "$log" || fail "SIGUSR1 printed no statistics"
 kill -INT $pid
 wait $pid; rc=$?
 trap - EXIT
