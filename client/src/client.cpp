@@ -614,9 +614,22 @@ OcpStatus Client::define(const OcpDefinition& def, Milliseconds timeout) {
   if (def.id.empty()) throw Error("define: id: must not be empty");
   msg::OcpDefinition m;
   dds::to_msg(def, m);
-  return impl_->request_status("define", def.id, dds::TopicId::DEFINITION, m,
-                               {OcpStatusCode::ACCEPTED, OcpStatusCode::REJECTED, OcpStatusCode::FAILED},
-                               /*need_match=*/false, timeout);
+  OcpStatus st = impl_->request_status("define", def.id, dds::TopicId::DEFINITION, m,
+                                       {OcpStatusCode::ACCEPTED, OcpStatusCode::REJECTED, OcpStatusCode::FAILED},
+                                       /*need_match=*/false, timeout);
+  if (st.code == OcpStatusCode::REJECTED && st.message.find("' belongs to participant ") != std::string::npos) {
+    // The id is another participant's OCP (docs/security.md, "Ownership"): drop
+    // this definition from the transient-local writer history, so that a
+    // restarted service does not receive it (and, arriving first, give this
+    // client the owner's id). Unregistering does not dispose (the definition
+    // writer's QoS), so the owner's OCP is not touched.
+    fdds::DataWriter* def_w = impl_->existing_def_writer();
+    if (def_w != nullptr) {
+      std::lock_guard<std::mutex> g(impl_->def_mu);
+      (void)def_w->unregister_instance(&m, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    }
+  }
+  return st;
 }
 
 OcpStatus Client::remove(const std::string& ocp_id, Milliseconds timeout) {

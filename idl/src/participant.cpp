@@ -178,6 +178,9 @@ fdds::DataWriterQos default_writer_qos(TopicId t, int history_depth) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   fill_common(q, t, history_depth);
   q.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;  // send from write(): lowest latency
+  // A client unregisters a definition it no longer wants replayed (after its
+  // removal, or after an ownership rejection): that must not dispose (= remove) it.
+  if (t == TopicId::DEFINITION) q.writer_data_lifecycle().autodispose_unregistered_instances = false;
   return q;
 }
 

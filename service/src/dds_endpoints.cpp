@@ -2,9 +2,14 @@
 
 #include <chrono>
 #include <exception>
+#include <array>
 #include <iostream>
+#include <iterator>
+#include <map>
 
 #include <malloc.h>
+
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/dds/participant.hpp"
@@ -33,6 +38,18 @@ std::size_t held_bytes(const msg::StateEstimate& m) {
 }
 std::size_t held_bytes(const StateEstimate& e) {
   return e.ocp_id.capacity() + bytes_of(e.x0) + bytes_of(e.yref) + bytes_of(e.yref_N) + bytes_of(e.parameters);
+}
+
+// The participant that wrote a sample: the GUID prefix of its writer.
+ParticipantId writer_participant(const fdds::SampleInfo& info) {
+  ParticipantId p{};
+  const eprosima::fastrtps::rtps::GUID_t& g = info.sample_identity.writer_guid();
+  if (g != eprosima::fastrtps::rtps::GUID_t::unknown()) {
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = g.guidPrefix.value[i];
+  } else {
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = info.publication_handle.value[i];
+  }
+  return p;
 }
 
 }  // namespace
@@ -71,6 +88,25 @@ struct DdsEndpoints::Impl {
   Listener definition_listener{this, &Impl::on_definitions};
   Listener removal_listener{this, &Impl::on_removals};
 
+  // Remote participants leaving (ownership: their OCPs become ownerless).
+  struct ParticipantListener : fdds::DomainParticipantListener {
+    Impl* s;
+    explicit ParticipantListener(Impl* i) : s(i) {}
+    void on_participant_discovery(fdds::DomainParticipant*,
+                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+      using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+      if (info.status != S::REMOVED_PARTICIPANT && info.status != S::DROPPED_PARTICIPANT) return;
+      try {
+        ParticipantId p{};
+        for (std::size_t i = 0; i < p.size(); ++i) p[i] = info.info.m_guid.guidPrefix.value[i];
+        s->inbox->on_participant_gone(p);
+      } catch (...) {
+        s->log("error: participant listener: exception");
+      }
+    }
+  };
+  ParticipantListener participant_listener{this};
+
   void log(const std::string& line) {
     try {
       if (inbox) {
@@ -81,6 +117,35 @@ struct DdsEndpoints::Impl {
       std::cerr << "[liftmpc-service] " << line << std::endl;
     } catch (...) {
     }
+  }
+
+  // Definition instance handle -> id, for disposals: Fast DDS 2.9's
+  // DataReader::get_key_value is unsupported (RETCODE_UNSUPPORTED) and an
+  // invalid (disposed) sample carries no key. Entries are forgotten when the id
+  // is removed (removal or disposal accepted).
+  using HandleKey = std::array<uint8_t, 16>;
+  std::mutex instances_m;
+  std::map<HandleKey, std::string> instance_ids;
+  static HandleKey handle_key(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
+    HandleKey k{};
+    for (std::size_t i = 0; i < k.size(); ++i) k[i] = h.value[i];
+    return k;
+  }
+  void remember_instance(const eprosima::fastrtps::rtps::InstanceHandle_t& h, const std::string& id) {
+    std::lock_guard<std::mutex> l(instances_m);
+    instance_ids[handle_key(h)] = id;
+  }
+  bool instance_id(const eprosima::fastrtps::rtps::InstanceHandle_t& h, std::string* id) {
+    std::lock_guard<std::mutex> l(instances_m);
+    auto it = instance_ids.find(handle_key(h));
+    if (it == instance_ids.end()) return false;
+    *id = it->second;
+    return true;
+  }
+  void forget_instance(const std::string& id) {
+    std::lock_guard<std::mutex> l(instances_m);
+    for (auto it = instance_ids.begin(); it != instance_ids.end();)
+      it = it->second == id ? instance_ids.erase(it) : std::next(it);
   }
 
   // Service readers: payload buffers of exactly the topic's maximum sample
@@ -130,10 +195,13 @@ struct DdsEndpoints::Impl {
           auto def = std::make_shared<OcpDefinition>();
           std::string wire_errors;
           if (dds::from_msg(m, *def, &wire_errors)) wire_errors.clear();
-          inbox->on_definition(std::move(def), std::move(wire_errors));
+          remember_instance(info.instance_handle, m.id());
+          inbox->on_definition(std::move(def), std::move(wire_errors), writer_participant(info));
         } else if (info.instance_state == fdds::NOT_ALIVE_DISPOSED_INSTANCE_STATE) {
-          msg::OcpDefinition key;
-          if (dds::ok(r->get_key_value(&key, info.instance_handle))) inbox->on_removal(key.id(), "definition disposed");
+          std::string id;
+          if (instance_id(info.instance_handle, &id) &&
+              inbox->on_removal(id, "definition disposed", writer_participant(info)))
+            forget_instance(id);
         }
       }
     } catch (const std::exception& ex) {
@@ -149,7 +217,8 @@ struct DdsEndpoints::Impl {
       msg::OcpRemoval m;
       fdds::SampleInfo info;
       while (dds::ok(r->take_next_sample(&m, &info))) {
-        if (info.valid_data) inbox->on_removal(m.ocp_id(), "removal requested");
+        if (info.valid_data && inbox->on_removal(m.ocp_id(), "removal requested", writer_participant(info)))
+          forget_instance(m.ocp_id());
       }
     } catch (const std::exception& ex) {
       log(std::string("error: removal listener: ") + ex.what());
@@ -184,6 +253,7 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
 
 bool DdsEndpoints::start(std::string* error) {
   Impl& m = *impl_;
+  m.participant->participant()->set_listener(&m.participant_listener, fdds::StatusMask::none());
   m.estimate_reader = m.make_reader(TopicId::ESTIMATE, &m.estimate_listener, error);
   m.removal_reader = m.make_reader(TopicId::REMOVAL, &m.removal_listener, error);
   m.definition_reader = m.make_reader(TopicId::DEFINITION, &m.definition_listener, error);
@@ -194,6 +264,7 @@ void DdsEndpoints::stop() {
   if (!impl_->participant) return;
   for (auto* r : {impl_->estimate_reader, impl_->definition_reader, impl_->removal_reader})
     if (r) r->set_listener(nullptr);
+  impl_->participant->participant()->set_listener(nullptr);
 }
 
 void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, const std::string& message,

@@ -23,17 +23,25 @@
 #include "liftmpc/dds/participant_options.hpp"
 #include "liftmpc/types.hpp"
 #include "ocp_runner.hpp"
+#include "ownership.hpp"
 
 namespace liftmpc::service {
 
 /// What the endpoints deliver to the service core (called from DDS threads).
+/// `from` is the participant that wrote the sample: the GUID prefix of its
+/// writer (SampleInfo::sample_identity, else publication_handle).
 class Inbox {
  public:
   virtual ~Inbox() = default;
   /// A definition sample; `wire_errors` is non-empty when the wire values could
   /// not be represented (e.g. an unknown enum value): reject with it.
-  virtual void on_definition(std::shared_ptr<OcpDefinition> def, std::string wire_errors) = 0;
-  virtual void on_removal(const std::string& id, const char* why) = 0;
+  virtual void on_definition(std::shared_ptr<OcpDefinition> def, std::string wire_errors,
+                             const ParticipantId& from) = 0;
+  /// A removal request or a disposal of the definition instance. True when the
+  /// id is removed (false: refused, e.g. by ownership).
+  virtual bool on_removal(const std::string& id, const char* why, const ParticipantId& from) = 0;
+  /// A remote participant left discovery (clean shutdown, or its lease expired).
+  virtual void on_participant_gone(const ParticipantId& who) = 0;
   /// An estimate (valid for the duration of the call); `arrival_us` on the
   /// steady clock.
   virtual void on_estimate(const StateEstimate& est, double arrival_us) = 0;

@@ -32,7 +32,7 @@ OwnershipDecision OwnershipTable::check_define(const std::string& id, const Part
   return refuse("definition", id, it->second, who);
 }
 
-OwnershipDecision OwnershipTable::accepted(const std::string& id, const ParticipantId& who) {
+OwnershipDecision OwnershipTable::claim(const std::string& id, const ParticipantId& who) {
   std::lock_guard<std::mutex> l(mu_);
   auto [it, inserted] = owner_.emplace(id, who);
   if (inserted || it->second == who) return {};

@@ -1,7 +1,9 @@
 // liftmpc::service::OwnershipTable: which participant owns which OCP id.
 //
 // Rule (docs/security.md, "Ownership"): an OCP belongs to the participant whose
-// definition of the id was accepted while the id had no owner. A definition or a
+// definition of the id arrived first while the id had no owner (the service
+// claims the id for it on arrival, before the set-up; a definition that ends
+// REJECTED while no OCP of the id runs frees the id again). A definition or a
 // removal (or a disposal of the definition instance) of an owned id from another
 // participant is REJECTED with a status naming both participants. The owner
 // itself may redefine and remove; a removal frees the id.
@@ -16,7 +18,7 @@
 //
 // When the owner goes away (its participant leaves discovery: clean shutdown or
 // lease expiry) its OCPs keep running, answering every estimate, but they become
-// ownerless: the next accepted definition of the id, from any participant, makes
+// ownerless: the next definition of the id, from any participant, makes
 // its writer the owner. A restarted client process (a new GUID) can so take its
 // OCPs back, and a restarted service re-learns each owner from the first
 // (TRANSIENT_LOCAL) definition it receives.
@@ -48,14 +50,14 @@ struct OwnershipDecision {
 class OwnershipTable {
  public:
   /// May `who` define `id`? Allowed when the id has no owner or `who` owns it.
-  /// Checks only: ownership is taken by accepted().
+  /// Checks only: ownership is taken by claim().
   OwnershipDecision check_define(const std::string& id, const ParticipantId& who) const;
 
-  /// The definition of `id` from `who` was accepted and is being installed:
-  /// `who` becomes the owner when the id has none. Refused (nothing changes)
-  /// when another participant took the id meanwhile (two first definitions
-  /// racing: the first accepted wins).
-  OwnershipDecision accepted(const std::string& id, const ParticipantId& who);
+  /// A definition of `id` from `who` arrived: allowed when the id has no owner
+  /// (`who` becomes the owner) or `who` owns it; refused (nothing changes) when
+  /// another participant owns it (two first definitions racing: the first
+  /// claim wins).
+  OwnershipDecision claim(const std::string& id, const ParticipantId& who);
 
   /// May `who` remove `id` (removal request or disposal)? Allowed when the id
   /// has no owner or `who` owns it.

@@ -14,6 +14,7 @@
 #include "memory_budget.hpp"
 #include "ocp_runner.hpp"
 #include "ocp_table.hpp"
+#include "ownership.hpp"
 #include "statistics.hpp"
 #include "worker_pool.hpp"
 
@@ -49,6 +50,12 @@ struct Service::Impl : Inbox {
   std::mutex log_m;
   std::shared_ptr<MemoryBudget> budget;
   OcpTable<OcpRunner> table;
+  // Ownership (docs/security.md): who owns which id. own_m makes each ownership
+  // decision atomic with the table operation it guards (claim + begin_setup,
+  // a final rejection + forget, check + remove + forget); taken before the
+  // table's locks.
+  std::mutex own_m;
+  OwnershipTable owners;
   std::unique_ptr<WorkerPool> pool;
   std::unique_ptr<SetupQueue> setup;
   std::unique_ptr<DdsEndpoints> dds;  // last member: destroyed first
@@ -91,7 +98,17 @@ struct Service::Impl : Inbox {
   }
 
   // ------------------------------------------------------------ definitions
-  void on_definition(std::shared_ptr<OcpDefinition> def, std::string wire_errors) override {
+  void on_definition(std::shared_ptr<OcpDefinition> def, std::string wire_errors, const ParticipantId& from) override {
+    std::lock_guard<std::mutex> own(own_m);
+    const OwnershipDecision od = owners.claim(def->id, from);
+    if (!od.allowed) {
+      const bool active = table.find(def->id) != nullptr;
+      log("rejected ocp '" + def->id + "': " + od.reason);
+      dds->publish_status(def->id, OcpStatusCode::REJECTED,
+                          active ? od.reason + " (the owner's accepted definition stays active)" : od.reason,
+                          OcpDimensions{});
+      return;
+    }
     const uint64_t gen = table.begin_setup(def->id);
     setup->post([this, def, gen, wire_errors] { build(*def, gen, wire_errors); });
   }
@@ -135,6 +152,7 @@ struct Service::Impl : Inbox {
     const double setup_ms = (now_us() - t0) * 1e-3;
     using D = OcpTable<OcpRunner>::Decision;
     bool accepted = false, replaced = false;
+    std::unique_lock<std::mutex> own(own_m);
     std::shared_ptr<OcpRunner> old =
         table.finish_setup(def.id, gen, runner, err, [&](const D& d) {
           // Under the table's control lock: statuses of one id keep their order.
@@ -148,8 +166,10 @@ struct Service::Impl : Inbox {
             dds->publish_status(def.id, OcpStatusCode::REJECTED,
                                 d.had_old ? err + " (the previously accepted definition stays active)" : err,
                                 OcpDimensions{});
+            if (!d.had_old) owners.forget(def.id);  // nothing of the id runs: it has no owner
           }
         });
+    own.unlock();
     if (!accepted && runner) {
       log("definition of ocp '" + def.id + "' superseded by a newer definition or removal; dropped");
     } else if (accepted) {
@@ -168,16 +188,40 @@ struct Service::Impl : Inbox {
   }
 
   // ------------------------------------------------------------ removals
-  void on_removal(const std::string& id, const char* why) override {
+  bool on_removal(const std::string& id, const char* why, const ParticipantId& from) override {
     using D = OcpTable<OcpRunner>::Decision;
     bool existed = false;
+    std::unique_lock<std::mutex> own(own_m);
+    const OwnershipDecision od = owners.check_remove(id, from);
+    if (!od.allowed) {
+      const bool active = table.find(id) != nullptr;
+      log("rejected the removal of ocp '" + id + "' (" + why + "): " + od.reason);
+      dds->publish_status(id, OcpStatusCode::REJECTED, active ? od.reason + " (the OCP stays active)" : od.reason,
+                          OcpDimensions{});
+      return false;
+    }
     std::shared_ptr<OcpRunner> old = table.remove(id, [&](const D& d) {
       existed = d.had_old;
       dds->publish_status(id, OcpStatusCode::REMOVED, d.had_old ? "" : "ocp_id: '" + id + "' was not defined",
                           OcpDimensions{});
     });
+    owners.forget(id);
+    own.unlock();
     log(std::string(existed ? "removed" : "removal of unknown") + " ocp '" + id + "' (" + why + ")");
     old.reset();  // the solver is destroyed outside the locks
+    return true;
+  }
+
+  void on_participant_gone(const ParticipantId& who) override {
+    std::vector<std::string> ids;
+    {
+      std::lock_guard<std::mutex> own(own_m);
+      ids = owners.participant_gone(who);
+    }
+    if (ids.empty()) return;
+    std::string list;
+    for (const auto& id : ids) list += (list.empty() ? "'" : ", '") + id + "'";
+    log("participant " + to_string(who) + " left: its OCPs " + list + " keep running, now without an owner");
   }
 
   // ------------------------------------------------------------ stats

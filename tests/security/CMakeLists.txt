@@ -2,11 +2,20 @@
 liftmpc_add_test(test_ownership SOURCES test_ownership.cpp ${PROJECT_SOURCE_DIR}/service/src/ownership.cpp)
 target_include_directories(test_ownership PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
 
-# DDS Security: profiles/secure.xml with a test PKI from scripts/make_test_pki.sh
-# (openssl), against a real liftmpc-service. Domain ids 40..45.
 if(NOT TARGET liftmpc_client OR NOT TARGET liftmpc-service OR NOT TARGET liftmpc_ocp)
   return()
 endif()
+# Ownership against a real liftmpc-service: two client participants and a raw
+# Fast DDS participant (domains 36..39).
+liftmpc_add_test(test_ownership_service SOURCES test_ownership_service.cpp LIBS liftmpc_client liftmpc_dds liftmpc_ocp)
+target_include_directories(test_ownership_service PRIVATE ${PROJECT_SOURCE_DIR}/tests/client)
+target_compile_definitions(test_ownership_service PRIVATE
+  LIFTMPC_SERVICE_PATH="$<TARGET_FILE:liftmpc-service>"
+  LIFTMPC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+add_dependencies(test_ownership_service liftmpc-service)
+
+# DDS Security: profiles/secure.xml with a test PKI from scripts/make_test_pki.sh
+# (openssl), against a real liftmpc-service. Domain ids 40..45.
 find_program(LIFTMPC_OPENSSL openssl)
 if(NOT LIFTMPC_OPENSSL)
   if(DEFINED ENV{CI})
@@ -23,3 +32,4 @@ target_compile_definitions(test_security PRIVATE
   LIFTMPC_MAKE_PKI="${PROJECT_SOURCE_DIR}/scripts/make_test_pki.sh"
   LIFTMPC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 add_dependencies(test_security liftmpc-service)
+

@@ -21,7 +21,7 @@ ParticipantId pid(uint8_t k) {
 TEST(Ownership, FirstAcceptedDefinerOwnsOthersAreRejectedByName) {
   OwnershipTable t;
   EXPECT_TRUE(t.check_define("robot", pid(1)).allowed);
-  EXPECT_TRUE(t.accepted("robot", pid(1)).allowed);
+  EXPECT_TRUE(t.claim("robot", pid(1)).allowed);
   EXPECT_EQ(t.owner("robot"), pid(1));
   EXPECT_TRUE(t.check_define("robot", pid(1)).allowed);  // the owner redefines
   const auto d = t.check_define("robot", pid(2));
@@ -38,27 +38,27 @@ TEST(Ownership, FirstAcceptedDefinerOwnsOthersAreRejectedByName) {
   EXPECT_TRUE(t.check_define("pendulum", pid(2)).allowed);
 }
 
-TEST(Ownership, RacingFirstDefinitionsTheFirstAcceptedWins) {
+TEST(Ownership, RacingFirstDefinitionsTheFirstClaimWins) {
   OwnershipTable t;
   EXPECT_TRUE(t.check_define("x", pid(1)).allowed);
   EXPECT_TRUE(t.check_define("x", pid(2)).allowed);  // both pass the check (no owner yet)
-  EXPECT_TRUE(t.accepted("x", pid(2)).allowed);
-  EXPECT_FALSE(t.accepted("x", pid(1)).allowed);      // installed second: refused
+  EXPECT_TRUE(t.claim("x", pid(2)).allowed);
+  EXPECT_FALSE(t.claim("x", pid(1)).allowed);      // claimed second: refused
   EXPECT_EQ(t.owner("x"), pid(2));
 }
 
 TEST(Ownership, RemovalFreesAndOwnerGoneMakesIdsOwnerless) {
   OwnershipTable t;
-  ASSERT_TRUE(t.accepted("a", pid(1)).allowed);
-  ASSERT_TRUE(t.accepted("b", pid(1)).allowed);
-  ASSERT_TRUE(t.accepted("c", pid(2)).allowed);
+  ASSERT_TRUE(t.claim("a", pid(1)).allowed);
+  ASSERT_TRUE(t.claim("b", pid(1)).allowed);
+  ASSERT_TRUE(t.claim("c", pid(2)).allowed);
   t.forget("a");
   EXPECT_FALSE(t.owner("a").has_value());
-  EXPECT_TRUE(t.accepted("a", pid(3)).allowed);
+  EXPECT_TRUE(t.claim("a", pid(3)).allowed);
   const auto gone = t.participant_gone(pid(1));
   EXPECT_EQ(gone, std::vector<std::string>{"b"});
   EXPECT_TRUE(t.check_define("b", pid(4)).allowed);  // adoptable
-  EXPECT_TRUE(t.accepted("b", pid(4)).allowed);
+  EXPECT_TRUE(t.claim("b", pid(4)).allowed);
   EXPECT_FALSE(t.check_define("c", pid(4)).allowed);  // still owned
   EXPECT_EQ(t.size(), 3u);
 }
@@ -71,7 +71,7 @@ TEST(Ownership, ConcurrentUseIsSafe) {
       for (int i = 0; i < 2000; ++i) {
         const std::string id = "id" + std::to_string(i % 50);
         (void)t.check_define(id, pid(static_cast<uint8_t>(k)));
-        (void)t.accepted(id, pid(static_cast<uint8_t>(k)));
+        (void)t.claim(id, pid(static_cast<uint8_t>(k)));
         if (i % 7 == 0) t.forget(id);
         if (i % 101 == 0) (void)t.participant_gone(pid(static_cast<uint8_t>(k)));
       }
