@@ -4,11 +4,14 @@
 // models/include/liftmpc/expression/) against the compiled functor (ceres::Jet forward
 // mode): residual, residual_jacobian, residual_directional (1 + nx + nu dense directions,
 // the integrators' eq. 12b shape), outputs_jacobian, for the delta robot and the chain
-// nm = 4; and one integrate() call (S = 4, Ns = 1) of every scheme with either model.
+// nm = 4; one integrate() call (S = 4, Ns = 1) of every scheme with either model; and the
+// Table 2 closed loop (delta robot, single Newton, S = 4, 200 samples) with the model carried
+// in the definition against the compiled one: RTI step medians, end errors, active bounds.
 // Times are thread CPU time per call: median and p99 over R samples of a batch of calls,
 // the two forms interleaved.
 #include <time.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,7 +22,9 @@
 
 #include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/expression/reference_models.hpp"
+#include "liftmpc/closed_loop.hpp"
 #include "liftmpc/integrator.hpp"
+#include "liftmpc/problems.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/registry.hpp"
 #include "machine.hpp"
@@ -169,6 +174,49 @@ int liftmpc_bench_models(int argc, char** argv) {
       rows.push_back(t);
     }
   }
+  // Table 2, single Newton S = 4: the whole RTI loop, carried model vs compiled model.
+  struct Loop {
+    std::vector<double> rti, integration;
+    int active = 0;
+    double end_err_mm[4] = {0, 0, 0, 0};
+  } loops[2];
+  const int loop_reps = std::max(1, reps / 60);
+  for (int rep = 0; rep < loop_reps; ++rep) {
+    for (int which = 0; which < 2; ++which) {
+      OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1);
+      if (which == 1) {
+        def.model = "";
+        def.model_definition = delta_robot_definition();
+      }
+      const auto rec = run_delta_robot_closed_loop(def, ClosedLoopOptions{}, &err);
+      if (rec.size() != 200) {
+        std::fprintf(stderr, "models: closed loop (%s) failed: %s\n", which ? "expression" : "compiled", err.c_str());
+        return 1;
+      }
+      Loop& L = loops[which];
+      for (std::size_t i = 1; i < rec.size(); ++i) {
+        L.rti.push_back(rec[i].stats.total_us);
+        L.integration.push_back(rec[i].stats.integration_us);
+      }
+      if (rep == 0) {
+        for (const auto& x : rec) {
+          bool on = false;
+          for (int j = 0; j < 3; ++j) on = on || std::abs(x.x[12 + j]) > 0.5 - 1e-6;
+          L.active += on;
+        }
+        for (int t = 0; t < 4; ++t) {
+          const auto& x = rec[50 * t + 49];
+          double e = 0;
+          for (int j = 0; j < 3; ++j) e = std::max(e, std::abs(x.x[3 + j] - x.p_ref[j]));
+          L.end_err_mm[t] = 1e3 * e;
+        }
+      }
+    }
+  }
+  const auto rc = summarize(loops[0].rti), re = summarize(loops[1].rti);
+  const auto ic = summarize(loops[0].integration), ie = summarize(loops[1].integration);
+  rows.push_back({"delta_robot", "table2 single S=4 rti", rc, re});
+  rows.push_back({"delta_robot", "table2 single S=4 integr", ic, ie});
   const std::string machine = bench::machine_description();
   if (json) {
     std::printf("{\"machine\": \"%s\", \"reps\": %d, \"rows\": [", machine.c_str(), reps);
@@ -184,11 +232,17 @@ int liftmpc_bench_models(int argc, char** argv) {
   }
   std::printf("Model evaluation, expression vs compiled (thread CPU time per call, %d samples) on %s\n\n", reps,
               machine.c_str());
-  std::printf("%-12s %-22s %12s %12s %12s %12s %8s\n", "model", "call", "compiled us", "p99", "expr us", "p99",
+  std::printf("%-12s %-26s %12s %12s %12s %12s %8s\n", "model", "call", "compiled us", "p99", "expr us", "p99",
               "ratio");
   for (const auto& r : rows)
-    std::printf("%-12s %-22s %12.3f %12.3f %12.3f %12.3f %8.2f\n", r.model.c_str(), r.what.c_str(),
+    std::printf("%-12s %-26s %12.3f %12.3f %12.3f %12.3f %8.2f\n", r.model.c_str(), r.what.c_str(),
                 r.compiled.median, r.compiled.p99, r.expression.median, r.expression.p99,
                 r.expression.median / r.compiled.median);
+  std::printf("\nclosed loop (200 samples x %d): torque-bound active samples compiled %d, expression %d; "
+              "end errors [mm] compiled", loop_reps, loops[0].active, loops[1].active);
+  for (double e : loops[0].end_err_mm) std::printf(" %.6f", e);
+  std::printf(", expression");
+  for (double e : loops[1].end_err_mm) std::printf(" %.6f", e);
+  std::printf("\n");
   return 0;
 }

@@ -7,3 +7,5 @@ target_include_directories(liftmpc_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 # The runtime interface (liftmpc/model.hpp) has no Ceres or Eigen; ceres/jet.h is
 # used by the compiled models' adapter (liftmpc/model_adapter.hpp) only.
 target_link_libraries(liftmpc_models PRIVATE liftmpc_jet)
+# The wire form of a carried model (ModelDefinition) is in liftmpc/types.hpp.
+target_link_libraries(liftmpc_models PUBLIC liftmpc_types)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <charconv>
 
+#include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/model_adapter.hpp"
 #include "liftmpc/models/chain.hpp"
 #include "liftmpc/models/delta_robot.hpp"
@@ -82,17 +83,74 @@ std::unique_ptr<Model> create_model(const std::string& name, const std::vector<d
   if (static_cast<int>(p.size()) != defaults.np())
     return fail("model_parameters: expected " + std::to_string(defaults.np()) + " values for " +
                 name + ", got " + std::to_string(p.size()));
-  for (int i = 0; i < defaults.np(); ++i) {
-    const ParameterInfo& pi = defaults.parameters[i];
-    const std::string field = "model_parameters[" + std::to_string(i) + "] (" + pi.name + ")";
-    if (!std::isfinite(p[i])) return fail(field + ": must be finite, got " + num(p[i]));
-    if (pi.kind == ParameterKind::STRUCTURAL && p[i] != std::round(p[i]))
-      return fail(field + ": must be an integer, got " + num(p[i]));
-    if (p[i] < pi.lower || p[i] > pi.upper)
-      return fail(field + ": must be in [" + num(pi.lower) + ", " + num(pi.upper) + "], got " +
-                  num(p[i]));
-  }
+  std::string err;
+  if (!check_parameters(defaults, p, &err)) return fail(err);
   return e->create(p);
+}
+
+bool check_parameters(const ModelInfo& info, const std::vector<double>& params, std::string* error) {
+  if (params.empty()) return true;
+  auto fail = [&](const std::string& msg) {
+    if (error) *error = msg;
+    return false;
+  };
+  if (static_cast<int>(params.size()) != info.np())
+    return fail("model_parameters: expected 0 (defaults) or " + std::to_string(info.np()) + " values for " +
+                info.name + ", got " + std::to_string(params.size()));
+  for (int i = 0; i < info.np(); ++i) {
+    const ParameterInfo& pi = info.parameters[i];
+    const std::string field = "model_parameters[" + std::to_string(i) + "] (" + pi.name + ")";
+    if (!std::isfinite(params[i])) return fail(field + ": must be finite, got " + num(params[i]));
+    if (pi.kind == ParameterKind::STRUCTURAL && params[i] != std::round(params[i]))
+      return fail(field + ": must be an integer, got " + num(params[i]));
+    if (params[i] < pi.lower || params[i] > pi.upper)
+      return fail(field + ": must be in [" + num(pi.lower) + ", " + num(pi.upper) + "], got " + num(params[i]));
+  }
+  return true;
+}
+
+std::unique_ptr<ModelRegistry::Resolved> ModelRegistry::resolve(const std::string& name,
+                                                                const ModelDefinition& carried,
+                                                                std::string* error) const {
+  auto fail = [&](const std::string& msg) -> std::unique_ptr<Resolved> {
+    if (error) *error = msg;
+    return nullptr;
+  };
+  auto r = std::make_unique<Resolved>();
+  if (!name.empty()) {
+    if (carried.carried())
+      return fail("model_definition: not used with a compiled model: leave 'model' empty to carry a model, "
+                  "or leave 'model_definition' empty to use '" + name + "'");
+    const Entry* e = find(name);
+    if (!e) {
+      std::string known;
+      for (const auto& k : kModels) known += (known.empty() ? "" : ", ") + std::string(k.name);
+      return fail("model: unknown model '" + name + "' (known: " + known +
+                  "; or leave it empty and carry the model in model_definition)");
+    }
+    r->info = e->info(nullptr);
+    r->compiled = name;
+    return r;
+  }
+  if (!carried.carried())
+    return fail("model: empty: name a compiled model or carry one in model_definition");
+  r->program = compile_model(carried, error, limits_, "model_definition");
+  if (!r->program) return nullptr;
+  r->info = r->program->info;
+  return r;
+}
+
+std::unique_ptr<Model> ModelRegistry::create(const Resolved& r, const std::vector<double>& params,
+                                             std::string* error) const {
+  if (r.program) {
+    std::string err;
+    if (!check_parameters(r.info, params, &err)) {
+      if (error) *error = err;
+      return nullptr;
+    }
+    return std::make_unique<ExpressionModel>(r.program, params);
+  }
+  return create_model(r.compiled, params, error);
 }
 
 }  // namespace liftmpc

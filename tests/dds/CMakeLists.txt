@@ -18,3 +18,11 @@ if(TARGET liftmpc-service AND TARGET liftmpc_solver)
   target_compile_definitions(test_dds_hardening PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
   add_dependencies(test_dds_hardening liftmpc-service)
 endif()
+
+# Models carried in the definition, through a real service (domain ids 50-59).
+if(TARGET liftmpc-service AND TARGET liftmpc_solver AND TARGET liftmpc_json)
+  liftmpc_add_test(test_dds_expression SOURCES test_dds_expression.cpp LIBS liftmpc_dds liftmpc_solver liftmpc_json)
+  target_compile_definitions(test_dds_expression PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>"
+    LIFTMPC_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  add_dependencies(test_dds_expression liftmpc-service)
+endif()

@@ -43,6 +43,7 @@ std::string struct_name() {
   else if constexpr (std::is_same_v<T, Bounds>) return "Bounds";
   else if constexpr (std::is_same_v<T, ConstraintsDefinition>) return "ConstraintsDefinition";
   else if constexpr (std::is_same_v<T, SolverOptions>) return "SolverOptions";
+  else if constexpr (std::is_same_v<T, ModelDefinition>) return "ModelDefinition";
   else if constexpr (std::is_same_v<T, OcpDefinition>) return "OcpDefinition";
   else if constexpr (std::is_same_v<T, StateEstimate>) return "StateEstimate";
   else if constexpr (std::is_same_v<T, SolveStatistics>) return "SolveStatistics";
@@ -89,6 +90,7 @@ StructList cpp_structs() {
   describe<Bounds>(s);
   describe<ConstraintsDefinition>(s);
   describe<SolverOptions>(s);
+  describe<ModelDefinition>(s);
   describe<OcpDefinition>(s);
   describe<StateEstimate>(s);
   describe<SolveStatistics>(s);
@@ -286,7 +288,7 @@ TEST(Contract, IdlMatchesTheFieldDescriptions) {
   const auto m = mismatches(idl);
   EXPECT_TRUE(m.empty()) << join(m);
   // The parse saw every wire struct.
-  EXPECT_EQ(parse_idl(idl).structs.size(), 13u);
+  EXPECT_EQ(parse_idl(idl).structs.size(), 14u);
 }
 
 TEST(Contract, EveryKindOfDisagreementIsFound) {
@@ -351,7 +353,7 @@ std::vector<std::string> coverage() {
 TEST(Contract, FieldDescriptionsCoverEveryMemberInOrder) {
   std::vector<std::string> m;
   for (auto v : {coverage<Matrix>(), coverage<IntegratorSettings>(), coverage<CostDefinition>(), coverage<Bounds>(),
-                 coverage<ConstraintsDefinition>(), coverage<SolverOptions>(), coverage<OcpDefinition>(),
+                 coverage<ConstraintsDefinition>(), coverage<SolverOptions>(), coverage<ModelDefinition>(), coverage<OcpDefinition>(),
                  coverage<StateEstimate>(), coverage<SolveStatistics>(), coverage<RtiSolution>(),
                  coverage<OcpDimensions>(), coverage<OcpStatus>()})
     m.insert(m.end(), v.begin(), v.end());

@@ -208,11 +208,58 @@ struct SolverOptions {
   }
 };
 
+/// A model carried by the OCP definition instead of a compiled model's name (docs/models.md):
+/// named variables, parameters and equations as strings in a small infix language,
+/// compiled by the service when the definition arrives. Strings and sequences only.
+/// Used when any of its lists (or its name) is set; then `model` must be empty.
+struct ModelDefinition {
+  std::string name;                            ///< informative (the model's name)
+  std::string form = "implicit";               ///< "explicit" (der(x_i) = F_i) or "implicit" (f = 0)
+  std::vector<std::string> states;             ///< nx differential states
+  std::vector<std::string> algebraic_states;   ///< nz algebraic states
+  std::vector<std::string> controls;           ///< nu controls
+  std::vector<std::string> parameters;         ///< np parameter names
+  std::vector<double> parameter_defaults;      ///< np default values
+  std::vector<double> parameter_lower;         ///< np admissible lower bounds, or empty (-inf)
+  std::vector<double> parameter_upper;         ///< np admissible upper bounds, or empty (+inf)
+  std::vector<std::string> parameter_kinds;    ///< np "physical" / "online", or empty (physical)
+  std::vector<std::string> parameter_docs;     ///< np descriptions (units), or empty
+  std::vector<std::string> definitions;        ///< "name = expression", in order
+  std::vector<std::string> equations;          ///< nx + nz: explicit F_i then g_j; implicit f(der(x), x, z, u, p)
+  std::vector<std::string> outputs;            ///< "name = expression": outputs y(x, u, p) for the LS cost
+
+  /// True when the definition carries a model (any list or the name is set).
+  bool carried() const {
+    return !name.empty() || !states.empty() || !algebraic_states.empty() || !controls.empty() ||
+           !parameters.empty() || !parameter_defaults.empty() || !equations.empty() ||
+           !definitions.empty() || !outputs.empty();
+  }
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(name);
+    LIFTMPC_FIELD(form);
+    LIFTMPC_FIELD(states);
+    LIFTMPC_FIELD(algebraic_states);
+    LIFTMPC_FIELD(controls);
+    LIFTMPC_FIELD(parameters);
+    LIFTMPC_FIELD(parameter_defaults);
+    LIFTMPC_FIELD(parameter_lower);
+    LIFTMPC_FIELD(parameter_upper);
+    LIFTMPC_FIELD(parameter_kinds);
+    LIFTMPC_FIELD(parameter_docs);
+    LIFTMPC_FIELD(definitions);
+    LIFTMPC_FIELD(equations);
+    LIFTMPC_FIELD(outputs);
+  }
+};
+
 /// Everything a client defines about an OCP. Keyed by `id`.
 struct OcpDefinition {
   std::string id;
   std::string model;                    ///< registry name, e.g. "delta_robot", "chain", "pendulum"
   std::vector<double> model_parameters; ///< np values, or empty = the model's defaults
+  ModelDefinition model_definition;     ///< a carried model (then `model` is empty); see docs/models.md
   int32_t N = 20;                       ///< shooting intervals (1..1000)
   double Ts = 0.02;                     ///< interval length [s] (> 0)
   IntegratorSettings integrator;
@@ -227,6 +274,7 @@ struct OcpDefinition {
     LIFTMPC_FIELD(id);
     LIFTMPC_FIELD(model);
     LIFTMPC_FIELD(model_parameters);
+    LIFTMPC_FIELD(model_definition);
     LIFTMPC_FIELD(N);
     LIFTMPC_FIELD(Ts);
     LIFTMPC_FIELD(integrator);

@@ -1,11 +1,13 @@
-// Build a model from its registry name, so an OCP can name its model as a string.
-// The registry is an immutable table (no global mutable state); thread-safe.
+// Build a model from its registry name, so an OCP can name its model as a string, or from
+// the model an OCP definition carries (ModelRegistry). The registry is an immutable table
+// (no global mutable state); thread-safe.
 #pragma once
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "liftmpc/expression/expression.hpp"
 #include "liftmpc/model.hpp"
 
 namespace liftmpc {
@@ -23,5 +25,38 @@ std::unique_ptr<ModelInfo> model_info(const std::string& name);
 /// "model_parameters[2] (m): must be finite, got nan".
 std::unique_ptr<Model> create_model(const std::string& name, const std::vector<double>& params,
                                     std::string* error);
+
+/// Checks `params` (np values, or empty = defaults) against a parameter table: finite,
+/// integer when structural, inside [lower, upper]. false and *error = "model_parameters...".
+bool check_parameters(const ModelInfo& info, const std::vector<double>& params, std::string* error);
+
+/// Resolves an OCP definition's model: a compiled model's name, or a model carried in the
+/// definition (ModelDefinition, compiled here once). Immutable after construction: one
+/// registry may serve every thread.
+class ModelRegistry {
+ public:
+  explicit ModelRegistry(ExpressionLimits limits = {}) : limits_(limits) {}
+  const ExpressionLimits& limits() const { return limits_; }
+
+  /// What `resolve` found: the model's info with its default parameters, and how to create it.
+  struct Resolved {
+    ModelInfo info;
+    std::string compiled;                              ///< the registry name, or empty
+    std::shared_ptr<const expr::CompiledModel> program;  ///< the carried model, or null
+  };
+
+  /// `name` non-empty: a compiled model (and `carried` must be empty); otherwise the carried
+  /// definition. nullptr and *error = "field: reason" ("model: ...", "model_definition...").
+  std::unique_ptr<Resolved> resolve(const std::string& name, const ModelDefinition& carried,
+                                    std::string* error) const;
+
+  /// Creates the resolved model with `params` (np values or empty = defaults), checked
+  /// against the parameter table (finite, integer when structural, inside the range).
+  std::unique_ptr<Model> create(const Resolved& r, const std::vector<double>& params,
+                                std::string* error) const;
+
+ private:
+  ExpressionLimits limits_;
+};
 
 }  // namespace liftmpc

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/registry.hpp"
 
 namespace liftmpc {
@@ -291,9 +292,13 @@ OcpCheck check_ocp(const OcpDefinition& def) {
   }
 
   // --- model: pre-check the parameters against the registry's ranges, then create.
-  std::unique_ptr<ModelInfo> info0 = model_info(def.model);
+  // A compiled model's name or a model carried in the definition (ModelRegistry).
+  const ModelRegistry registry;
+  std::string resolve_error;
+  const auto resolved = registry.resolve(def.model, def.model_definition, &resolve_error);
+  const ModelInfo* info0 = resolved ? &resolved->info : nullptr;
   if (!info0) {
-    e.add("model", "unknown model '" + def.model + "' (known: " + join_names(model_names()) + ")");
+    add_registry_error(e, resolve_error, "model");
   } else {
     bool params_ok = true;
     const auto& pi = info0->parameters;
@@ -320,8 +325,28 @@ OcpCheck check_ocp(const OcpDefinition& def) {
     }
     if (params_ok) {
       std::string err;
-      out.model = create_model(def.model, def.model_parameters, &err);
+      out.model = registry.create(*resolved, def.model_parameters, &err);
       if (!out.model) add_registry_error(e, err, "model");
+      // A carried model is also checked at the initial guess (x_init or 0, u_init or 0,
+      // z = 0): finite residuals, derivatives and outputs; [f_xdot f_z] nonsingular.
+      if (const auto* em = dynamic_cast<const ExpressionModel*>(out.model.get())) {
+        const std::vector<double> x = def.x_init.size() == static_cast<std::size_t>(em->nx())
+                                          ? def.x_init : std::vector<double>(em->nx(), 0.0);
+        const std::vector<double> u = def.u_init.size() == static_cast<std::size_t>(em->nu())
+                                          ? def.u_init : std::vector<double>(em->nu(), 0.0);
+        const std::vector<double> z(em->nz(), 0.0);
+        bool finite = true;
+        for (double v : x) finite = finite && std::isfinite(v);
+        for (double v : u) finite = finite && std::isfinite(v);
+        const std::string at = def.x_init.empty() ? "x = 0 (x_init is empty)" : "x_init";
+        const std::string msg = finite ? em->check_at(x.data(), z.data(), u.data(), em->parameters().data(),
+                                                      "model_definition", at + (def.u_init.empty() ? ", u = 0" : ", u_init"))
+                                       : "";
+        if (!msg.empty()) {
+          add_registry_error(e, msg, "model_definition");
+          out.model.reset();
+        }
+      }
     }
   }
 

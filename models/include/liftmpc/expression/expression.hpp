@@ -14,36 +14,13 @@
 #include <vector>
 
 #include "liftmpc/model.hpp"
+#include "liftmpc/types.hpp"  // ModelDefinition (the wire form)
 
 namespace liftmpc {
 
 enum class EquationForm {
   EXPLICIT,  ///< equations[i < nx] = F_i in der(x_i) = F_i(x, z, u, p); then nz algebraic g_j = 0
   IMPLICIT,  ///< nx + nz residuals f(der(x), x, z, u, p) = 0 ("lhs = rhs" means lhs - rhs)
-};
-
-/// A model carried by an OCP definition instead of a compiled model's name: strings and
-/// sequences only (its wire form is this struct field by field). Grammar: docs/models.md.
-struct ModelDefinition {
-  std::string name;                            ///< informative (ModelInfo::name)
-  std::string form = "implicit";               ///< "explicit" or "implicit" (EquationForm)
-  std::vector<std::string> states;             ///< nx differential states
-  std::vector<std::string> algebraic_states;   ///< nz algebraic states
-  std::vector<std::string> controls;           ///< nu controls
-  std::vector<std::string> parameters;         ///< np parameter names
-  std::vector<double> parameter_defaults;      ///< np default values
-  std::vector<double> parameter_lower;         ///< np admissible lower bounds, or empty (-inf)
-  std::vector<double> parameter_upper;         ///< np admissible upper bounds, or empty (+inf)
-  std::vector<std::string> parameter_kinds;    ///< np "physical" / "online", or empty (physical)
-  std::vector<std::string> parameter_docs;     ///< np descriptions (units), or empty
-  std::vector<std::string> definitions;        ///< "name = expression", in order; each may use the earlier ones
-  std::vector<std::string> equations;          ///< nx + nz strings (see EquationForm)
-  std::vector<std::string> outputs;            ///< "name = expression": outputs y(x, u, p) for the LS cost
-  /// True when the definition carries a model (any list or the name is set).
-  bool carried() const {
-    return !name.empty() || !states.empty() || !algebraic_states.empty() || !controls.empty() ||
-           !parameters.empty() || !equations.empty() || !definitions.empty() || !outputs.empty();
-  }
 };
 
 /// What a definition may cost the service. Every limit is checked before anything beyond
