@@ -24,6 +24,10 @@ class Simulator {
   /// nullptr and *error on failure (unknown model, bad parameters or settings).
   static std::unique_ptr<Simulator> create(const std::string& model, const std::vector<double>& params, double Ts,
                                            const SimulatorSettings& settings, std::string* error);
+  /// The same for a compiled model's name or a model carried in a definition (ModelRegistry).
+  static std::unique_ptr<Simulator> create(const std::string& model, const ModelDefinition& carried,
+                                           const std::vector<double>& params, double Ts,
+                                           const SimulatorSettings& settings, std::string* error);
   /// x_next = x(t + Ts) for constant u; p: np values (the online parameters).
   /// Returns false (and leaves x_next untouched) on an integrator failure.
   bool step(const double* x, const double* u, const double* p, double* x_next);

@@ -30,7 +30,7 @@ std::vector<ClosedLoopRecord> run_delta_robot_closed_loop(
   std::vector<ClosedLoopRecord> records;
   auto solver = OcpSolver::create(def, options.exec, error);
   if (!solver) return records;
-  auto plant = Simulator::create(def.model, def.model_parameters, def.Ts, options.plant, error);
+  auto plant = Simulator::create(def.model, def.model_definition, def.model_parameters, def.Ts, options.plant, error);
   if (!plant) return records;
   const int nx = solver->dims().nx, nu = solver->dims().nu;
   std::vector<double> x = problems::delta_robot_equilibrium_state();

@@ -6,8 +6,17 @@ namespace liftmpc {
 
 std::unique_ptr<Simulator> Simulator::create(const std::string& model, const std::vector<double>& params, double Ts,
                                              const SimulatorSettings& settings, std::string* error) {
+  return create(model, ModelDefinition{}, params, Ts, settings, error);
+}
+
+std::unique_ptr<Simulator> Simulator::create(const std::string& model, const ModelDefinition& carried,
+                                             const std::vector<double>& params, double Ts,
+                                             const SimulatorSettings& settings, std::string* error) {
   std::unique_ptr<Simulator> s(new Simulator());
-  s->model_ = create_model(model, params, error);
+  const ModelRegistry registry;
+  const auto resolved = registry.resolve(model, carried, error);
+  if (!resolved) return nullptr;
+  s->model_ = registry.create(*resolved, params, error);
   if (!s->model_) return nullptr;
   IntegratorSettings is;
   is.scheme = IntegratorScheme::STANDARD;
