@@ -8,7 +8,7 @@
 #include <ctime>
 #include <functional>
 
-#include "dds_harness.hpp"
+#include "service_fixture.hpp"
 #include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/expression/reference_models.hpp"
 #include "liftmpc/integrator.hpp"
@@ -17,13 +17,11 @@
 #include "liftmpc/problems.hpp"
 
 using namespace liftmpc;
-using liftmpc::ddstest::ServiceProcess;
 using liftmpc::ddstest::TestClient;
 using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kService = LIFTMPC_SERVICE_BIN;
 
 OcpDefinition robot(const std::string& id, bool carried) {
   OcpDefinition d = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, 4, 1);
@@ -69,27 +67,7 @@ StateEstimate estimate_for(const OcpDefinition& def, uint64_t seq) {
   return e;
 }
 
-class ExpressionService : public ::testing::Test {
- protected:
-  void start_service(int domain) {
-    domain_ = domain;
-    service_.start(kService, domain, {});
-  }
-  void TearDown() override {
-    if (service_.running()) {
-      EXPECT_TRUE(service_.alive()) << "liftmpc-service died";
-      EXPECT_EQ(service_.stop(), 0) << "liftmpc-service did not stop cleanly on SIGTERM";
-    }
-    if (HasFailure()) {
-      std::cerr << "---- service log (" << service_.log_path() << ") ----\n" << service_.log() << "----\n";
-      service_.keep_log();
-    }
-    if (domain_ >= 0) liftmpc::ddstest::cleanup_shm(domain_, start_time_);
-  }
-  std::time_t start_time_ = std::time(nullptr);
-  int domain_ = -1;
-  ServiceProcess service_;
-};
+class ExpressionService : public liftmpc::ddstest::ServiceFixture {};
 
 }  // namespace
 

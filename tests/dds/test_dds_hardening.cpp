@@ -13,18 +13,16 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/utils/md5.h>
 
-#include "dds_harness.hpp"
+#include "service_fixture.hpp"
 #include "liftmpc/problems.hpp"
 
 namespace {
 
 using namespace liftmpc;
 using liftmpc::ddstest::TestClient;
-using liftmpc::ddstest::ServiceProcess;
 namespace fdds = eprosima::fastdds::dds;
 using namespace std::chrono_literals;
 
-const std::string kService = LIFTMPC_SERVICE_BIN;
 
 OcpDefinition robot(const std::string& id, int stages = 2) {
   OcpDefinition d = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, stages, 1);
@@ -140,33 +138,9 @@ class RawPublisher {
   fdds::DataWriter* writer_ = nullptr;
 };
 
-class Hardening : public ::testing::Test {
+class Hardening : public liftmpc::ddstest::ServiceFixture {
  protected:
-  void start_service(int domain, std::vector<std::string> extra = {}) {
-    domain_ = domain;
-    service_.start(kService, domain, extra);
-  }
-  void TearDown() override {
-    if (service_.running()) {
-      EXPECT_TRUE(service_.alive()) << "liftmpc-service died";
-      EXPECT_EQ(service_.stop(), 0) << "liftmpc-service did not stop cleanly on SIGTERM";
-    }
-    if (HasFailure()) {
-      std::cerr << "---- service log (" << service_.log_path() << ") ----\n" << service_.log() << "----\n";
-      service_.keep_log();
-    }
-    if (domain_ >= 0) liftmpc::ddstest::cleanup_shm(domain_, start_time_);
-  }
-  OcpStatus define(TestClient& c, const OcpDefinition& d) {
-    const std::size_t before = c.status_count(d.id);
-    c.define(d);
-    OcpStatus st;
-    EXPECT_TRUE(c.wait_status(d.id, &st, 30s, before)) << "no status for " << d.id;
-    return st;
-  }
-  std::time_t start_time_ = std::time(nullptr);
-  int domain_ = -1;
-  ServiceProcess service_;
+  OcpStatus define(TestClient& c, const OcpDefinition& d) { return define_and_wait(c, d); }
 };
 
 // Bytes of a sample whose encapsulation (first two bytes) no CDR reader knows.

@@ -6,18 +6,16 @@
 #include <ctime>
 #include <limits>
 
-#include "dds_harness.hpp"
+#include "service_fixture.hpp"
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
 
 using namespace liftmpc;
-using liftmpc::ddstest::ServiceProcess;
 using liftmpc::ddstest::TestClient;
 using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kService = LIFTMPC_SERVICE_BIN;
 
 OcpDefinition robot(const std::string& id, IntegratorScheme s = IntegratorScheme::EXACT_LIFTED, int stages = 4) {
   OcpDefinition d = problems::delta_robot(s, stages, 1);
@@ -56,37 +54,8 @@ void expect_near_vec(const std::vector<double>& a, const std::vector<double>& b,
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], tol) << what << "[" << i << "]";
 }
 
-// Fixture: a service process + a test client on the test's domain; the
-// service log is printed when a test fails; shm leftovers are cleaned.
-class ServiceTest : public ::testing::Test {
- protected:
-  void start_service(int domain, std::vector<std::string> extra = {}) {
-    domain_ = domain;
-    service_.start(kService, domain, extra);
-  }
-  void TearDown() override {
-    if (service_.running()) {
-      EXPECT_TRUE(service_.alive()) << "liftmpc-service died";
-      EXPECT_EQ(service_.stop(), 0) << "liftmpc-service did not stop cleanly on SIGTERM";
-    }
-    if (HasFailure()) {
-      std::cerr << "---- service log (" << service_.log_path() << ") ----\n" << service_.log() << "----\n";
-      service_.keep_log();
-    }
-    if (domain_ >= 0) liftmpc::ddstest::cleanup_shm(domain_, start_time_);
-  }
-  OcpStatus define_ok(TestClient& c, const OcpDefinition& d) {
-    const std::size_t before = c.status_count(d.id);
-    c.define(d);
-    OcpStatus st;
-    EXPECT_TRUE(c.wait_status(d.id, &st, 30s, before)) << "no status for " << d.id;
-    EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << d.id << ": " << st.message;
-    return st;
-  }
-  std::time_t start_time_ = std::time(nullptr);
-  int domain_ = -1;
-  ServiceProcess service_;
-};
+// The service process and its log, shm cleanup: service_fixture.hpp.
+class ServiceTest : public liftmpc::ddstest::ServiceFixture {};
 
 }  // namespace
 
