@@ -169,6 +169,31 @@ std::string plot(const std::string& dir, double torque_bound, double u_bound, co
   return {};
 }
 
+// One controller call of a closed loop at sample k (time t): solves `est` into
+// `sol`, then applies its u0 when it is complete and finite, else u = 0 (an
+// error solution carries no u0), and reports the first five non-SUCCESS
+// answers. Returns the round trip in us, or a negative number when the client
+// failed (the message is printed; the loop ends).
+double control_step(client::Client& client, const StateEstimate& est, client::Milliseconds timeout, int k, double t,
+                    RtiSolution& sol, std::vector<double>& u, int& not_success) {
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    sol = client.solve(est, timeout);
+  } catch (const client::Error& e) {
+    std::cerr << "closed-loop: sample " << k << " (t = " << t << " s): " << e.what() << "\n";
+    return -1.0;
+  }
+  const double rt = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  bool u_ok = sol.u0.size() == u.size();
+  for (double v : sol.u0) u_ok = u_ok && std::isfinite(v);
+  if (u_ok) std::copy(sol.u0.begin(), sol.u0.end(), u.begin());
+  else std::fill(u.begin(), u.end(), 0.0);
+  if (sol.status != SolveStatus::SUCCESS && not_success++ < 5)
+    std::cerr << "closed-loop: sample " << k << ": " << to_string(sol.status) << ": " << sol.message
+              << (u_ok ? " (applying its u0)" : " (applying u = 0)") << "\n";
+  return rt;
+}
+
 }  // namespace
 
 int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt);
@@ -309,23 +334,10 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     est.yref_N = tg.yref_N;
     est.parameters = tg.params;
     if (opt.realtime) std::this_thread::sleep_until(t_start + std::chrono::microseconds(std::llround(t * 1e6)));
-    const auto t0 = clock::now();
-    try {
-      sol = client.solve(est, timeout);
-    } catch (const client::Error& e) {
-      std::cerr << "closed-loop: sample " << k << " (t = " << t << " s): " << e.what() << "\n";
+    const double rt = control_step(client, est, timeout, k, t, sol, u, not_success);
+    if (rt < 0) {
       exit_code = 1;
       break;
-    }
-    const double rt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
-    bool u_ok = static_cast<int>(sol.u0.size()) == nu;
-    for (double v : sol.u0) u_ok = u_ok && std::isfinite(v);
-    if (u_ok) std::copy(sol.u0.begin(), sol.u0.end(), u.begin());
-    else std::fill(u.begin(), u.end(), 0.0);
-    if (sol.status != SolveStatus::SUCCESS) {
-      if (not_success++ < 5)
-        std::cerr << "closed-loop: sample " << k << ": " << to_string(sol.status) << ": " << sol.message
-                  << (u_ok ? " (applying its u0)" : " (applying u = 0)") << "\n";
     }
 
     Row r;
@@ -721,22 +733,11 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     est.stamp_ns = static_cast<int64_t>(std::llround(t * 1e9));
     est.x0 = x;
     if (opt.realtime) std::this_thread::sleep_until(t_start + std::chrono::microseconds(std::llround(t * 1e6)));
-    const auto t0 = clock::now();
-    try {
-      sol = client.solve(est, timeout);
-    } catch (const client::Error& e) {
-      std::cerr << "closed-loop: sample " << k << " (t = " << t << " s): " << e.what() << "\n";
+    const double rt = control_step(client, est, timeout, k, t, sol, u, not_success);
+    if (rt < 0) {
       exit_code = 1;
       break;
     }
-    const double rt = std::chrono::duration<double, std::micro>(clock::now() - t0).count();
-    bool u_ok = static_cast<int>(sol.u0.size()) == nu;
-    for (double v : sol.u0) u_ok = u_ok && std::isfinite(v);
-    if (u_ok) std::copy(sol.u0.begin(), sol.u0.end(), u.begin());
-    else std::fill(u.begin(), u.end(), 0.0);
-    if (sol.status != SolveStatus::SUCCESS && not_success++ < 5)
-      std::cerr << "closed-loop: sample " << k << ": " << to_string(sol.status) << ": " << sol.message
-                << (u_ok ? " (applying its u0)" : " (applying u = 0)") << "\n";
     if (ny > 0) model.outputs(x.data(), u.data(), p_plant.data(), y.data());
     const double c = cost(model, x.data(), u.data(), p_plant.data());
     if (k == 0) cost_first = c;
