@@ -42,12 +42,12 @@ int liftmpc_bench_horizon(int argc, char** argv) {
   struct Row {
     int N;
     QpSolverKind path;
-    std::vector<double> prep, fb, total, qp_it;
+    std::vector<double> prep, fb, total, qp_it, cpu;
     int failures = 0;
   };
   std::vector<Row> rows;
   for (int N : Ns)
-    for (QpSolverKind k : {QpSolverKind::DENSE, QpSolverKind::RICCATI}) rows.push_back({N, k, {}, {}, {}, {}, 0});
+    for (QpSolverKind k : {QpSolverKind::DENSE, QpSolverKind::RICCATI}) rows.push_back({N, k, {}, {}, {}, {}, {}, 0});
   for (int rep = 0; rep < reps; ++rep) {
     for (Row& r : rows) {
       OcpDefinition def = problems::delta_robot(IntegratorScheme::SINGLE_NEWTON, 4, 1);
@@ -68,38 +68,44 @@ int liftmpc_bench_horizon(int argc, char** argv) {
         r.fb.push_back(s.feedback_us);
         r.total.push_back(s.total_us);
         r.qp_it.push_back(s.qp_iterations);
+        r.cpu.push_back(rec[i].cpu_us);
       }
     }
   }
-  std::map<int, double> best20;  // the faster path's total median at N = 20
+  std::map<int, double> best20;  // the faster path's total median at N = 20 (wall, and CPU time)
   for (const Row& r : rows)
     if (r.N == 20) {
-      const double t = summarize(r.total).median;
+      const double t = summarize(r.total).median, c = summarize(r.cpu).median;
       if (!best20.count(0) || t < best20[0]) best20[0] = t;
+      if (!best20.count(1) || c < best20[1]) best20[1] = c;
     }
   const double ref = best20.count(0) ? best20[0] : 0;
+  const double ref_cpu = best20.count(1) ? best20[1] : 0;
   if (json) {
     std::printf("{\"benchmark\": \"horizon\", \"machine\": \"%s\", \"threads\": %d, \"repetitions\": %d, \"rows\": [",
                 bench::machine_description().c_str(), threads, reps);
   } else {
     std::printf("delta robot, single Newton S=4 Ns=1, closed loop 200 samples x %d repetitions, threads %d\n%s\n",
                 reps, threads, bench::machine_description().c_str());
-    std::printf("%5s %-8s %10s %10s %10s %10s %10s %8s %8s %6s\n", "N", "qp", "prep_med", "prep_p99", "fb_med",
-                "fb_p99", "total_med", "qp_it", "xN20", "fail");
+    std::printf("%5s %-8s %10s %10s %10s %10s %10s %8s %8s %6s %10s %8s\n", "N", "qp", "prep_med", "prep_p99", "fb_med",
+                "fb_p99", "total_med", "qp_it", "xN20", "fail", "cpu_med", "cpuxN20");
   }
   bool first = true;
   for (const Row& r : rows) {
     const Summary p = summarize(r.prep), f = summarize(r.fb), t = summarize(r.total), q = summarize(r.qp_it);
     const double ratio = ref > 0 ? t.median / ref : 0;
+    const Summary c = summarize(r.cpu);
+    const double ratio_cpu = ref_cpu > 0 ? c.median / ref_cpu : 0;
     if (json) {
       std::printf("%s\n  {\"N\": %d, \"qp_solver\": \"%s\", \"preparation_median_us\": %.2f, \"preparation_p99_us\": %.2f, "
                   "\"feedback_median_us\": %.2f, \"feedback_p99_us\": %.2f, \"total_median_us\": %.2f, "
-                  "\"qp_iterations_median\": %.1f, \"ratio_to_best_N20\": %.3f, \"samples\": %zu, \"failures\": %d}",
+                  "\"qp_iterations_median\": %.1f, \"ratio_to_best_N20\": %.3f, \"samples\": %zu, \"failures\": %d, "
+                  "\"cpu_median_us\": %.2f, \"cpu_ratio_to_best_N20\": %.3f}",
                   first ? "" : ",", r.N, to_string(r.path), p.median, p.p99, f.median, f.p99, t.median, q.median, ratio,
-                  t.samples, r.failures);
+                  t.samples, r.failures, c.median, ratio_cpu);
     } else {
-      std::printf("%5d %-8s %10.1f %10.1f %10.1f %10.1f %10.1f %8.1f %8.2f %6d\n", r.N, to_string(r.path), p.median,
-                  p.p99, f.median, f.p99, t.median, q.median, ratio, r.failures);
+      std::printf("%5d %-8s %10.1f %10.1f %10.1f %10.1f %10.1f %8.1f %8.2f %6d %10.1f %8.2f\n", r.N, to_string(r.path),
+                  p.median, p.p99, f.median, f.p99, t.median, q.median, ratio, r.failures, c.median, ratio_cpu);
     }
     first = false;
   }

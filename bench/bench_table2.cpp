@@ -1,9 +1,10 @@
 // requires: liftmpc_solver
-// liftmpc-bench table2 [--json FILE|-] [--reps R]
+// liftmpc-bench table2 [--json FILE|-] [--reps R] [--only SCHEME:S:NS]
 // The seed paper's Table 2 on this machine: the delta-robot closed loop of
 // the benchmark (200 samples) for every scheme, S = 4 / N_s = 1 and
 // S = 3 / N_s = 2, repetitions interleaved; medians per RTI step.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,7 +28,7 @@ struct Row {
   double paper_int_ms, paper_rti_ms;  // seed paper Table 2 (i7-3720QM, ACADO); < 0: n/a
   double acado_median_us;             // ACADO side by side on a 2-vCPU EPYC VM (benchmark spec, issue 11)
   double goal_us;                     // issue 11: <= 0.4x ACADO (single S=4: 250 us)
-  std::vector<double> integration, condensing, qp, feedback, preparation, rti;
+  std::vector<double> integration, condensing, qp, feedback, preparation, rti, cpu;
   int active = 0;
   double end_err_mm[4] = {0, 0, 0, 0};
 };
@@ -37,12 +38,14 @@ struct Row {
 int liftmpc_bench_table2(int argc, char** argv) {
   std::string json_path;
   int reps = 5;
+  std::string only;  // e.g. "single:4:1": one row (profiling)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--json")) json_path = "-";
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     else {
-      std::fprintf(stderr, "usage: liftmpc-bench table2 [--json FILE|-] [--reps R]\n");
+      std::fprintf(stderr, "usage: liftmpc-bench table2 [--json FILE|-] [--reps R] [--only SCHEME:S:NS]\n");
       return 2;
     }
   }
@@ -61,6 +64,20 @@ int liftmpc_bench_table2(int argc, char** argv) {
       {3, 2, S::SIMPLIFIED_NEWTON, 3.14, 3.77, 1278, 0.4 * 1278, {}, {}, {}, {}, {}, {}},
       {3, 2, S::SINGLE_NEWTON, 2.54, 3.15, 1125, 0.4 * 1125, {}, {}, {}, {}, {}, {}},
   };
+  if (!only.empty()) {
+    std::vector<Row> kept;
+    for (const Row& r : rows) {
+      std::string lower = to_string(r.scheme);
+      for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      const std::string key = std::string(lower) + ":" + std::to_string(r.S) + ":" + std::to_string(r.Ns);
+      if (key == only) kept.push_back(r);
+    }
+    if (kept.empty()) {
+      std::fprintf(stderr, "table2: --only %s matches no row (SCHEME:S:NS, e.g. single_newton:4:1)\n", only.c_str());
+      return 2;
+    }
+    rows = kept;
+  }
   ClosedLoopOptions opt;
   for (int rep = 0; rep < reps; ++rep) {
     for (Row& r : rows) {
@@ -80,6 +97,7 @@ int liftmpc_bench_table2(int argc, char** argv) {
         r.feedback.push_back(s.feedback_us);
         r.preparation.push_back(s.preparation_us);
         r.rti.push_back(s.total_us);
+        r.cpu.push_back(rec[i].cpu_us);
       }
       if (rep == 0) {
         for (const auto& x : rec) {
@@ -103,7 +121,7 @@ int liftmpc_bench_table2(int argc, char** argv) {
               "ratio = rti / ACADO, goal = issue 11 (<= 0.4x ACADO; single S=4 <= 250 us)\n\n");
   std::printf("%-4s %-11s %9s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %6s %6s %6s | %7s %7s | %6s %s\n", "S,Ns", "scheme",
               "integr", "condense", "prep", "qp", "feedback", "rti", "rti_p99", "rti_min", "rti_max", "ACADO", "ratio",
-              "goal", "met", "speedup", "paper", "active", "end err mm");
+              "goal", "met", "speedup", "paper", "active", "end err mm                 | cpu med / min");
   for (const Row& r : rows) {
     const auto it = summarize(r.integration), cd = summarize(r.condensing), pr = summarize(r.preparation),
                qp = summarize(r.qp), fb = summarize(r.feedback), rt = summarize(r.rti);
@@ -113,12 +131,15 @@ int liftmpc_bench_table2(int argc, char** argv) {
         std_int = summarize(o.integration).median;
         paper_std = o.paper_int_ms;
       }
-    std::printf("%d,%d  %-11s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f | %8.1f %8.0f %6.2f %6.0f %6s | %7.2f %7.2f | %6d %.3f %.3f %.3f %.3f\n",
+    std::printf("%d,%d  %-11s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f | %8.1f %8.0f %6.2f %6.0f %6s | %7.2f %7.2f | %6d %.3f %.3f %.3f %.3f | %7.1f / %7.1f\n",
                 r.S, r.Ns, to_string(r.scheme), it.median, cd.median, pr.median, qp.median, fb.median, rt.median,
                 rt.p99, rt.min, rt.max, r.acado_median_us, rt.median / r.acado_median_us, r.goal_us,
                 rt.median <= r.goal_us ? "yes" : "no", std_int / it.median, paper_std / r.paper_int_ms, r.active,
-                r.end_err_mm[0], r.end_err_mm[1], r.end_err_mm[2], r.end_err_mm[3]);
+                r.end_err_mm[0], r.end_err_mm[1], r.end_err_mm[2], r.end_err_mm[3], summarize(r.cpu).median,
+                summarize(r.cpu).min);
   }
+  std::printf("\ncpu = the controller thread's CPU time per RTI step (prepare + feedback with the estimate's checks;\n"
+              "preemption left out: the figure to compare on a loaded machine)\n");
   if (!json_path.empty()) {
     std::string js = "{\"machine\": \"" + machine + "\", \"reps\": " + std::to_string(reps) + ", \"rows\": [";
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -130,10 +151,10 @@ int liftmpc_bench_table2(int argc, char** argv) {
                     "%s\n  {\"S\": %d, \"Ns\": %d, \"scheme\": \"%s\", \"integration_us\": %.2f, \"condensing_us\": %.2f, "
                     "\"qp_us\": %.2f, \"feedback_us\": %.2f, \"preparation_us\": %.2f, \"rti_us\": %.2f, "
                     "\"samples\": %zu, \"min_us\": %.2f, \"max_us\": %.2f, \"p99_us\": %.2f, \"acado_us\": %.0f, "
-                    "\"ratio\": %.3f, \"goal_us\": %.1f, \"torque_bound_active\": %d}",
+                    "\"ratio\": %.3f, \"goal_us\": %.1f, \"torque_bound_active\": %d, \"cpu_median_us\": %.2f, \"cpu_min_us\": %.2f}",
                     i ? "," : "", r.S, r.Ns, to_string(r.scheme), it.median, cd.median, qp.median, fb.median,
                     pr.median, rt.median, rt.samples, rt.min, rt.max, rt.p99, r.acado_median_us,
-                    rt.median / r.acado_median_us, r.goal_us, r.active);
+                    rt.median / r.acado_median_us, r.goal_us, r.active, summarize(r.cpu).median, summarize(r.cpu).min);
       js += buf;
     }
     js += "\n]}\n";

@@ -341,6 +341,46 @@ TEST(Qp, WarmStartSurvivesChangedBoundsAndEqualities) {
   }
 }
 
+TEST(Qp, SetProblemEqualsSetHessianThenSetConstraints) {
+  // set_problem(H, A) prepares the warm start once (with the new H and A): the
+  // same answers as the two calls on an RTI-like sequence, no allocation, and a
+  // failing H still reported with its reason.
+  std::mt19937 rng(31);
+  const int n = 40, m = 40;
+  TestQp p = test::random_qp(n, m, 1e4, 0.4, rng, false);
+  QpOptions o;
+  o.warm_start = true;
+  DenseQpSolver two(n, m, o), one(n, m, o);
+  std::size_t allocations = 0;
+  for (int k = 0; k < 20; ++k) {
+    TestQp q = p;
+    q.g += 0.03 * k * Eigen::VectorXd::Ones(n);
+    q.H *= (1 + 0.002 * k);
+    q.A *= (1 - 0.001 * k);
+    ASSERT_EQ(two.set_hessian(q.H), QpStatus::OPTIMAL);
+    two.set_constraints(q.A);
+    QpInfo i2, i1;
+    ASSERT_EQ(solve(two, q, &i2), QpStatus::OPTIMAL) << k;
+    {
+      test::AllocationCounter counter;
+      ASSERT_EQ(one.set_problem(q.H, q.A), QpStatus::OPTIMAL);
+      ASSERT_EQ(solve(one, q, &i1), QpStatus::OPTIMAL) << k;
+      if (k > 0) allocations += counter.count();
+    }
+    EXPECT_LE((one.z() - two.z()).lpNorm<Eigen::Infinity>(), 1e-10 * (1 + two.z().lpNorm<Eigen::Infinity>())) << k;
+    EXPECT_EQ(i1.iterations, i2.iterations) << k;
+  }
+  EXPECT_EQ(allocations, 0u);
+  Eigen::MatrixXd bad = p.H;
+  bad(0, 0) = -1;
+  EXPECT_EQ(one.set_problem(bad, p.A), QpStatus::NOT_CONVEX);
+  EXPECT_NE(std::string(one.last_message()).find("positive definite"), std::string::npos) << one.last_message();
+  EXPECT_EQ(solve(one, p), QpStatus::NUMERICAL_ERROR);
+  ASSERT_EQ(one.set_problem(p.H, p.A), QpStatus::OPTIMAL);
+  EXPECT_EQ(solve(one, p), QpStatus::OPTIMAL);
+  EXPECT_LE((one.z() - p.z_star).lpNorm<Eigen::Infinity>(), 1e-7 * (1 + p.z_star.lpNorm<Eigen::Infinity>()));
+}
+
 TEST(Qp, KktResidualDetectsEachKindOfError) {
   // min 0.5 |z|^2 - z1  s.t. z1 <= 0.5: z = (0.5, 0), y_b = (0.5, 0).
   const Eigen::MatrixXd H = Eigen::MatrixXd::Identity(2, 2), A(0, 2);

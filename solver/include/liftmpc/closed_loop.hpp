@@ -27,6 +27,13 @@ struct ClosedLoopRecord {
   std::array<double, 3> p_ref{};  ///< the reference in force
   SolveStatus status = SolveStatus::SUCCESS;
   SolveStatistics stats;          ///< of the controller's answer at t
+  /// CPU time of the calling thread in the controller for this sample: the
+  /// previous sample's prepare() plus this feedback() (with the estimate's
+  /// checks), in us. Unlike the wall-clock statistics it leaves out the time the
+  /// thread was preempted, so benchmarks on a shared machine stay comparable;
+  /// with ExecutionOptions::threads > 1 it misses the pool's threads. 0 for
+  /// the first sample (its preparation is the set-up's).
+  double cpu_us = 0;
 };
 
 /// Runs `def` (a delta-robot OCP such as problems::delta_robot) through the

@@ -98,6 +98,7 @@ class RiccatiIpmSolver {
   void restore_best();
   const OcpQp* qp_ = nullptr;
   double gscale_ = 0;
+  int ldx_ = 8, ldw_ = 8;  // padded leading dimensions (multiples of 8) of nx and nx + nu
 };
 
 }  // namespace liftmpc

@@ -62,6 +62,10 @@ class DenseQpSolver {
   QpStatus set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H);
   /// Preparation: the general constraint matrix A (m x n).
   void set_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  /// Preparation: set_hessian(H) then set_constraints(A), with the warm start's
+  /// factorization (QpOptions::warm_start) done once, for the new H and A, instead
+  /// of after each call. Returns set_hessian's status.
+  QpStatus set_problem(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::MatrixXd>& A);
 
   /// Feedback: solve with the stored H and A. z (n), and multipliers:
   /// y_bounds (n) and y_A (m), positive on active upper bounds and negative on
@@ -86,6 +90,8 @@ class DenseQpSolver {
  private:
   struct Impl;
   Impl* impl_;
+  QpStatus set_hessian_impl(const Eigen::Ref<const Eigen::MatrixXd>& H, bool warm);
+  void set_constraints_impl(const Eigen::Ref<const Eigen::MatrixXd>& A, bool warm);
 };
 
 /// KKT residual (inf-norm) of a candidate primal-dual point, independent of any solver:

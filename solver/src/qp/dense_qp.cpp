@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -101,7 +102,22 @@ void DenseQpSolver::set_options(const QpOptions& options) {
   impl_->after_preparation();
 }
 
-QpStatus DenseQpSolver::set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
+QpStatus DenseQpSolver::set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H) { return set_hessian_impl(H, true); }
+
+void DenseQpSolver::set_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) { set_constraints_impl(A, true); }
+
+QpStatus DenseQpSolver::set_problem(const Eigen::Ref<const Eigen::MatrixXd>& H,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  // One warm-start preparation (with the new H and A) instead of one per call.
+  const QpStatus st = set_hessian_impl(H, false);
+  char msg[sizeof(impl_->message)];
+  std::memcpy(msg, impl_->message, sizeof msg);
+  set_constraints_impl(A, true);
+  if (st != QpStatus::OPTIMAL && impl_->message[0] == 0) std::memcpy(impl_->message, msg, sizeof msg);
+  return st;
+}
+
+QpStatus DenseQpSolver::set_hessian_impl(const Eigen::Ref<const Eigen::MatrixXd>& H, bool warm) {
   auto& d = impl_->data;
   const int n = d.n;
   d.hessian_ok = false;
@@ -125,20 +141,28 @@ QpStatus DenseQpSolver::set_hessian(const Eigen::Ref<const Eigen::MatrixXd>& H) 
     return QpStatus::NOT_CONVEX;
   }
   d.L.triangularView<Eigen::StrictlyUpper>().setZero();
-  // J0 = L^{-T}: solve L' x = e_j column by column (vector solves: Eigen's
-  // matrix-rhs triangular solve would allocate its blocking workspace).
+  // J0 = L^{-T}: X = L^{-1} column by column (forward substitution as axpy
+  // updates on the contiguous columns of L), then transposed in place.
   d.J0.setZero();
   for (int j = 0; j < n; ++j) {
-    d.J0(j, j) = 1;
-    d.L.topLeftCorner(j + 1, j + 1).triangularView<Eigen::Lower>().adjoint().solveInPlace(d.J0.col(j).head(j + 1));
+    double* x = d.J0.col(j).data();
+    x[j] = 1.0;
+    for (int k = j; k < n; ++k) {
+      const double xk = x[k] / d.L(k, k);
+      x[k] = xk;
+      if (xk == 0.0) continue;
+      const double* l = d.L.col(k).data();
+      for (int i = k + 1; i < n; ++i) x[i] -= xk * l[i];
+    }
   }
+  d.J0.transposeInPlace();
   d.hessian_ok = true;
   impl_->ok();
-  impl_->after_preparation();
+  if (warm) impl_->after_preparation();
   return QpStatus::OPTIMAL;
 }
 
-void DenseQpSolver::set_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+void DenseQpSolver::set_constraints_impl(const Eigen::Ref<const Eigen::MatrixXd>& A, bool warm) {
   auto& d = impl_->data;
   d.constraints_ok = false;
   impl_->as.invalidate_warm();
@@ -160,7 +184,7 @@ void DenseQpSolver::set_constraints(const Eigen::Ref<const Eigen::MatrixXd>& A) 
   d.anorm = d.A.rowwise().norm();
   d.constraints_ok = true;
   impl_->ok();
-  impl_->after_preparation();
+  if (warm) impl_->after_preparation();
 }
 
 QpStatus DenseQpSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& lb,

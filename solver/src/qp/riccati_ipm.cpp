@@ -25,6 +25,7 @@
 #include <stdexcept>
 
 #include "liftmpc/ocp_qp.hpp"
+#include "../integrators/small_kernels.hpp"
 #include "qp_internal.hpp"
 
 namespace liftmpc {
@@ -35,6 +36,7 @@ using qp_detail::has_lower;
 using qp_detail::has_upper;
 
 constexpr double kMaxSigma = 1e18;
+namespace kern = detail::kern;
 
 OcpQpDims OcpQpDims::uniform(int N, int nx, int nu) {
   OcpQpDims d;
@@ -101,17 +103,27 @@ struct RiccatiIpmSolver::Stage {
   MatrixXd Ht;                   // n x n
   VectorXd gt;                   // n
   MatrixXd M;                    // n x n: Ht + BA' P_{k+1} BA (k < N)
-  MatrixXd P;                    // nx x nx cost-to-go (stages 1..N)
+  // Padded column-major storage for the register-blocked kernels
+  // (integrators/small_kernels.hpp): ldx = pad8(nx), ldw = pad8(nw) rows per
+  // column, the padding rows zero.
+  MatrixXd P;                    // ldx x nx cost-to-go (stages 1..N)
   VectorXd p;                    // nx
-  MatrixXd PBA;                  // nx x nw
+  MatrixXd PBA;                  // ldx x nw: P_{k+1} [A B]
+  MatrixXd BAp;                  // ldx x nw: [A B] (k < N), set per solve
+  MatrixXd BAt;                  // ldw x nx: [A B]' (k < N), set per solve
+  MatrixXd W;                    // ldw x nw: [A B]' P_{k+1} [A B]
   MatrixXd L;                    // nu x nu Cholesky of M_uu
-  MatrixXd K;                    // nu x nx feedback
+  MatrixXd Vt;                   // nx x nu: (L^{-1} M_ux)'
+  MatrixXd Kt;                   // nx x nu: K' (K = -M_uu^{-1} M_ux, the feedback)
   VectorXd kff, m, t, r;         // nu, n, nx, n (stationarity scratch)
+  VectorXd tp, mp, xp, pp;       // padded: ldx, ldw, ldx, ldx
 };
 
 RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& o) : dims_(d), opt_(o) {
   check_dims(d);
   const int N = d.N, nx = d.nx, nu = d.nu, nw = nx + nu;
+  ldx_ = kern::pad8(std::max(nx, 1));
+  ldw_ = kern::pad8(std::max(nw, 1));
   st_.resize(N + 1);
   w_.resize(N + 1);
   wn_.resize(N + 1);
@@ -132,11 +144,19 @@ RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& 
     s.Ht.setZero(s.n, s.n);
     s.gt.setZero(s.n);
     s.M.setZero(s.n, s.n);
-    s.P.setZero(nx, nx);
+    s.P.setZero(ldx_, nx);
     s.p.setZero(nx);
-    s.PBA.setZero(nx, nw);
+    s.PBA.setZero(ldx_, nw);
+    s.BAp.setZero(ldx_, k < N ? nw : 0);
+    s.BAt.setZero(ldw_, k < N ? nx : 0);
+    s.W.setZero(ldw_, nw);
     s.L.setZero(nu, nu);
-    s.K.setZero(nu, nx);
+    s.Vt.setZero(nx, nu);
+    s.Kt.setZero(nx, nu);
+    s.tp.setZero(ldx_);
+    s.mp.setZero(ldw_);
+    s.xp.setZero(ldx_);
+    s.pp.setZero(ldx_);
     s.kff.setZero(nu);
     s.m.setZero(s.n);
     s.t.setZero(nx);
@@ -159,13 +179,6 @@ RiccatiIpmSolver::~RiccatiIpmSolver() = default;
 
 namespace {
 
-/// L y = b then L' x = y, in place (vector right-hand side: no allocation).
-template <class V>
-void chol_solve(const MatrixXd& L, V&& x) {
-  L.triangularView<Eigen::Lower>().solveInPlace(x);
-  L.triangularView<Eigen::Lower>().transpose().solveInPlace(x);
-}
-
 /// Largest alpha in (0, 1] with v + alpha dv >= 0 where h = 1 (present sides).
 double max_step(const VectorXd& v, const VectorXd& dv, const VectorXd& h, double alpha) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
@@ -177,7 +190,8 @@ double max_step(const VectorXd& v, const VectorXd& dv, const VectorXd& h, double
 
 bool RiccatiIpmSolver::factorize() {
   const OcpQp& qp = *qp_;
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu;
+  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
+  const int mrx = ldx_ / 8, mrw = ldw_ / 8;
   // Barrier Hessians.
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
@@ -189,64 +203,110 @@ bool RiccatiIpmSolver::factorize() {
       s.Ht.noalias() += qp.C[k].transpose() * s.CS;
     }
   }
-  st_[N].P = st_[N].Ht;
+  st_[N].P.topRows(nx) = st_[N].Ht;
   for (int k = N - 1; k >= 0; --k) {
     Stage& s = st_[k];
-    const Stage& nx1 = st_[k + 1];
-    s.PBA.noalias() = nx1.P * qp.BA[k];
-    s.M = s.Ht;
-    s.M.noalias() += qp.BA[k].transpose() * s.PBA;
+    const Stage& s1 = st_[k + 1];
+    // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = Ht + W.
+    kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, s.PBA.data(), ldx_);
+    kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, s.PBA.data(), ldx_, s.W.data(), ldw_);
+    s.M = s.Ht + s.W.topRows(nw);
     s.L = s.M.bottomRightCorner(nu, nu);
     if (nu > 0 && !qp_detail::cholesky_in_place(s.L, 0.0)) {
       std::snprintf(message_, sizeof(message_), "stage %d: the Riccati block R + B'PB is not positive definite", k);
       return false;
     }
-    s.L.triangularView<Eigen::StrictlyUpper>().setZero();
-    // K = -R^{-1} S with S = M_ux (nu x nx), column by column.
-    for (int j = 0; j < nx; ++j) {
-      auto col = s.K.col(j);
-      col = -s.M.block(nx, j, nu, 1);
-      chol_solve(s.L, col);
+    // Vt = (L^{-1} M_ux)' and Kt = K' = -(L^{-T} L^{-1} M_ux)', column by
+    // column (contiguous columns of length nx; M_ux' = M_xu by symmetry).
+    for (int r = 0; r < nu; ++r) {
+      double* v = s.Vt.col(r).data();
+      const double* mxu = s.M.col(nx + r).data();
+      for (int i = 0; i < nx; ++i) v[i] = mxu[i];
+      for (int q = 0; q < r; ++q) {
+        const double l = s.L(r, q);
+        const double* vq = s.Vt.col(q).data();
+        for (int i = 0; i < nx; ++i) v[i] -= l * vq[i];
+      }
+      const double d = 1.0 / s.L(r, r);
+      for (int i = 0; i < nx; ++i) v[i] *= d;
+    }
+    for (int r = nu - 1; r >= 0; --r) {
+      double* kt = s.Kt.col(r).data();
+      const double* v = s.Vt.col(r).data();
+      for (int i = 0; i < nx; ++i) kt[i] = -v[i];
+      for (int q = r + 1; q < nu; ++q) {
+        const double l = s.L(q, r);
+        const double* kq = s.Kt.col(q).data();
+        for (int i = 0; i < nx; ++i) kt[i] -= l * kq[i];
+      }
+      const double d = 1.0 / s.L(r, r);
+      for (int i = 0; i < nx; ++i) kt[i] *= d;
     }
     if (k >= 1) {
-      s.P = s.M.topLeftCorner(nx, nx);
-      s.P.noalias() += s.M.block(nx, 0, nu, nx).transpose() * s.K;
+      // P_k = M_xx - M_xu M_uu^{-1} M_ux = M_xx - Vt Vt'.
+      for (int j = 0; j < nx; ++j) {
+        double* pc = s.P.col(j).data();
+        const double* mc = s.M.col(j).data();
+        for (int i = 0; i < nx; ++i) pc[i] = mc[i];
+        for (int r = 0; r < nu; ++r) {
+          const double vj = s.Vt(j, r);
+          const double* vr = s.Vt.col(r).data();
+          for (int i = 0; i < nx; ++i) pc[i] -= vj * vr[i];
+        }
+      }
     }
   }
   return true;
 }
 
+namespace {
+/// x <- M_uu^{-1} x with M_uu = L L' (nu x nu, L lower).
+inline void chol_solve_small(const MatrixXd& L, double* x, int nu) {
+  for (int r = 0; r < nu; ++r) {
+    double v = x[r];
+    for (int q = 0; q < r; ++q) v -= L(r, q) * x[q];
+    x[r] = v / L(r, r);
+  }
+  for (int r = nu - 1; r >= 0; --r) {
+    double v = x[r];
+    for (int q = r + 1; q < nu; ++q) v -= L(q, r) * x[q];
+    x[r] = v / L(r, r);
+  }
+}
+}  // namespace
+
 void RiccatiIpmSolver::sweep(const Eigen::Ref<const VectorXd>& dx0) {
   // Backward: p_N = gt_N; p_k = m_x + S' k_k with m = gt + BA' (P_{k+1} e_k + p_{k+1}).
-  const OcpQp& qp = *qp_;
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu;
+  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
+  const int mrx = ldx_ / 8, mrw = ldw_ / 8;
   st_[N].p = st_[N].gt;
   for (int k = N - 1; k >= 0; --k) {
     Stage& s = st_[k];
     const Stage& s1 = st_[k + 1];
-    s.t = s1.p;
-    s.t.noalias() += s1.P * s.re;
-    s.m = s.gt;
-    s.m.noalias() += qp.BA[k].transpose() * s.t;
-    s.kff = -s.m.tail(nu);
-    if (nu > 0) chol_solve(s.L, s.kff);
+    s.tp.head(nx) = s1.p;
+    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.re.data(), nx, s.tp.data(), ldx_);
+    s.mp.head(nw) = s.gt;
+    kern::gemm(kern::ADD, mrw, nx, 1, s.BAt.data(), ldw_, s.tp.data(), ldx_, s.mp.data(), ldw_);
+    for (int r = 0; r < nu; ++r) s.kff[r] = -s.mp[nx + r];
+    if (nu > 0) chol_solve_small(s.L, s.kff.data(), nu);
     if (k >= 1) {
-      s.p = s.m.head(nx);
-      s.p.noalias() += s.M.block(nx, 0, nu, nx).transpose() * s.kff;
+      s.p = s.mp.head(nx);
+      for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.M.col(nx + r).head(nx);
     }
   }
   // Forward: du_k = K_k dx_k + k_k, dx_{k+1} = A dx + B du + e_k, dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
   tnx_ = dx0;
   for (int k = 0; k < N; ++k) {
     Stage& s = st_[k];
+    const Stage& s1 = st_[k + 1];
     wn_[k].head(nx) = tnx_;
-    wn_[k].tail(nu) = s.kff;
-    wn_[k].tail(nu).noalias() += s.K * tnx_;
-    tnx2_ = s.re;
-    tnx2_.noalias() += qp.BA[k] * wn_[k];
-    tnx_ = tnx2_;
-    pin_[k] = st_[k + 1].p;
-    pin_[k].noalias() += st_[k + 1].P * tnx_;
+    for (int r = 0; r < nu; ++r) wn_[k][nx + r] = s.kff[r] + s.Kt.col(r).dot(tnx_);
+    s.xp.head(nx) = s.re;
+    kern::gemm(kern::ADD, mrx, nw, 1, s.BAp.data(), ldx_, wn_[k].data(), nw, s.xp.data(), ldx_);
+    tnx_ = s.xp.head(nx);
+    s.pp.head(nx) = s1.p;
+    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.xp.data(), ldx_, s.pp.data(), ldx_);
+    pin_[k] = s.pp.head(nx);
   }
   wn_[N] = tnx_;
 }
@@ -382,6 +442,12 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorX
     return QpStatus::NUMERICAL_ERROR;
   }
   gscale_ = gmax;
+  // The dynamics in the kernels' padded layouts (fixed during the solve).
+  for (int k = 0; k < N; ++k) {
+    Stage& s = st_[k];
+    s.BAp.topRows(nx) = qp.BA[k];
+    s.BAt.topRows(nx + dims_.nu) = qp.BA[k].transpose();
+  }
   // Stationarity (relative) and primal residual to the tolerance; the mean
   // complementarity 1e4 times tighter (it bounds the error that the barrier
   // leaves on inactive constraints). A point within 10 x of all three is kept

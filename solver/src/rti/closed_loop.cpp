@@ -1,9 +1,19 @@
 #include "liftmpc/closed_loop.hpp"
 
+#include <ctime>
+
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
 
 namespace liftmpc {
+
+namespace {
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 StateEstimate delta_robot_estimate(const OcpDefinition& def, const std::vector<double>& x,
                                    const std::array<double, 3>& p_ref, uint64_t sequence) {
@@ -38,10 +48,13 @@ std::vector<ClosedLoopRecord> run_delta_robot_closed_loop(
   const auto targets = problems::delta_robot_targets();
   RtiSolution sol;
   uint64_t seq = 0;
+  double prep_cpu = 0;  // the previous prepare()'s CPU time
   for (const auto& target : targets) {
     for (int s = 0; s < options.samples_per_target; ++s) {
       StateEstimate est = delta_robot_estimate(def, x, target, seq);
+      const double c0 = thread_cpu_us();
       solver->feedback(est, sol);
+      const double fb_cpu = thread_cpu_us() - c0;
       ClosedLoopRecord rec;
       rec.t = static_cast<double>(seq) * def.Ts;
       rec.x = x;
@@ -49,6 +62,7 @@ std::vector<ClosedLoopRecord> run_delta_robot_closed_loop(
       rec.p_ref = target;
       rec.status = sol.status;
       rec.stats = sol.stats;
+      rec.cpu_us = seq == 0 ? 0.0 : prep_cpu + fb_cpu;
       if (!plant->step(x.data(), rec.u.data(), est.parameters.data(), x_next.data())) {
         if (error) *error = "plant: " + plant->last_error();
         records.push_back(rec);
@@ -57,7 +71,9 @@ std::vector<ClosedLoopRecord> run_delta_robot_closed_loop(
       if (on_sample) on_sample(rec);
       records.push_back(std::move(rec));
       x = x_next;
+      const double c1 = thread_cpu_us();
       solver->prepare();
+      prep_cpu = thread_cpu_us() - c1;
       ++seq;
     }
   }

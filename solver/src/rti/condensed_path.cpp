@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "../integrators/small_kernels.hpp"
 #include "qp_path.hpp"
 
 namespace liftmpc::rti {
@@ -22,20 +23,30 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using Clock = std::chrono::steady_clock;
+namespace kern = liftmpc::detail::kern;
 
 /// Condensing of the stage-wise QP into one over du (N nu variables) with the
 /// state bounds and D rows as general rows; and the x0-dependent parts.
 class Condenser {
  public:
   explicit Condenser(const OcpLayout& l) : L_(l) {
-    const int N = l.N, nx = l.nx, nu = l.nu;
+    const int N = l.N, nx = l.nx, nu = l.nu, nw = nx + nu;
     nqp_ = N * nu;
     mqp_ = l.n_rows();
-    P_.assign(N + 1, MatrixXd::Zero(nx, nx));
-    M_.assign(N, MatrixXd::Zero(nu, nx));
-    G_.setZero(N * nx, nqp_);
-    PA_.setZero(nx, nx);
-    PB_.setZero(nx, nu);
+    // Padded column-major storage for the register-blocked kernels
+    // (integrators/small_kernels.hpp): every column of a left operand or a
+    // product has a multiple of 8 rows; the padding rows stay zero.
+    ldx_ = kern::pad8(nx);
+    ldw_ = kern::pad8(nw);
+    ldu_ = kern::pad8(std::max(nu, 1));
+    Pbuf_.setZero(ldx_, nx * (N + 1));
+    PBA_.setZero(ldx_, nw);
+    BAt_.setZero(ldw_, nx);
+    W_.setZero(ldw_, nw);
+    Ap_.setZero(ldx_, nx);
+    Mbuf_.setZero(ldu_, nx * N);
+    Htmp_.setZero(ldu_, std::max(nqp_, 1));
+    G_.setZero(N * ldx_, nqp_);
     Hc_.setZero(nqp_, nqp_);
     Ac_.setZero(mqp_, nqp_);
     dxf_.setZero(nx, N + 1);
@@ -55,35 +66,42 @@ class Condenser {
   const MatrixXd& A() const { return Ac_; }
 
   void condense(const ShootingMemory& s) {
-    const int N = L_.N, nx = L_.nx, nu = L_.nu;
+    using kern::gemm;
+    const int N = L_.N, nx = L_.nx, nu = L_.nu, nw = nx + nu;
+    const int mrx = ldx_ / 8, mrw = ldw_ / 8, mru = ldu_ / 8;
     const auto& dphi = s.dphi;
     const auto& Q = s.Q;
-    // Cost-to-go P_k and M_k = B_k' P_{k+1} A_k + Qux_k.
-    P_[N] = s.QN;
+    const kern::Idx ldG = G_.rows();
+    // Cost-to-go P_k (padded, column block k of Pbuf_) and, from
+    // W = [A B]' P_{k+1} [A B]:  P_k = Qxx_k + A'PA,  M_k = Qux_k + B'PA,
+    // H_kk = Quu_k + B'PB.
+    Pbuf_.block(0, N * nx, nx, nx) = s.QN;
     for (int k = N - 1; k >= 0; --k) {
-      const auto A = dphi[k].leftCols(nx);
-      const auto B = dphi[k].rightCols(nu);
-      PA_.noalias() = P_[k + 1] * A;
-      PB_.noalias() = P_[k + 1] * B;
-      M_[k].noalias() = B.transpose() * PA_;
-      M_[k] += Q[k].bottomLeftCorner(nu, nx);
-      Hc_.block(k * nu, k * nu, nu, nu).noalias() = B.transpose() * PB_;
-      Hc_.block(k * nu, k * nu, nu, nu) += Q[k].bottomRightCorner(nu, nu);
-      if (k >= 1) {
-        P_[k].noalias() = A.transpose() * PA_;
-        P_[k] += Q[k].topLeftCorner(nx, nx);
-      }
+      const double* BA = dphi[k].data();  // nx x nw, column-major, ld nx
+      gemm(kern::SET, mrx, nx, nw, Pbuf_.data() + (k + 1) * nx * ldx_, ldx_, BA, nx, PBA_.data(), ldx_);
+      BAt_.topRows(nw) = dphi[k].transpose();
+      gemm(kern::SET, mrw, nx, nw, BAt_.data(), ldw_, PBA_.data(), ldx_, W_.data(), ldw_);
+      auto Mk = Mbuf_.block(0, k * nx, nu, nx);
+      Mk = W_.block(nx, 0, nu, nx) + Q[k].bottomLeftCorner(nu, nx);
+      Hc_.block(k * nu, k * nu, nu, nu) = W_.block(nx, nx, nu, nu) + Q[k].bottomRightCorner(nu, nu);
+      if (k >= 1) Pbuf_.block(0, k * nx, nx, nx) = W_.topLeftCorner(nx, nx) + Q[k].topLeftCorner(nx, nx);
     }
-    // G_{k,j}: rows of stage k at (k-1)*nx; G_{j+1,j} = B_j, G_{k+1,j} = A_k G_{k,j}.
+    // G_{k,j} (row block k-1 of G_, ldx_ rows each): G_{j+1,j} = B_j,
+    // G_{k+1,j} = A_k G_{k,j}.
     for (int k = 0; k < N; ++k) {
-      if (k >= 1)
-        G_.block(k * nx, 0, nx, k * nu).noalias() = dphi[k].leftCols(nx) * G_.block((k - 1) * nx, 0, nx, k * nu);
-      G_.block(k * nx, k * nu, nx, nu) = dphi[k].rightCols(nu);
+      if (k >= 1) {
+        Ap_.topRows(nx) = dphi[k].leftCols(nx);
+        gemm(kern::SET, mrx, nx, k * nu, Ap_.data(), ldx_, G_.data() + (k - 1) * ldx_, ldG, G_.data() + k * ldx_,
+             ldG);
+      }
+      G_.block(k * ldx_, k * nu, nx, nu) = dphi[k].rightCols(nu);
     }
     // Off-diagonal Hessian blocks H_ij = M_i G_{i,j}, i > j (G_{i,j} at row block i-1).
     for (int i = 1; i < N; ++i) {
-      Hc_.block(i * nu, 0, nu, i * nu).noalias() = M_[i] * G_.block((i - 1) * nx, 0, nx, i * nu);
-      Hc_.block(0, i * nu, i * nu, nu) = Hc_.block(i * nu, 0, nu, i * nu).transpose();
+      gemm(kern::SET, mru, nx, i * nu, Mbuf_.data() + i * nx * ldu_, ldu_, G_.data() + (i - 1) * ldx_, ldG,
+           Htmp_.data(), ldu_);
+      Hc_.block(i * nu, 0, nu, i * nu) = Htmp_.block(0, 0, nu, i * nu);
+      Hc_.block(0, i * nu, i * nu, nu) = Htmp_.block(0, 0, nu, i * nu).transpose();
     }
     Hc_.diagonal().array() += L_.options.hessian_regularization;
     // Constraint rows.
@@ -92,10 +110,11 @@ class Condenser {
       auto row = Ac_.row(r);
       row.setZero();
       if (!c.general) {
-        row.head(c.stage * nu) = G_.row((c.stage - 1) * nx + c.idx).head(c.stage * nu);
+        row.head(c.stage * nu) = G_.row((c.stage - 1) * ldx_ + c.idx).head(c.stage * nu);
       } else {
         if (c.stage >= 1)
-          row.head(c.stage * nu).noalias() = L_.Dx.row(c.idx) * G_.block((c.stage - 1) * nx, 0, nx, c.stage * nu);
+          row.head(c.stage * nu).noalias() =
+              L_.Dx.row(c.idx) * G_.block((c.stage - 1) * ldx_, 0, nx, c.stage * nu);
         row.segment(c.stage * nu, nu) = L_.Du.row(c.idx);
       }
     }
@@ -170,9 +189,9 @@ class Condenser {
 
  private:
   const OcpLayout& L_;
-  int nqp_ = 0, mqp_ = 0;
-  std::vector<MatrixXd> P_, M_;
-  MatrixXd G_, PA_, PB_, Hc_, Ac_;
+  int nqp_ = 0, mqp_ = 0, ldx_ = 0, ldw_ = 0, ldu_ = 0;
+  MatrixXd Pbuf_, PBA_, BAt_, W_, Ap_, Mbuf_, Htmp_;
+  MatrixXd G_, Hc_, Ac_;
   MatrixXd dxf_, lam_;
   VectorXd g_, lb_, ub_, lbA_, ubA_, tmp_nx_, tmp_nw_, tmp_grad_;
 };
@@ -192,8 +211,7 @@ class CondensedPath final : public QpPath {
 
   bool prepare(const ShootingMemory& s, const char** error) override {
     cond_.condense(s);
-    const QpStatus hs = qp_->set_hessian(cond_.H());
-    qp_->set_constraints(cond_.A());
+    const QpStatus hs = qp_->set_problem(cond_.H(), cond_.A());
     if (hs != QpStatus::OPTIMAL) {
       *error = hs == QpStatus::NOT_CONVEX ? "condensed Hessian: NOT_CONVEX" : "condensed Hessian: NUMERICAL_ERROR";
       return false;
