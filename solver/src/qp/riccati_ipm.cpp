@@ -100,9 +100,8 @@ struct RiccatiIpmSolver::Stage {
   VectorXd hl, hu;               // 1 where the side is present, else 0
   VectorXd sig, gc;              // nc: Sigma_l + Sigma_u, barrier gradient coefficient
   MatrixXd CS;                   // ng x n: diag(sig) C
-  MatrixXd Ht;                   // n x n
   VectorXd gt;                   // n
-  MatrixXd M;                    // n x n: Ht + BA' P_{k+1} BA (k < N)
+  MatrixXd M;                    // n x n: barrier Hessian + BA' P_{k+1} BA (k < N)
   // Padded column-major storage for the register-blocked kernels
   // (integrators/small_kernels.hpp): ldx = pad8(nx), ldw = pad8(nw) rows per
   // column, the padding rows zero.
@@ -141,7 +140,6 @@ RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& 
                         &s.asu, &s.all, &s.alu, &s.tl, &s.tu, &s.rpl, &s.rpu, &s.hl, &s.hu, &s.sig, &s.gc})
       v->setZero(s.nc);
     s.CS.setZero(s.ng, s.n);
-    s.Ht.setZero(s.n, s.n);
     s.gt.setZero(s.n);
     s.M.setZero(s.n, s.n);
     s.P.setZero(ldx_, nx);
@@ -192,25 +190,29 @@ bool RiccatiIpmSolver::factorize() {
   const OcpQp& qp = *qp_;
   const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
   const int mrx = ldx_ / 8, mrw = ldw_ / 8;
-  // Barrier Hessians.
-  for (int k = 0; k <= N; ++k) {
+  // Barrier Hessians H_k + E' diag(sig) E + C' diag(sig) C, added to M_k.
+  auto add_barrier = [&](int k, auto&& M) {
     Stage& s = st_[k];
-    s.Ht = qp.H[k];
     const auto& idx = dims_.idxb[k];
-    for (int i = 0; i < s.nb; ++i) s.Ht(idx[i], idx[i]) += s.sig[i];
+    for (int i = 0; i < s.nb; ++i) M(idx[i], idx[i]) += s.sig[i];
     if (s.ng > 0) {
       s.CS = s.sig.tail(s.ng).asDiagonal() * qp.C[k];
-      s.Ht.noalias() += qp.C[k].transpose() * s.CS;
+      M.noalias() += qp.C[k].transpose() * s.CS;
     }
+  };
+  {
+    auto PN = st_[N].P.topRows(nx);
+    PN = qp.H[N];
+    add_barrier(N, PN);
   }
-  st_[N].P.topRows(nx) = st_[N].Ht;
   for (int k = N - 1; k >= 0; --k) {
     Stage& s = st_[k];
     const Stage& s1 = st_[k + 1];
-    // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = Ht + W.
+    // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = barrier H + W.
     kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, s.PBA.data(), ldx_);
     kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, s.PBA.data(), ldx_, s.W.data(), ldw_);
-    s.M = s.Ht + s.W.topRows(nw);
+    s.M = qp.H[k] + s.W.topRows(nw);
+    add_barrier(k, s.M);
     s.L = s.M.bottomRightCorner(nu, nu);
     if (nu > 0 && !qp_detail::cholesky_in_place(s.L, 0.0)) {
       std::snprintf(message_, sizeof(message_), "stage %d: the Riccati block R + B'PB is not positive definite", k);
@@ -385,9 +387,10 @@ double RiccatiIpmSolver::stationarity(const OcpQp& qp) {
       s.r += s.m;
     }
     if (k < N) {
-      s.m.noalias() = qp.BA[k].transpose() * pi_[k];
-      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(s.m[i]));
-      s.r += s.m;
+      // [A B]' pi_k by the padded kernel (BAt: ldw x nx).
+      kern::gemm(kern::SET, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, pi_[k].data(), nx, s.mp.data(), ldw_);
+      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(s.mp[i]));
+      s.r += s.mp.head(s.n);
     }
     if (k >= 1) s.r.head(nx) -= pi_[k - 1];
     for (int i = from; i < s.n; ++i) r = std::max(r, std::abs(s.r[i]));
@@ -511,9 +514,10 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorX
         }
       }
       if (k < N) {
-        s.re = qp.b[k];
-        s.re.noalias() += qp.BA[k] * w_[k];
-        s.re -= w_[k + 1].head(nx);
+        s.xp.head(nx) = qp.b[k];
+        kern::gemm(kern::ADD, ldx_ / 8, nx + dims_.nu, 1, s.BAp.data(), ldx_, w_[k].data(), nx + dims_.nu,
+                   s.xp.data(), ldx_);
+        s.re = s.xp.head(nx) - w_[k + 1].head(nx);
       }
     }
     dx0_ = x0 - w_[0].head(nx);
