@@ -99,6 +99,11 @@ class RiccatiIpmSolver {
   const OcpQp* qp_ = nullptr;
   double gscale_ = 0;
   int ldx_ = 8, ldw_ = 8;  // padded leading dimensions (multiples of 8) of nx and nx + nu
+  // Per-solve scratch shared by the stages (small per-stage data stays in cache
+  // for long horizons): P_{k+1} [A B] (ldx x nw), [A B]' P [A B] (ldw x nw),
+  // (L^{-1} M_ux)' (nx x nu), padded vectors (ldx, ldw, ldx, ldx).
+  Eigen::MatrixXd wPBA_, wW_, wVt_;
+  Eigen::VectorXd wtp_, wmp_, wxp_, wpp_;
 };
 
 }  // namespace liftmpc

@@ -107,15 +107,11 @@ struct RiccatiIpmSolver::Stage {
   // column, the padding rows zero.
   MatrixXd P;                    // ldx x nx cost-to-go (stages 1..N)
   VectorXd p;                    // nx
-  MatrixXd PBA;                  // ldx x nw: P_{k+1} [A B]
   MatrixXd BAp;                  // ldx x nw: [A B] (k < N), set per solve
   MatrixXd BAt;                  // ldw x nx: [A B]' (k < N), set per solve
-  MatrixXd W;                    // ldw x nw: [A B]' P_{k+1} [A B]
   MatrixXd L;                    // nu x nu Cholesky of M_uu
-  MatrixXd Vt;                   // nx x nu: (L^{-1} M_ux)'
   MatrixXd Kt;                   // nx x nu: K' (K = -M_uu^{-1} M_ux, the feedback)
   VectorXd kff, m, t, r;         // nu, n, nx, n (stationarity scratch)
-  VectorXd tp, mp, xp, pp;       // padded: ldx, ldw, ldx, ldx
 };
 
 RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& o) : dims_(d), opt_(o) {
@@ -144,17 +140,10 @@ RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& 
     s.M.setZero(s.n, s.n);
     s.P.setZero(ldx_, nx);
     s.p.setZero(nx);
-    s.PBA.setZero(ldx_, nw);
     s.BAp.setZero(ldx_, k < N ? nw : 0);
     s.BAt.setZero(ldw_, k < N ? nx : 0);
-    s.W.setZero(ldw_, nw);
     s.L.setZero(nu, nu);
-    s.Vt.setZero(nx, nu);
     s.Kt.setZero(nx, nu);
-    s.tp.setZero(ldx_);
-    s.mp.setZero(ldw_);
-    s.xp.setZero(ldx_);
-    s.pp.setZero(ldx_);
     s.kff.setZero(nu);
     s.m.setZero(s.n);
     s.t.setZero(nx);
@@ -170,6 +159,13 @@ RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& 
   }
   tnx_.setZero(nx);
   tnx2_.setZero(nx);
+  wPBA_.setZero(ldx_, nw);
+  wW_.setZero(ldw_, nw);
+  wVt_.setZero(nx, nu);
+  wtp_.setZero(ldx_);
+  wmp_.setZero(ldw_);
+  wxp_.setZero(ldx_);
+  wpp_.setZero(ldx_);
   dx0_.setZero(nx);
 }
 
@@ -209,9 +205,9 @@ bool RiccatiIpmSolver::factorize() {
     Stage& s = st_[k];
     const Stage& s1 = st_[k + 1];
     // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = barrier H + W.
-    kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, s.PBA.data(), ldx_);
-    kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, s.PBA.data(), ldx_, s.W.data(), ldw_);
-    s.M = qp.H[k] + s.W.topRows(nw);
+    kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, wPBA_.data(), ldx_);
+    kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, wPBA_.data(), ldx_, wW_.data(), ldw_);
+    s.M = qp.H[k] + wW_.topRows(nw);
     add_barrier(k, s.M);
     s.L = s.M.bottomRightCorner(nu, nu);
     if (nu > 0 && !qp_detail::cholesky_in_place(s.L, 0.0)) {
@@ -221,12 +217,12 @@ bool RiccatiIpmSolver::factorize() {
     // Vt = (L^{-1} M_ux)' and Kt = K' = -(L^{-T} L^{-1} M_ux)', column by
     // column (contiguous columns of length nx; M_ux' = M_xu by symmetry).
     for (int r = 0; r < nu; ++r) {
-      double* v = s.Vt.col(r).data();
+      double* v = wVt_.col(r).data();
       const double* mxu = s.M.col(nx + r).data();
       for (int i = 0; i < nx; ++i) v[i] = mxu[i];
       for (int q = 0; q < r; ++q) {
         const double l = s.L(r, q);
-        const double* vq = s.Vt.col(q).data();
+        const double* vq = wVt_.col(q).data();
         for (int i = 0; i < nx; ++i) v[i] -= l * vq[i];
       }
       const double d = 1.0 / s.L(r, r);
@@ -234,7 +230,7 @@ bool RiccatiIpmSolver::factorize() {
     }
     for (int r = nu - 1; r >= 0; --r) {
       double* kt = s.Kt.col(r).data();
-      const double* v = s.Vt.col(r).data();
+      const double* v = wVt_.col(r).data();
       for (int i = 0; i < nx; ++i) kt[i] = -v[i];
       for (int q = r + 1; q < nu; ++q) {
         const double l = s.L(q, r);
@@ -251,8 +247,8 @@ bool RiccatiIpmSolver::factorize() {
         const double* mc = s.M.col(j).data();
         for (int i = 0; i < nx; ++i) pc[i] = mc[i];
         for (int r = 0; r < nu; ++r) {
-          const double vj = s.Vt(j, r);
-          const double* vr = s.Vt.col(r).data();
+          const double vj = wVt_(j, r);
+          const double* vr = wVt_.col(r).data();
           for (int i = 0; i < nx; ++i) pc[i] -= vj * vr[i];
         }
       }
@@ -285,14 +281,14 @@ void RiccatiIpmSolver::sweep(const Eigen::Ref<const VectorXd>& dx0) {
   for (int k = N - 1; k >= 0; --k) {
     Stage& s = st_[k];
     const Stage& s1 = st_[k + 1];
-    s.tp.head(nx) = s1.p;
-    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.re.data(), nx, s.tp.data(), ldx_);
-    s.mp.head(nw) = s.gt;
-    kern::gemm(kern::ADD, mrw, nx, 1, s.BAt.data(), ldw_, s.tp.data(), ldx_, s.mp.data(), ldw_);
-    for (int r = 0; r < nu; ++r) s.kff[r] = -s.mp[nx + r];
+    wtp_.head(nx) = s1.p;
+    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.re.data(), nx, wtp_.data(), ldx_);
+    wmp_.head(nw) = s.gt;
+    kern::gemm(kern::ADD, mrw, nx, 1, s.BAt.data(), ldw_, wtp_.data(), ldx_, wmp_.data(), ldw_);
+    for (int r = 0; r < nu; ++r) s.kff[r] = -wmp_[nx + r];
     if (nu > 0) chol_solve_small(s.L, s.kff.data(), nu);
     if (k >= 1) {
-      s.p = s.mp.head(nx);
+      s.p = wmp_.head(nx);
       for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.M.col(nx + r).head(nx);
     }
   }
@@ -303,12 +299,12 @@ void RiccatiIpmSolver::sweep(const Eigen::Ref<const VectorXd>& dx0) {
     const Stage& s1 = st_[k + 1];
     wn_[k].head(nx) = tnx_;
     for (int r = 0; r < nu; ++r) wn_[k][nx + r] = s.kff[r] + s.Kt.col(r).dot(tnx_);
-    s.xp.head(nx) = s.re;
-    kern::gemm(kern::ADD, mrx, nw, 1, s.BAp.data(), ldx_, wn_[k].data(), nw, s.xp.data(), ldx_);
-    tnx_ = s.xp.head(nx);
-    s.pp.head(nx) = s1.p;
-    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.xp.data(), ldx_, s.pp.data(), ldx_);
-    pin_[k] = s.pp.head(nx);
+    wxp_.head(nx) = s.re;
+    kern::gemm(kern::ADD, mrx, nw, 1, s.BAp.data(), ldx_, wn_[k].data(), nw, wxp_.data(), ldx_);
+    tnx_ = wxp_.head(nx);
+    wpp_.head(nx) = s1.p;
+    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, wxp_.data(), ldx_, wpp_.data(), ldx_);
+    pin_[k] = wpp_.head(nx);
   }
   wn_[N] = tnx_;
 }
@@ -388,9 +384,9 @@ double RiccatiIpmSolver::stationarity(const OcpQp& qp) {
     }
     if (k < N) {
       // [A B]' pi_k by the padded kernel (BAt: ldw x nx).
-      kern::gemm(kern::SET, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, pi_[k].data(), nx, s.mp.data(), ldw_);
-      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(s.mp[i]));
-      s.r += s.mp.head(s.n);
+      kern::gemm(kern::SET, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, pi_[k].data(), nx, wmp_.data(), ldw_);
+      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(wmp_[i]));
+      s.r += wmp_.head(s.n);
     }
     if (k >= 1) s.r.head(nx) -= pi_[k - 1];
     for (int i = from; i < s.n; ++i) r = std::max(r, std::abs(s.r[i]));
@@ -514,10 +510,10 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorX
         }
       }
       if (k < N) {
-        s.xp.head(nx) = qp.b[k];
+        wxp_.head(nx) = qp.b[k];
         kern::gemm(kern::ADD, ldx_ / 8, nx + dims_.nu, 1, s.BAp.data(), ldx_, w_[k].data(), nx + dims_.nu,
-                   s.xp.data(), ldx_);
-        s.re = s.xp.head(nx) - w_[k + 1].head(nx);
+                   wxp_.data(), ldx_);
+        s.re = wxp_.head(nx) - w_[k + 1].head(nx);
       }
     }
     dx0_ = x0 - w_[0].head(nx);
