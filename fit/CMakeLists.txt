@@ -43,7 +43,7 @@ else()
   message(STATUS "liftmpc-fit: 'verify' disabled (needs liftmpc_solver and liftmpc_json)")
 endif()
 
-set(_fit_sources src/collocation.cpp src/data.cpp src/identify.cpp src/build_info.cpp)
+set(_fit_sources src/collocation.cpp src/data.cpp src/identify.cpp src/model_fit.cpp src/build_info.cpp)
 if(_fit_have_verify)
   list(APPEND _fit_sources src/verify.cpp)
 endif()

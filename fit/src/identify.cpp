@@ -464,7 +464,7 @@ bool identify(const Experiment& data, const IdentifyOptions& opt, IdentifyResult
 
 std::string fit_result_json(const IdentifyResult& r) {
   nlohmann::ordered_json j;
-  j["model"] = "delta_robot";
+  j["model"] = r.model;
   j["parameter_names"] = r.parameter_names;
   j["model_parameters"] = r.model_parameters;
   nlohmann::ordered_json params = nlohmann::ordered_json::object();

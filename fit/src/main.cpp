@@ -14,6 +14,7 @@
 #include "liftmpc/fit/build_info.hpp"
 #include "liftmpc/fit/data.hpp"
 #include "liftmpc/fit/identify.hpp"
+#include "liftmpc/fit/model_fit.hpp"
 #include "liftmpc/json.hpp"
 #include "liftmpc/version.hpp"
 #ifdef LIFTMPC_FIT_HAVE_VERIFY
@@ -80,8 +81,9 @@ int run_simulate(SimulateArgs& a) {
 
 // ------------------------------------------------------------------ identify
 struct IdentifyArgs {
-  std::string data, out, init;
+  std::string data, out, init, ocp;
   bool full_report = false;
+  bool estimate_given = false, weight_given = false;
   liftmpc::fit::IdentifyOptions o;
 };
 
@@ -94,7 +96,13 @@ void add_identify(CLI::App& app, IdentifyArgs& a) {
   s->add_option("--estimate", a.o.estimate, "parameters to estimate (comma-separated)")
       ->delimiter(',')
       ->capture_default_str();
-  s->add_option("--init", a.init, "initial guess / fixed values (parameter JSON); default: the model's defaults");
+  auto* init = s->add_option("--init", a.init,
+                             "delta robot: initial guess / fixed values (parameter JSON); default: the model's defaults");
+  s->add_option("--ocp", a.ocp,
+                "any model: the OCP definition (JSON) whose model is fitted; its model_parameters are the initial "
+                "guess and fixed values, its x_init starts unmeasured states; the CSV columns are the model's "
+                "names (docs/fit.md, 'Any model'); default: none (the delta robot's experiment format)")
+      ->excludes(init);
   s->add_option("--segment", a.o.segment_samples, "samples per multiple-shooting segment")->capture_default_str();
   s->add_option("--stages", a.o.stages, "Gauss-Legendre stages of the fit's integrator")->capture_default_str();
   s->add_option("--steps", a.o.steps, "integration steps per sample interval")->capture_default_str();
@@ -104,9 +112,55 @@ void add_identify(CLI::App& app, IdentifyArgs& a) {
       ->capture_default_str();
   s->add_option("--max-iterations", a.o.max_iterations, "Ceres iterations")->capture_default_str();
   s->add_flag("--full-report", a.full_report, "print Ceres' full report");
+  s->callback([s, &a] {
+    a.estimate_given = s->get_option("--estimate")->count() > 0;
+    a.weight_given = s->get_option("--continuity-weight")->count() > 0;
+  });
+}
+
+void print_fit(const liftmpc::fit::IdentifyResult& r, bool full_report) {
+  std::cout << (full_report ? r.full_report : r.brief_report) << "\n";
+  std::printf("samples %d, segments %d, unknowns %d, residuals %d, %.2f s\n", r.samples, r.segments, r.unknowns,
+              r.residuals, r.seconds);
+  std::printf("sigma_hat %.4g, max continuity defect %.3g\n", r.sigma_hat, r.max_continuity_defect);
+  std::printf("%-8s %14s %14s %14s\n", "name", "value", "std", "initial");
+  for (std::size_t i = 0; i < r.names.size(); ++i)
+    std::printf("%-8s %14.8g %14.4g %14.8g\n", r.names[i].c_str(), r.value[i], r.stddev[i], r.initial[i]);
+}
+
+// identify --ocp: any model with an expression form (model_fit.hpp).
+int run_identify_model(IdentifyArgs& a) {
+  std::string err, text;
+  if (!liftmpc::fit::read_text_file(a.ocp, &text, &err)) return fail("identify", err);
+  liftmpc::OcpDefinition def;
+  if (!liftmpc::from_json(text, def, &err)) return fail("identify", a.ocp + ": " + err);
+  auto model = liftmpc::fit::expression_model_of(def, &err);
+  if (!model) return fail("identify", a.ocp + ": " + err);
+  if (!liftmpc::fit::read_text_file(a.data, &text, &err)) return fail("identify", err);
+  liftmpc::fit::NamedTable table;
+  if (!liftmpc::fit::parse_named_csv(text, a.data, 10, &table, &err)) return fail("identify", err);
+  liftmpc::fit::ModelExperiment e;
+  if (!liftmpc::fit::model_experiment(table, model->info(), a.data, &e, &err)) return fail("identify", err);
+  liftmpc::fit::ModelFitOptions o;
+  if (a.estimate_given) o.estimate = a.o.estimate;
+  o.segment_samples = a.o.segment_samples;
+  o.stages = a.o.stages;
+  o.steps = a.o.steps;
+  o.sigma = a.o.sigma;
+  if (a.weight_given) o.continuity_weight = a.o.continuity_weight;  // else the any-model default (1e2)
+  o.max_iterations = a.o.max_iterations;
+  std::vector<double> x_guess = def.x_init;
+  if (x_guess.empty()) x_guess.assign(static_cast<std::size_t>(model->nx()), 0.0);
+  liftmpc::fit::IdentifyResult r;
+  if (!liftmpc::fit::identify_model(*model, x_guess, e, o, &r, &err)) return fail("identify", err, 1);
+  print_fit(r, a.full_report);
+  if (!write_file(a.out, liftmpc::fit::fit_result_json(r), &err)) return fail("identify", err);
+  std::cout << "wrote " << a.out << "\n";
+  return r.converged ? 0 : 1;
 }
 
 int run_identify(IdentifyArgs& a) {
+  if (!a.ocp.empty()) return run_identify_model(a);
   std::string err;
   if (!a.init.empty()) {
     liftmpc::fit::ParameterSet ps;
@@ -117,13 +171,7 @@ int run_identify(IdentifyArgs& a) {
   if (!liftmpc::fit::load_experiment_csv(a.data, 10, &e, &err)) return fail("identify", err);
   liftmpc::fit::IdentifyResult r;
   if (!liftmpc::fit::identify(e, a.o, &r, &err)) return fail("identify", err, 1);
-  std::cout << (a.full_report ? r.full_report : r.brief_report) << "\n";
-  std::printf("samples %d, segments %d, unknowns %d, residuals %d, %.2f s\n", r.samples, r.segments, r.unknowns,
-              r.residuals, r.seconds);
-  std::printf("sigma_hat %.4g, max continuity defect %.3g\n", r.sigma_hat, r.max_continuity_defect);
-  std::printf("%-8s %14s %14s %14s\n", "name", "value", "std", "initial");
-  for (std::size_t i = 0; i < r.names.size(); ++i)
-    std::printf("%-8s %14.8g %14.4g %14.8g\n", r.names[i].c_str(), r.value[i], r.stddev[i], r.initial[i]);
+  print_fit(r, a.full_report);
   if (!write_file(a.out, liftmpc::fit::fit_result_json(r), &err)) return fail("identify", err);
   std::cout << "wrote " << a.out << "\n";
   return r.converged ? 0 : 1;

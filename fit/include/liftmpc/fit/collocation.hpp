@@ -42,12 +42,17 @@ struct GaussLegendreTableau {
 bool gauss_legendre_tableau(int S, GaussLegendreTableau* out, std::string* error);
 
 /// The functor interface of liftmpc models (see models/include/liftmpc/model.hpp):
-/// F::residual<T, P>(xdot, x, z, u, p, f).
+/// Either F::residual<T, P>(xdot, x, z, u, p, f) (Jacobians by ceres::Jet), or
+/// F::residual_jacobian_full(xdot, x, z, u, p, f, jac) giving f and its exact
+/// Jacobian over [xdot | x | z | u | p], nk x (2 nx + nz + nu + np), column-major.
 template <class F>
 class SensitivityIntegrator {
  public:
   static constexpr int kStride = 8;
   using Jet = ceres::Jet<double, kStride>;
+  static constexpr bool kHasFullJacobian = requires(const F& f, const double* c, double* o) {
+    f.residual_jacobian_full(c, c, c, c, c, o, o);
+  };
 
   /// steps: integration steps per integrate() call (each of length dt / steps).
   SensitivityIntegrator(const F& f, int nx, int nz, int nu, int np, const GaussLegendreTableau& tab,
@@ -123,23 +128,29 @@ class SensitivityIntegrator {
   // [xdot | x | z | u | p] into Jf_[r] (columns beyond ncols untouched).
   void eval_stage(int r, const double* u, const double* p, int ncols) {
     const double* kr = K_.data() + r * nk_;
-    Jet* in = jin_.data();
-    for (int i = 0; i < nx_; ++i) in[i] = Jet(kr[i]);
-    for (int i = 0; i < nx_; ++i) in[nx_ + i] = Jet(xr_[i]);
-    for (int i = 0; i < nz_; ++i) in[2 * nx_ + i] = Jet(kr[nx_ + i]);
-    for (int i = 0; i < nu_; ++i) in[2 * nx_ + nz_ + i] = Jet(u[i]);
-    for (int i = 0; i < np_; ++i) in[2 * nx_ + nz_ + nu_ + i] = Jet(p[i]);
-    Eigen::MatrixXd& J = Jf_[r];
-    for (int c0 = 0; c0 < ncols; c0 += kStride) {
-      const int cn = std::min(kStride, ncols - c0);
-      for (int j = 0; j < cn; ++j) in[c0 + j].v[j] = 1.0;
-      f_.residual(in, in + nx_, in + 2 * nx_, in + 2 * nx_ + nz_, in + 2 * nx_ + nz_ + nu_, jout_.data());
-      for (int j = 0; j < cn; ++j) {
-        in[c0 + j].v[j] = 0.0;
-        for (int i = 0; i < nk_; ++i) J(i, c0 + j) = jout_[i].v[j];
+    if constexpr (kHasFullJacobian) {
+      // A runtime model with exact full Jacobians (e.g. an ExpressionModel): all columns at once.
+      (void)ncols;
+      f_.residual_jacobian_full(kr, xr_.data(), kr + nx_, u, p, G_.data() + r * nk_, Jf_[r].data());
+    } else {
+      Jet* in = jin_.data();
+      for (int i = 0; i < nx_; ++i) in[i] = Jet(kr[i]);
+      for (int i = 0; i < nx_; ++i) in[nx_ + i] = Jet(xr_[i]);
+      for (int i = 0; i < nz_; ++i) in[2 * nx_ + i] = Jet(kr[nx_ + i]);
+      for (int i = 0; i < nu_; ++i) in[2 * nx_ + nz_ + i] = Jet(u[i]);
+      for (int i = 0; i < np_; ++i) in[2 * nx_ + nz_ + nu_ + i] = Jet(p[i]);
+      Eigen::MatrixXd& J = Jf_[r];
+      for (int c0 = 0; c0 < ncols; c0 += kStride) {
+        const int cn = std::min(kStride, ncols - c0);
+        for (int j = 0; j < cn; ++j) in[c0 + j].v[j] = 1.0;
+        f_.residual(in, in + nx_, in + 2 * nx_, in + 2 * nx_ + nz_, in + 2 * nx_ + nz_ + nu_, jout_.data());
+        for (int j = 0; j < cn; ++j) {
+          in[c0 + j].v[j] = 0.0;
+          for (int i = 0; i < nk_; ++i) J(i, c0 + j) = jout_[i].v[j];
+        }
       }
+      for (int i = 0; i < nk_; ++i) G_[r * nk_ + i] = jout_[i].a;
     }
-    for (int i = 0; i < nk_; ++i) G_[r * nk_ + i] = jout_[i].a;
   }
 
   // Newton matrix dG/dK from Jf_.

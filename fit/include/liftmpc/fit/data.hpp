@@ -27,6 +27,21 @@ struct Experiment {
   int samples() const { return static_cast<int>(t.size()); }
 };
 
+/// A CSV of named numeric columns: '#' comment lines anywhere, one header line
+/// of distinct names with a time column "t", then rows of finite numbers with t
+/// strictly increasing (the same rules and messages as the experiment format).
+struct NamedTable {
+  std::vector<std::string> names;         ///< header, in file order
+  std::vector<std::vector<double>> rows;  ///< one per sample, names.size() values
+  int samples() const { return static_cast<int>(rows.size()); }
+  /// Index of a column, -1 when absent.
+  int column(const std::string& name) const;
+};
+bool parse_named_csv(const std::string& text, const std::string& source, int min_samples, NamedTable* out,
+                     std::string* error);
+/// The whole file; false and "PATH: cannot open file".
+bool read_text_file(const std::string& path, std::string* text, std::string* error);
+
 /// The required columns, in the order written.
 const std::vector<std::string>& experiment_columns();
 

@@ -72,6 +72,7 @@ struct IdentifyOptions {
 };
 
 struct IdentifyResult {
+  std::string model = "delta_robot";         ///< the model's name (FIT.json "model")
   std::vector<std::string> parameter_names;  ///< all np names
   std::vector<double> model_parameters;      ///< np: estimated + fixed values
   std::vector<std::string> names;            ///< estimated
