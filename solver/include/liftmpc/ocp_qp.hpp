@@ -102,7 +102,7 @@ class RiccatiIpmSolver {
   // Per-solve scratch shared by the stages (small per-stage data stays in cache
   // for long horizons): P_{k+1} [A B] (ldx x nw), [A B]' P [A B] (ldw x nw),
   // (L^{-1} M_ux)' (nx x nu), padded vectors (ldx, ldw, ldx, ldx).
-  Eigen::MatrixXd wPBA_, wW_, wVt_;
+  Eigen::MatrixXd wPBA_, wW_, wM_, wVt_;  // wM_: nw x nw, the stage's M
   Eigen::VectorXd wtp_, wmp_, wxp_, wpp_;
 };
 

@@ -101,7 +101,7 @@ struct RiccatiIpmSolver::Stage {
   VectorXd sig, gc;              // nc: Sigma_l + Sigma_u, barrier gradient coefficient
   MatrixXd CS;                   // ng x n: diag(sig) C
   VectorXd gt;                   // n
-  MatrixXd M;                    // n x n: barrier Hessian + BA' P_{k+1} BA (k < N)
+  MatrixXd Mxu;                  // nx x nu: M_xu of M = barrier Hessian + BA' P_{k+1} BA (k < N)
   // Padded column-major storage for the register-blocked kernels
   // (integrators/small_kernels.hpp): ldx = pad8(nx), ldw = pad8(nw) rows per
   // column, the padding rows zero.
@@ -137,7 +137,7 @@ RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& 
       v->setZero(s.nc);
     s.CS.setZero(s.ng, s.n);
     s.gt.setZero(s.n);
-    s.M.setZero(s.n, s.n);
+    s.Mxu.setZero(nx, nu);
     s.P.setZero(ldx_, nx);
     s.p.setZero(nx);
     s.BAp.setZero(ldx_, k < N ? nw : 0);
@@ -161,6 +161,7 @@ RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& 
   tnx2_.setZero(nx);
   wPBA_.setZero(ldx_, nw);
   wW_.setZero(ldw_, nw);
+  wM_.setZero(nw, nw);
   wVt_.setZero(nx, nu);
   wtp_.setZero(ldx_);
   wmp_.setZero(ldw_);
@@ -207,9 +208,10 @@ bool RiccatiIpmSolver::factorize() {
     // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = barrier H + W.
     kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, wPBA_.data(), ldx_);
     kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, wPBA_.data(), ldx_, wW_.data(), ldw_);
-    s.M = qp.H[k] + wW_.topRows(nw);
-    add_barrier(k, s.M);
-    s.L = s.M.bottomRightCorner(nu, nu);
+    wM_ = qp.H[k] + wW_.topRows(nw);
+    add_barrier(k, wM_);
+    s.L = wM_.bottomRightCorner(nu, nu);
+    s.Mxu = wM_.topRightCorner(nx, nu);
     if (nu > 0 && !qp_detail::cholesky_in_place(s.L, 0.0)) {
       std::snprintf(message_, sizeof(message_), "stage %d: the Riccati block R + B'PB is not positive definite", k);
       return false;
@@ -218,7 +220,7 @@ bool RiccatiIpmSolver::factorize() {
     // column (contiguous columns of length nx; M_ux' = M_xu by symmetry).
     for (int r = 0; r < nu; ++r) {
       double* v = wVt_.col(r).data();
-      const double* mxu = s.M.col(nx + r).data();
+      const double* mxu = wM_.col(nx + r).data();
       for (int i = 0; i < nx; ++i) v[i] = mxu[i];
       for (int q = 0; q < r; ++q) {
         const double l = s.L(r, q);
@@ -244,7 +246,7 @@ bool RiccatiIpmSolver::factorize() {
       // P_k = M_xx - M_xu M_uu^{-1} M_ux = M_xx - Vt Vt'.
       for (int j = 0; j < nx; ++j) {
         double* pc = s.P.col(j).data();
-        const double* mc = s.M.col(j).data();
+        const double* mc = wM_.col(j).data();
         for (int i = 0; i < nx; ++i) pc[i] = mc[i];
         for (int r = 0; r < nu; ++r) {
           const double vj = wVt_(j, r);
@@ -289,7 +291,7 @@ void RiccatiIpmSolver::sweep(const Eigen::Ref<const VectorXd>& dx0) {
     if (nu > 0) chol_solve_small(s.L, s.kff.data(), nu);
     if (k >= 1) {
       s.p = wmp_.head(nx);
-      for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.M.col(nx + r).head(nx);
+      for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.Mxu.col(r);
     }
   }
   // Forward: du_k = K_k dx_k + k_k, dx_{k+1} = A dx + B du + e_k, dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
