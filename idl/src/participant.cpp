@@ -332,8 +332,14 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   // With shared memory: the lowest participant id whose port files do not
   // exist (see participant_ids_with_fresh_ports); when there is none, or Fast
   // DDS refuses it (a UDP-only peer holds its ports), Fast DDS's automatic choice.
+  // Only for the service (service_limits): clients start concurrently (five
+  // fresh processes at once), all saw the same lowest fresh id before any had
+  // created its files, and one of them then never discovered the service on
+  // shared memory (ClientFresh: 1 of 17 shm clients in 1 run of 5 under load;
+  // 8 of 8 runs passed with Fast DDS's own choice, which locks the port as it
+  // picks it). A restarted service is the case this rule is for.
   const bool uses_shm = options.transport == Transport::BOTH || options.transport == Transport::SHM;
-  if (uses_shm && qos.wire_protocol().participant_id < 0) {
+  if (uses_shm && options.service_limits && qos.wire_protocol().participant_id < 0) {
     const std::vector<int> fresh = participant_ids_with_fresh_ports(options.domain_id);
     if (!fresh.empty()) {
       qos.wire_protocol().participant_id = fresh.front();
