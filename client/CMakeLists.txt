@@ -21,7 +21,7 @@ set_target_properties(liftmpc_client PROPERTIES EXPORT_NAME client)
 # --- CLI -------------------------------------------------------------------------
 find_package(CLI11 CONFIG QUIET)
 if(CLI11_FOUND AND TARGET liftmpc_json)
-  set(_cli_src cli/main.cpp)
+  set(_cli_src cli/main.cpp cli/diagnostics_view.cpp)
   set(_cli_libs liftmpc_client liftmpc_json CLI11::CLI11)
   # closed-loop needs the benchmark problems, the models, the integrators and the
   # solver's Simulator (the plant).

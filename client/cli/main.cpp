@@ -6,15 +6,22 @@
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
 //     remove --ocp ID               removes an OCP; prints the status
+//     list [--format table|json]    the OCPs of every running service (liftmpc/diagnostics)
+//     stats [--ocp ID] [--format table|json]   rates, latency percentiles, CPU, memory (one snapshot)
+//     top [--ocp ID] [--seconds S] [--count N]  the stats view, refreshed with every diagnostics sample
 //     closed-loop [--ocp FILE] [...] closed loop on a simulated plant (default: delta robot; see --help)
 //
 // Every command takes --help (defaults shown) and --version.
 // Exit codes: 0 ok, 1 the service rejected / failed / timed out (watch: no solution
-// arrived), 2 usage or input error.
+// arrived; list / stats / top: no service's diagnostics, stats --ocp: no such OCP),
+// 2 usage or input error.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <ctime>
+#include <map>
+#include <unistd.h>
 #include <cstdlib>
 #include <iostream>
 #include <mutex>
@@ -26,6 +33,7 @@
 #include "liftmpc/client.hpp"
 #include "liftmpc/json.hpp"
 #include "liftmpc/version.hpp"
+#include "diagnostics_view.hpp"
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
 #include "closed_loop.hpp"
 #endif
@@ -80,7 +88,8 @@ int main(int argc, char** argv) {
   const std::string version = liftmpc::version_line("liftmpc-client");
   app.set_version_flag("--version", version, "print the version and exit");
   app.option_defaults()->always_capture_default();
-  app.footer("Exit codes: 0 ok, 1 the service rejected / failed / timed out (watch: no solution arrived), "
+  app.footer("Exit codes: 0 ok, 1 the service rejected / failed / timed out (watch: no solution arrived; "
+             "list / stats / top: no diagnostics; stats --ocp: no such OCP), "
              "2 usage or input error. Docs: docs/client.md.");
   int domain = 0;
   std::string profile;
@@ -124,6 +133,26 @@ int main(int argc, char** argv) {
 
   auto* remove = app.add_subcommand("remove", "remove an OCP; prints the status");
   remove->add_option("--ocp", ocp_id, "OCP id")->required();
+
+  auto* list = app.add_subcommand("list", "list the OCPs of every running service (from the diagnostics topic)");
+  std::string diag_format = "table";
+  list->add_option("--format", diag_format, "table or json (one ServiceDiagnostics per line)")
+      ->check(CLI::IsMember({"table", "json"}));
+  auto* stats = app.add_subcommand(
+      "stats", "per OCP: rate, feedback / preparation / round-trip p50 and p99, errors, queue; per service: CPU, "
+               "memory, OCP count (one snapshot)");
+  stats->add_option("--ocp", ocp_id, "only this OCP (empty: every OCP)");
+  stats->add_option("--format", diag_format, "table or json (one ServiceDiagnostics per line)")
+      ->check(CLI::IsMember({"table", "json"}));
+  auto* top = app.add_subcommand("top", "the stats view, redrawn with every diagnostics sample (Ctrl-C stops)");
+  double top_seconds = 0;
+  int top_count = 0;
+  top->add_option("--ocp", ocp_id, "only this OCP (empty: every OCP)");
+  top->add_option("--seconds", top_seconds, "stop after S seconds (0: never)")->check(CLI::NonNegativeNumber);
+  top->add_option("--count", top_count, "stop after N views (0: never)")->check(CLI::NonNegativeNumber);
+  bool top_no_clear = false;
+  top->add_flag("--no-clear", top_no_clear,
+                "print the views one after another (default when stdout is not a terminal: no screen clearing)");
 
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
   liftmpc::cli::ClosedLoopOptions cl;
@@ -282,6 +311,77 @@ int main(int argc, char** argv) {
       if (st.code == liftmpc::OcpStatusCode::REMOVED && !st.message.empty())
         std::cerr << "liftmpc-client remove: warning: " << st.message << std::endl;
       return st.code == liftmpc::OcpStatusCode::REMOVED ? 0 : 1;
+    }
+    if (list->parsed() || stats->parsed()) {
+      lc::Client c(domain, opts);
+      const std::vector<liftmpc::ServiceDiagnostics> services = c.diagnostics(timeout);
+      const char* what = list->parsed() ? "list" : "stats";
+      if (services.empty()) {
+        std::cerr << "liftmpc-client " << what << ": warning: no liftmpc-service published diagnostics on domain "
+                  << domain << " (transport " << transport << ") within " << timeout_ms
+                  << " ms: is one running (with --diagnostics-period > 0), on the same domain and transport?"
+                  << std::endl;
+        return 1;
+      }
+      if (stats->parsed() && !ocp_id.empty() && !liftmpc::cli::has_ocp(services, ocp_id)) {
+        std::cerr << "liftmpc-client stats: warning: no running service has an OCP '" << ocp_id << "' ("
+                  << services.size() << " service(s) seen; liftmpc-client list shows their OCPs)" << std::endl;
+        return 1;
+      }
+      if (diag_format == "json") {
+        for (const auto& s : services) std::cout << liftmpc::to_json(s, -1) << "\n";
+      } else {
+        std::cout << (list->parsed() ? liftmpc::cli::format_list(services)
+                                     : liftmpc::cli::format_stats(services, ocp_id));
+      }
+      std::cout << std::flush;
+      return 0;
+    }
+    if (top->parsed()) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      const bool clear = !top_no_clear && isatty(STDOUT_FILENO);
+      lc::Client c(domain, opts);
+      std::mutex mu;
+      std::map<std::string, liftmpc::ServiceDiagnostics> latest;  // by service
+      bool dirty = false;
+      auto sub = c.subscribe_diagnostics([&](const liftmpc::ServiceDiagnostics& d) {
+        std::lock_guard<std::mutex> lk(mu);
+        latest[d.service_name] = d;
+        dirty = true;
+      });
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+      int views = 0;
+      bool warned = false;
+      while (!g_stop.load()) {
+        if (top_count > 0 && views >= top_count) break;
+        if (top_seconds > 0 && elapsed() > top_seconds) break;
+        std::vector<liftmpc::ServiceDiagnostics> services;
+        {
+          std::lock_guard<std::mutex> lk(mu);
+          if (dirty) {
+            for (const auto& [name, d] : latest) services.push_back(d);
+            dirty = false;
+          }
+        }
+        if (!services.empty()) {
+          const std::time_t now = std::time(nullptr);
+          char stamp[32];
+          std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+          std::cout << (clear ? "\033[H\033[2J" : "") << "liftmpc-client top: domain " << domain << ", "
+                    << services.size() << " service(s), " << stamp << "\n"
+                    << liftmpc::cli::format_stats(services, ocp_id) << (clear ? "" : "\n") << std::flush;
+          ++views;
+        } else if (!warned && elapsed() * 1000 > timeout_ms) {
+          std::cerr << "liftmpc-client top: warning: no diagnostics within " << timeout_ms
+                    << " ms on domain " << domain << " (still waiting)" << std::endl;
+          warned = true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      sub.cancel();
+      return views > 0 ? 0 : 1;
     }
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
     if (closed->parsed()) {

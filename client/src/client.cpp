@@ -99,9 +99,23 @@ struct StatusWaiter {
 
 struct SubEntry {
   std::string ocp_id;  // empty: every OCP
-  SolutionCallback cb;
+  SolutionCallback cb;        // a solution subscription, or
+  DiagnosticsCallback diag_cb;  // a diagnostics subscription
   std::atomic<bool> active{true};
 };
+
+struct LatestDiagnostics {
+  fdds::InstanceHandle_t handle;
+  ServiceDiagnostics sample;
+  clock::time_point received;
+};
+
+/// A service whose last sample is older than this is not listed (crashed or
+/// unreachable: a cleanly stopped one disposes its instance at once).
+clock::duration stale_after(const ServiceDiagnostics& d) {
+  using namespace std::chrono;
+  return duration_cast<clock::duration>(duration<double>(std::max(3.0, 3.0 * d.period_s)));
+}
 
 }  // namespace
 
@@ -119,6 +133,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   fdds::DataWriter* est_w = nullptr;
   fdds::DataReader* status_r = nullptr;
   fdds::DataReader* sol_r = nullptr;
+  fdds::DataReader* diag_r = nullptr;
 
   std::mutex mu;
   std::condition_variable cv;
@@ -149,6 +164,10 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   std::mutex def_mu;
   msg::RtiSolution sol_msg;  // reused (take_sol_mu)
   msg::OcpStatus status_msg; // reused (take_status_mu)
+  std::mutex take_diag_mu;
+  msg::ServiceDiagnostics diag_msg;           // reused (take_diag_mu)
+  std::vector<LatestDiagnostics> latest_diag; // mu: the newest sample per live service
+  uint64_t diag_received = 0;                 // mu
 
   std::thread reaper;
 
@@ -237,6 +256,57 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     const std::string name = r->get_topicdescription()->get_name();
     if (is_topic(name, dds::TopicId::SOLUTION)) take_solutions(r);
     else if (is_topic(name, dds::TopicId::STATUS)) take_statuses(r);
+    else if (is_topic(name, dds::TopicId::DIAGNOSTICS)) take_diagnostics(r);
+  }
+
+  void take_diagnostics(fdds::DataReader* r) {
+    std::lock_guard<std::mutex> tk(take_diag_mu);
+    fdds::SampleInfo info;
+    while (dds::ok(r->take_next_sample(&diag_msg, &info))) {
+      if (!info.valid_data) {
+        // The service stopped (its writer is gone) or disposed its instance.
+        if (info.instance_state != fdds::ALIVE_INSTANCE_STATE) {
+          std::lock_guard<std::mutex> lk(mu);
+          latest_diag.erase(std::remove_if(latest_diag.begin(), latest_diag.end(),
+                                           [&](const LatestDiagnostics& l) { return l.handle == info.instance_handle; }),
+                            latest_diag.end());
+        }
+        continue;
+      }
+      ServiceDiagnostics d;
+      dds::from_msg(diag_msg, d);
+      {
+        std::lock_guard<std::mutex> lk(mu);
+        auto it = std::find_if(latest_diag.begin(), latest_diag.end(),
+                               [&](const LatestDiagnostics& l) { return l.handle == info.instance_handle; });
+        if (it == latest_diag.end()) latest_diag.push_back({info.instance_handle, d, clock::now()});
+        else {
+          it->sample = d;
+          it->received = clock::now();
+        }
+        ++diag_received;
+      }
+      cv.notify_all();
+      dispatch_diagnostics(d);
+    }
+  }
+
+  void dispatch_diagnostics(const ServiceDiagnostics& d) {
+    std::vector<std::shared_ptr<SubEntry>> targets;
+    {
+      std::lock_guard<std::mutex> lk(subs_mu);
+      for (auto& [id, e] : subs)
+        if (e->diag_cb) targets.push_back(e);
+    }
+    if (targets.empty()) return;
+    std::lock_guard<std::recursive_mutex> dl(dispatch_mu);
+    for (auto& e : targets) {
+      if (!e->active.load()) continue;
+      try {
+        e->diag_cb(d);
+      } catch (...) {
+      }
+    }
   }
 
   void take_solutions(fdds::DataReader* r) {
@@ -280,7 +350,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     {
       std::lock_guard<std::mutex> lk(subs_mu);
       for (auto& [id, e] : subs)
-        if (e->ocp_id.empty() || e->ocp_id == sol.ocp_id) targets.push_back(e);
+        if (e->cb && (e->ocp_id.empty() || e->ocp_id == sol.ocp_id)) targets.push_back(e);
     }
     if (targets.empty()) return;
     std::lock_guard<std::recursive_mutex> dl(dispatch_mu);
@@ -337,7 +407,9 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   }
   fdds::DataReader* reader(dds::TopicId t) {
     std::lock_guard<std::mutex> g(ep_mu);
-    fdds::DataReader** slot = t == dds::TopicId::STATUS ? &status_r : &sol_r;
+    fdds::DataReader** slot = t == dds::TopicId::STATUS        ? &status_r
+                              : t == dds::TopicId::DIAGNOSTICS ? &diag_r
+                                                               : &sol_r;
     if (*slot == nullptr) {
       std::string err;
       const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched();
@@ -703,6 +775,38 @@ Subscription Client::subscribe(const std::string& ocp_id, SolutionCallback cb) {
     impl_->subs[st->id] = std::move(e);
   }
   return Subscription(std::move(st));
+}
+
+Subscription Client::subscribe_diagnostics(DiagnosticsCallback cb) {
+  if (!cb) throw Error("subscribe_diagnostics: the callback is empty");
+  auto e = std::make_shared<SubEntry>();
+  e->diag_cb = std::move(cb);
+  auto st = std::make_shared<Subscription::State>();
+  st->impl = impl_;
+  {
+    std::lock_guard<std::mutex> lk(impl_->subs_mu);
+    st->id = impl_->next_sub_id++;
+    impl_->subs[st->id] = std::move(e);
+  }
+  impl_->reader(dds::TopicId::DIAGNOSTICS);  // after registering: the first samples reach the callback
+  return Subscription(std::move(st));
+}
+
+std::vector<ServiceDiagnostics> Client::diagnostics(Milliseconds timeout, Milliseconds settle) {
+  Impl& d = *impl_;
+  d.reader(dds::TopicId::DIAGNOSTICS);
+  std::unique_lock<std::mutex> lk(d.mu);
+  if (d.wait_until(lk, clock::now() + timeout, [&] { return !d.latest_diag.empty(); })) {
+    // Other services' transient-local samples arrive as they match.
+    d.wait_until(lk, clock::now() + settle, [] { return false; });
+  }
+  std::vector<ServiceDiagnostics> out;
+  const auto now = clock::now();
+  for (const auto& l : d.latest_diag)
+    if (now - l.received <= stale_after(l.sample)) out.push_back(l.sample);
+  std::sort(out.begin(), out.end(),
+            [](const ServiceDiagnostics& a, const ServiceDiagnostics& b) { return a.service_name < b.service_name; });
+  return out;
 }
 
 }  // namespace liftmpc::client

@@ -439,6 +439,7 @@ std::string to_json(const OcpDefinition& d, int indent) { return dump(write_valu
 std::string to_json(const StateEstimate& e, int indent) { return dump(write_value(e), indent); }
 std::string to_json(const RtiSolution& s, int indent) { return dump(write_value(s), indent); }
 std::string to_json(const OcpStatus& s, int indent) { return dump(write_value(s), indent); }
+std::string to_json(const ServiceDiagnostics& d, int indent) { return dump(write_value(d), indent); }
 
 bool from_json(const std::string& text, OcpDefinition& out, std::string* error) {
   return parse_into(text, out, error);

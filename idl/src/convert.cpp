@@ -5,9 +5,22 @@
 
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace liftmpc::dds {
 namespace {
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
+
+/// A sequence of described structs (ServiceDiagnostics::ocps).
+template <class T>
+constexpr bool kDescribedVector = [] {
+  if constexpr (IsVector<T>::value) return Described<typename T::value_type>;
+  else return false;
+}();
 
 /// The dotted field path of a value being converted, kept on the stack and
 /// spelled out only for an error (conversions on the hot path do not allocate).
@@ -42,6 +55,9 @@ void put(const P& in, M& out) {
     visit_fields(in, [&](const char*, const auto& member, auto get) { put(member, get(out)); });
   } else if constexpr (std::is_enum_v<P>) {
     out = static_cast<int32_t>(in);
+  } else if constexpr (kDescribedVector<P>) {
+    out.resize(in.size());
+    for (std::size_t i = 0; i < in.size(); ++i) put(in[i], out[i]);
   } else {
     out = in;  // scalars, strings, sequences (copy assignment reuses capacity)
   }
@@ -63,6 +79,11 @@ bool take(const M& in, P& out, const Path& path, std::string* error) {
     if (is_named(out)) return true;
     append_enum_error<P>(error, path, raw);
     return false;
+  } else if constexpr (kDescribedVector<P>) {
+    out.resize(in.size());
+    bool ok = true;
+    for (std::size_t i = 0; i < in.size(); ++i) ok = take(in[i], out[i], path, error) && ok;
+    return ok;
   } else {
     out = in;
     return true;
@@ -93,6 +114,9 @@ void to_msg(const RtiSolution& in, msg::RtiSolution& out) { put(in, out); }
 bool from_msg(const msg::RtiSolution& in, RtiSolution& out, std::string* error) {
   return take_root(in, out, error);
 }
+
+void to_msg(const ServiceDiagnostics& in, msg::ServiceDiagnostics& out) { put(in, out); }
+void from_msg(const msg::ServiceDiagnostics& in, ServiceDiagnostics& out) { take_root(in, out, nullptr); }
 
 void to_removal_msg(const std::string& ocp_id, msg::OcpRemoval& out) { out.ocp_id(ocp_id); }
 

@@ -30,7 +30,10 @@ constexpr int kMaxDomainId = 232;  // Fast DDS: higher ids overflow the port for
 constexpr uint32_t kInitialPeersRange = 16;  // participants per host reachable via the initial peer
 const eprosima::fastrtps::Duration_t kAnnouncementPeriod(0, 250000000);  // 250 ms
 
-bool is_state_topic(TopicId t) { return t == TopicId::DEFINITION || t == TopicId::STATUS; }
+// Latest-value topics: a late joiner gets the current sample of each instance.
+bool is_state_topic(TopicId t) {
+  return t == TopicId::DEFINITION || t == TopicId::STATUS || t == TopicId::DIAGNOSTICS;
+}
 
 template <class Qos>
 void fill_common(Qos& q, TopicId t, int depth) {
@@ -167,6 +170,7 @@ const char* topic_name(TopicId t) {
     case TopicId::REMOVAL: return "liftmpc/ocp/removal";
     case TopicId::ESTIMATE: return "liftmpc/estimate";
     case TopicId::SOLUTION: return "liftmpc/solution";
+    case TopicId::DIAGNOSTICS: return "liftmpc/diagnostics";
   }
   return "";
 }
@@ -178,6 +182,7 @@ const char* type_name(TopicId t) {
     case TopicId::REMOVAL: return "liftmpc::msg::OcpRemoval";
     case TopicId::ESTIMATE: return "liftmpc::msg::StateEstimate";
     case TopicId::SOLUTION: return "liftmpc::msg::RtiSolution";
+    case TopicId::DIAGNOSTICS: return "liftmpc::msg::ServiceDiagnostics";
   }
   return "";
 }
@@ -442,6 +447,9 @@ bool Participant::write(fdds::DataWriter* w, const msg::OcpStatus& s) { return w
 bool Participant::write(fdds::DataWriter* w, const msg::OcpRemoval& s) { return write_on(TopicId::REMOVAL, w, &s); }
 bool Participant::write(fdds::DataWriter* w, const msg::StateEstimate& s) { return write_on(TopicId::ESTIMATE, w, &s); }
 bool Participant::write(fdds::DataWriter* w, const msg::RtiSolution& s) { return write_on(TopicId::SOLUTION, w, &s); }
+bool Participant::write(fdds::DataWriter* w, const msg::ServiceDiagnostics& s) {
+  return write_on(TopicId::DIAGNOSTICS, w, &s);
+}
 
 std::string Participant::describe() const {
   std::string s = "domain " + std::to_string(options_.domain_id) + ", transport " + to_string(options_.transport);

@@ -29,6 +29,7 @@ const std::string& key_of(const msg::OcpStatus& m) { return m.ocp_id(); }
 const std::string& key_of(const msg::OcpRemoval& m) { return m.ocp_id(); }
 const std::string& key_of(const msg::StateEstimate& m) { return m.ocp_id(); }
 const std::string& key_of(const msg::RtiSolution& m) { return m.ocp_id(); }
+const std::string& key_of(const msg::ServiceDiagnostics& m) { return m.service_name(); }
 
 // Returns the resident pages strictly inside [data, data + size) to the kernel.
 void release_pages(void* data, std::size_t size) {
@@ -129,6 +130,7 @@ uint32_t max_sample_bytes(TopicId t) {
     case TopicId::REMOVAL: return 64u << 10;
     case TopicId::ESTIMATE: return 4u << 20;
     case TopicId::SOLUTION: return 16u << 20;
+    case TopicId::DIAGNOSTICS: return 4u << 20;
   }
   return 1u << 20;
 }
@@ -146,6 +148,8 @@ fdds::TypeSupport make_safe_type(TopicId t, bool service_limits, uint32_t max_by
     case TopicId::REMOVAL: return fdds::TypeSupport(new SafeTypeSupport<msg::OcpRemoval, msg::OcpRemovalPubSubType>(m, r));
     case TopicId::ESTIMATE: return fdds::TypeSupport(new SafeTypeSupport<msg::StateEstimate, msg::StateEstimatePubSubType>(m, r));
     case TopicId::SOLUTION: return fdds::TypeSupport(new SafeTypeSupport<msg::RtiSolution, msg::RtiSolutionPubSubType>(m, r));
+    case TopicId::DIAGNOSTICS:
+      return fdds::TypeSupport(new SafeTypeSupport<msg::ServiceDiagnostics, msg::ServiceDiagnosticsPubSubType>(m, r));
   }
   return fdds::TypeSupport();
 }

@@ -60,6 +60,7 @@ struct DdsEndpoints::Impl {
   std::unique_ptr<dds::Participant> participant;
   fdds::DataWriter* status_writer = nullptr;
   fdds::DataWriter* solution_writer = nullptr;
+  fdds::DataWriter* diagnostics_writer = nullptr;
   fdds::DataReader* definition_reader = nullptr;
   fdds::DataReader* removal_reader = nullptr;
   fdds::DataReader* estimate_reader = nullptr;
@@ -72,6 +73,8 @@ struct DdsEndpoints::Impl {
   msg::RtiSolution solution_out;
   std::mutex status_m;
   msg::OcpStatus status_out;
+  std::mutex diagnostics_m;
+  msg::ServiceDiagnostics diagnostics_out;
   std::mutex log_m;
 
   struct Listener : fdds::DataReaderListener {
@@ -246,7 +249,9 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   // Writers before readers: a definition received at once can be answered.
   impl->status_writer = impl->participant->create_writer(TopicId::STATUS, nullptr, fdds::StatusMask::none(), error);
   impl->solution_writer = impl->participant->create_writer(TopicId::SOLUTION, nullptr, fdds::StatusMask::none(), error);
-  if (!impl->status_writer || !impl->solution_writer) return nullptr;
+  impl->diagnostics_writer =
+      impl->participant->create_writer(TopicId::DIAGNOSTICS, nullptr, fdds::StatusMask::none(), error);
+  if (!impl->status_writer || !impl->solution_writer || !impl->diagnostics_writer) return nullptr;
   impl->inbox = &inbox;
   return std::unique_ptr<DdsEndpoints>(new DdsEndpoints(std::move(impl)));
 }
@@ -262,6 +267,15 @@ bool DdsEndpoints::start(std::string* error) {
 
 void DdsEndpoints::stop() {
   if (!impl_->participant) return;
+  {
+    // A clean stop disposes this service's diagnostics instance: clients drop it
+    // at once (a crashed service's goes stale instead; client.hpp).
+    std::lock_guard<std::mutex> l(impl_->diagnostics_m);
+    if (impl_->diagnostics_writer && !impl_->diagnostics_out.service_name().empty()) {
+      (void)impl_->diagnostics_writer->dispose(&impl_->diagnostics_out, fdds::HANDLE_NIL);
+      impl_->diagnostics_out.service_name().clear();
+    }
+  }
   for (auto* r : {impl_->estimate_reader, impl_->definition_reader, impl_->removal_reader})
     if (r) r->set_listener(nullptr);
   impl_->participant->participant()->set_listener(nullptr);
@@ -279,6 +293,14 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
   dds::to_msg(st, m.status_out);
   if (!m.participant->write(m.status_writer, &m.status_out))
     m.log("warning: could not publish the status of ocp '" + id + "'");
+}
+
+void DdsEndpoints::publish_diagnostics(const ServiceDiagnostics& d) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> l(m.diagnostics_m);
+  dds::to_msg(d, m.diagnostics_out);
+  if (!m.participant->write(m.diagnostics_writer, &m.diagnostics_out))
+    m.log("warning: could not publish the diagnostics");
 }
 
 void DdsEndpoints::publish_solution(const RtiSolution& s) {

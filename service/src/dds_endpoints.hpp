@@ -1,5 +1,5 @@
-// The DDS side of liftmpc-service: the participant, the two writers (status,
-// solution), the three readers (definition, removal, estimate) with their
+// The DDS side of liftmpc-service: the participant, the three writers (status,
+// solution, diagnostics), the three readers (definition, removal, estimate) with their
 // listeners, and the conversion between the wire types and the plain structs.
 // Nothing else in the service sees a Fast DDS or liftmpc::msg type.
 //
@@ -70,6 +70,8 @@ class DdsEndpoints : public SolutionSink {
 
   void publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
                       const OcpDimensions& dims);
+  /// One sample on liftmpc/diagnostics (the diagnostics thread).
+  void publish_diagnostics(const ServiceDiagnostics& d);
   // SolutionSink
   void publish_solution(const RtiSolution& s) override;
   void publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,

@@ -45,7 +45,8 @@ spdlog::level::level_enum classify(std::string_view line, std::string_view* text
   static constexpr Prefix kPrefixes[] = {{"error: ", level_enum::err, true},
                                          {"warning: ", level_enum::warn, true},
                                          {"debug: ", level_enum::debug, true},
-                                         {"rejected ", level_enum::warn, false}};
+                                         {"rejected ", level_enum::warn, false},
+                                         {"FAILED ", level_enum::err, false}};
   for (const Prefix& p : kPrefixes)
     if (line.substr(0, p.word.size()) == p.word) {
       if (text) *text = p.strip ? line.substr(p.word.size()) : line;

@@ -6,7 +6,8 @@
 // The service core reports plain text lines (ServiceOptions::log); log_line()
 // gives each its level from its opening word (classify()), so the core needs
 // no logging library: "error: ..." -> error, "warning: ..." -> warning,
-// "rejected ..." -> warning, "debug: ..." -> debug, anything else -> info. The
+// "rejected ..." -> warning, "FAILED ..." -> error, "debug: ..." -> debug,
+// anything else -> info. The
 // "error: " / "warning: " / "debug: " prefix is dropped (the level says it).
 // Fast DDS's own log entries (XML parser, transports) go through the same
 // logger (install_fastdds_consumer), at their level.

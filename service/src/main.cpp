@@ -4,6 +4,7 @@
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
+//                   [--diagnostics-period S] [--log-level L]
 //
 // Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr through spdlog, each with
 // an ISO 8601 UTC timestamp and a level (--log-level; logging.hpp). Statistics lines every
@@ -119,6 +120,10 @@ int main(int argc, char** argv) {
                  "seconds between statistics lines, printed only when something changed (0 = none; "
                  "SIGUSR1 prints them at once)")
       ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--diagnostics-period", opts.diagnostics_period_s,
+                 "seconds between samples on the liftmpc/diagnostics topic (per OCP rates and latencies, CPU, "
+                 "memory; liftmpc-client list / stats / top; 0 = none)")
+      ->check(CLI::Range(0.0, 86400.0));
   app.add_option("--depth", opts.participant.history_depth, "KEEP_LAST depth per OCP of estimates/solutions")
       ->check(CLI::Range(1, 10000));
   app.add_option("--inline-limit-us", opts.inline_feedback_limit_us,
@@ -169,10 +174,11 @@ int main(int argc, char** argv) {
     ~FastDdsLogStop() { liftmpc::service::shutdown_fastdds_log(); }
   } fastdds_log_stop;
   log->debug("options: domain {}, transport {}, profile '{}', threads {}, queue {}, depth {}, inline limit {} us, "
-             "max wait {} ms, memory budget {} MB (-1: default), worker nice {}, stats period {} s, definitions '{}'",
+             "max wait {} ms, memory budget {} MB (-1: default), worker nice {}, stats period {} s, diagnostics period {} s, "
+             "definitions '{}'",
              opts.participant.domain_id, transport, opts.participant.profile_file, opts.threads, opts.queue_capacity,
              opts.participant.history_depth, opts.inline_feedback_limit_us, opts.max_wait_ms, budget_mb,
-             opts.worker_nice, stats_period, definitions_dir);
+             opts.worker_nice, stats_period, opts.diagnostics_period_s, definitions_dir);
   if (budget_mb >= 0) opts.memory_budget_bytes = budget_mb * 1048576.0;
   // Large blocks (an oversized sample, a removed OCP's solver) always come from
   // their own mappings and go back to the kernel when freed (glibc would

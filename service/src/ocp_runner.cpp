@@ -76,6 +76,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
     busy_ = true;
     l.unlock();
     est_ = in;  // capacity reserved: no allocation
+    est_arrival_us_ = arrival_us;
     feedback(true);
     l.lock();
     need_prepare_ = true;  // still busy: the worker the caller schedules prepares
@@ -131,6 +132,7 @@ void OcpRunner::run() noexcept {
       Pending& q = ring_[head_];
       std::swap(est_, q.est);  // both reserved to this OCP's sizes
       const double waited = now_us() - q.arrival_us;
+      est_arrival_us_ = q.arrival_us;
       head_ = (head_ + 1) % ring_.size();
       --count_;
       l.unlock();
@@ -158,7 +160,7 @@ void OcpRunner::run() noexcept {
 
 void OcpRunner::feedback(bool in_listener) {
   SolveStatus st = SolveStatus::SUCCESS;
-  double fb = 0;
+  double fb = 0, roundtrip = 0;
   bool answered = false;
   try {
     const double t0 = now_us();
@@ -171,6 +173,7 @@ void OcpRunner::feedback(bool in_listener) {
     }
     answered = true;
     sink_.publish_solution(sol_);
+    roundtrip = now_us() - est_arrival_us_;
   } catch (const std::exception& ex) {
     if (!answered) {
       st = SolveStatus::NUMERICAL_ERROR;
@@ -192,7 +195,7 @@ void OcpRunner::feedback(bool in_listener) {
   if (st == SolveStatus::INVALID_INPUT || st == SolveStatus::NUMERICAL_ERROR)
     stats_.error();
   else
-    stats_.solution(fb, in_listener);
+    stats_.solution(fb, in_listener, roundtrip);
 }
 
 void OcpRunner::prepare() {
@@ -222,6 +225,10 @@ void OcpRunner::fail(const std::string& why) {
 
 OcpStatistics OcpRunner::statistics() const {
   OcpStatistics s = stats_.snapshot();
+  {
+    std::lock_guard<std::mutex> l(m_);
+    s.queue_depth = count_;
+  }
   s.ocp_id = id_;
   s.model = model_;
   return s;

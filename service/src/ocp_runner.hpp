@@ -105,7 +105,7 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   std::unique_ptr<OcpSolver> solver_;
   std::unique_ptr<MemoryBudget::Lease> lease_;
 
-  std::mutex m_;
+  mutable std::mutex m_;  // statistics() reads the queue depth
   bool busy_ = false;
   bool need_prepare_ = false;
   bool failed_ = false;
@@ -115,6 +115,7 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   std::atomic<double> last_feedback_us_{0};
 
   // Owned by the busy thread.
+  double est_arrival_us_ = 0;  // when est_ reached the service (round-trip statistics)
   StateEstimate est_;
   RtiSolution sol_;
 

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "dds_endpoints.hpp"
+#include "diagnostics.hpp"
 #include "liftmpc/ocp_validate.hpp"
 #include "memory_budget.hpp"
 #include "ocp_runner.hpp"
@@ -58,7 +59,8 @@ struct Service::Impl : Inbox {
   OwnershipTable owners;
   std::unique_ptr<WorkerPool> pool;
   std::unique_ptr<SetupQueue> setup;
-  std::unique_ptr<DdsEndpoints> dds;  // last member: destroyed first
+  std::unique_ptr<DdsEndpoints> dds;  // last member but one: destroyed after the diagnostics
+  std::unique_ptr<DiagnosticsPublisher> diagnostics;  // stopped first (it reads the table, writes to dds)
 
   ~Impl() override { shutdown(); }
 
@@ -233,8 +235,9 @@ struct Service::Impl : Inbox {
   }
 
   void shutdown() {
-    // Listeners first (no new work), then the set-up thread and the workers,
-    // then the table (solvers), then the participant.
+    // The diagnostics thread, then the listeners (no new work), then the set-up
+    // thread and the workers, then the table (solvers), then the participant.
+    diagnostics.reset();
     if (dds) dds->stop();
     if (setup) setup->stop();
     if (pool) pool->stop();
@@ -273,6 +276,19 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   Impl* p = impl.get();
   impl->setup = std::make_unique<SetupQueue>([p](const std::string& l) { p->log(l); });
   if (!impl->dds->start(error)) return nullptr;  // ~Impl cleans up
+  if (options.diagnostics_period_s > 0) {
+    DiagnosticsPublisher::Sources src;
+    src.statistics = [p] { return p->statistics(); };
+    src.service_fields = [p](ServiceDiagnostics& d) {
+      d.threads = p->pool->threads();
+      d.memory_budget_mb = p->budget->total() / 1048576.0;
+      d.memory_used_mb = p->budget->used() / 1048576.0;
+    };
+    src.publish = [p](const ServiceDiagnostics& d) { p->dds->publish_diagnostics(d); };
+    impl->diagnostics = std::make_unique<DiagnosticsPublisher>(
+        options.diagnostics_period_s,
+        options.service_name.empty() ? default_service_name() : options.service_name, std::move(src));
+  }
   return std::unique_ptr<Service>(new Service(std::move(impl)));
 }
 

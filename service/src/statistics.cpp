@@ -1,6 +1,7 @@
 #include "statistics.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -11,6 +12,15 @@ double median_of(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double percentile_of(std::vector<double>& v, double q) {
+  if (v.empty()) return 0;
+  const double n = static_cast<double>(v.size());
+  std::size_t rank = static_cast<std::size_t>(std::ceil(q * n));  // 1-based
+  rank = std::clamp<std::size_t>(rank, 1, v.size());
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(rank - 1), v.end());
+  return v[rank - 1];
 }
 
 RollingWindow::RollingWindow(std::size_t capacity) : capacity_(std::max<std::size_t>(1, capacity)) {
@@ -28,12 +38,13 @@ void RollingWindow::add(double v) {
 
 OcpStatsRecorder::OcpStatsRecorder() = default;
 
-void OcpStatsRecorder::solution(double feedback_us, bool in_listener) {
+void OcpStatsRecorder::solution(double feedback_us, bool in_listener, double roundtrip_us) {
   std::lock_guard<std::mutex> l(m_);
   ++samples_;
   if (in_listener) ++inline_;
   busy_us_ += feedback_us;
   feedback_.add(feedback_us);
+  roundtrip_.add(roundtrip_us);
 }
 
 void OcpStatsRecorder::error() {
@@ -55,7 +66,7 @@ void OcpStatsRecorder::preparation(double us) {
 
 OcpStatistics OcpStatsRecorder::snapshot() const {
   OcpStatistics s;
-  std::vector<double> fb, prep;
+  std::vector<double> fb, prep, rt;
   {
     std::lock_guard<std::mutex> l(m_);
     s.samples = samples_;
@@ -65,10 +76,15 @@ OcpStatistics OcpStatsRecorder::snapshot() const {
     s.busy_us = busy_us_;
     fb = feedback_.values();
     prep = preparation_.values();
+    rt = roundtrip_.values();
   }
   s.max_feedback_us = fb.empty() ? 0 : *std::max_element(fb.begin(), fb.end());
+  s.p99_feedback_us = percentile_of(fb, 0.99);
+  s.p99_preparation_us = percentile_of(prep, 0.99);
+  s.p99_roundtrip_us = percentile_of(rt, 0.99);
   s.median_feedback_us = median_of(std::move(fb));
   s.median_preparation_us = median_of(std::move(prep));
+  s.median_roundtrip_us = median_of(std::move(rt));
   return s;
 }
 

@@ -19,6 +19,9 @@ namespace liftmpc::service {
 
 /// Median of the values (0 for none); takes a copy it may reorder.
 double median_of(std::vector<double> v);
+/// The q-quantile (0 < q <= 1) by nearest rank: the smallest value with at
+/// least q of the values at or below it (0 for none). Reorders v.
+double percentile_of(std::vector<double>& v, double q);
 
 /// A ring of the last `capacity` values (capacity reserved at construction).
 class RollingWindow {
@@ -39,8 +42,9 @@ class OcpStatsRecorder {
   static constexpr std::size_t kWindow = 1024;  ///< samples the medians and maxima cover
 
   OcpStatsRecorder();
-  /// An estimate answered with a solver solution (any solver status).
-  void solution(double feedback_us, bool in_listener);
+  /// An estimate answered with a solver solution (any solver status);
+  /// `roundtrip_us`: from its arrival at the service to its solution written.
+  void solution(double feedback_us, bool in_listener, double roundtrip_us = 0);
   /// An estimate answered with an error (INVALID_INPUT, NUMERICAL_ERROR, ...).
   void error();
   /// An estimate answered NOT_READY because the OCP could not keep up
@@ -55,7 +59,7 @@ class OcpStatsRecorder {
   mutable std::mutex m_;
   uint64_t samples_ = 0, errors_ = 0, overloads_ = 0, inline_ = 0;
   double busy_us_ = 0;
-  RollingWindow feedback_{kWindow}, preparation_{kWindow};
+  RollingWindow feedback_{kWindow}, preparation_{kWindow}, roundtrip_{kWindow};
 };
 
 /// The stats lines: one per OCP ("stats ocp 'robot' (delta_robot): samples 1200

@@ -26,3 +26,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc_solver AND TARGET liftmpc_json)
     LIFTMPC_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
   add_dependencies(test_dds_expression liftmpc-service)
 endif()
+
+# The diagnostics topic received by liftmpc::client from real services (domains 70..72).
+if(TARGET liftmpc-service AND TARGET liftmpc_solver AND TARGET liftmpc_client)
+  liftmpc_add_test(test_dds_diagnostics SOURCES test_dds_diagnostics.cpp LIBS liftmpc_dds liftmpc_solver liftmpc_client liftmpc_json)
+  target_compile_definitions(test_dds_diagnostics PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+  add_dependencies(test_dds_diagnostics liftmpc-service)
+endif()

@@ -205,19 +205,23 @@ TEST(DdsContract, NamesAndDefaultQos) {
   EXPECT_STREQ(liftmpc::dds::topic_name(liftmpc::dds::TopicId::REMOVAL), "liftmpc/ocp/removal");
   EXPECT_STREQ(liftmpc::dds::topic_name(liftmpc::dds::TopicId::ESTIMATE), "liftmpc/estimate");
   EXPECT_STREQ(liftmpc::dds::topic_name(liftmpc::dds::TopicId::SOLUTION), "liftmpc/solution");
+  EXPECT_STREQ(liftmpc::dds::topic_name(liftmpc::dds::TopicId::DIAGNOSTICS), "liftmpc/diagnostics");
   // The registered names are the generated types' own names.
   EXPECT_EQ(std::string(liftmpc::dds::type_name(liftmpc::dds::TopicId::DEFINITION)), msg::OcpDefinitionPubSubType().getName());
   EXPECT_EQ(std::string(liftmpc::dds::type_name(liftmpc::dds::TopicId::STATUS)), msg::OcpStatusPubSubType().getName());
   EXPECT_EQ(std::string(liftmpc::dds::type_name(liftmpc::dds::TopicId::REMOVAL)), msg::OcpRemovalPubSubType().getName());
   EXPECT_EQ(std::string(liftmpc::dds::type_name(liftmpc::dds::TopicId::ESTIMATE)), msg::StateEstimatePubSubType().getName());
   EXPECT_EQ(std::string(liftmpc::dds::type_name(liftmpc::dds::TopicId::SOLUTION)), msg::RtiSolutionPubSubType().getName());
+  EXPECT_EQ(std::string(liftmpc::dds::type_name(liftmpc::dds::TopicId::DIAGNOSTICS)),
+            msg::ServiceDiagnosticsPubSubType().getName());
   // Every type is keyed (one instance per OCP).
   EXPECT_TRUE(msg::OcpDefinition::isKeyDefined());
   EXPECT_TRUE(msg::StateEstimate::isKeyDefined());
   EXPECT_TRUE(msg::RtiSolution::isKeyDefined());
 
   for (liftmpc::dds::TopicId t : liftmpc::dds::kAllTopics) {
-    const bool state = t == liftmpc::dds::TopicId::DEFINITION || t == liftmpc::dds::TopicId::STATUS;
+    const bool state = t == liftmpc::dds::TopicId::DEFINITION || t == liftmpc::dds::TopicId::STATUS ||
+                       t == liftmpc::dds::TopicId::DIAGNOSTICS;
     const fdds::DataWriterQos w = liftmpc::dds::default_writer_qos(t, 5);
     const fdds::DataReaderQos r = liftmpc::dds::default_reader_qos(t, 5);
     SCOPED_TRACE(liftmpc::dds::topic_name(t));

@@ -50,6 +50,8 @@ std::string struct_name() {
   else if constexpr (std::is_same_v<T, RtiSolution>) return "RtiSolution";
   else if constexpr (std::is_same_v<T, OcpDimensions>) return "OcpDimensions";
   else if constexpr (std::is_same_v<T, OcpStatus>) return "OcpStatus";
+  else if constexpr (std::is_same_v<T, OcpDiagnostics>) return "OcpDiagnostics";
+  else if constexpr (std::is_same_v<T, ServiceDiagnostics>) return "ServiceDiagnostics";
   else static_assert(!sizeof(T), "a new described struct: add its name here");
 }
 
@@ -75,8 +77,9 @@ void describe(StructList& out) {
   T probe{};
   visit_fields(probe, [&](const char* name, auto& member, auto) {
     const std::string n = name;
-    // Keyed structs: the id member is the DDS key (the instance), nothing else is.
-    const bool key = (n == "id" || n == "ocp_id");
+    // Keyed structs: the id member is the DDS key (the instance), nothing else is
+    // (ServiceDiagnostics: service_name; OcpDiagnostics names its OCP `ocp`, unkeyed).
+    const bool key = (n == "id" || n == "ocp_id" || n == "service_name");
     m.push_back({idl_type<std::remove_cvref_t<decltype(member)>>(), n, key});
   });
   out[struct_name<T>()] = m;
@@ -97,6 +100,8 @@ StructList cpp_structs() {
   describe<RtiSolution>(s);
   describe<OcpDimensions>(s);
   describe<OcpStatus>(s);
+  describe<OcpDiagnostics>(s);
+  describe<ServiceDiagnostics>(s);
   // IDL-only wire type (no plain struct: dds::to_removal_msg builds it from an id).
   s["OcpRemoval"] = {{"string", "ocp_id", true}};
   return s;
@@ -288,7 +293,7 @@ TEST(Contract, IdlMatchesTheFieldDescriptions) {
   const auto m = mismatches(idl);
   EXPECT_TRUE(m.empty()) << join(m);
   // The parse saw every wire struct.
-  EXPECT_EQ(parse_idl(idl).structs.size(), 14u);
+  EXPECT_EQ(parse_idl(idl).structs.size(), 16u);
 }
 
 TEST(Contract, EveryKindOfDisagreementIsFound) {
@@ -355,7 +360,8 @@ TEST(Contract, FieldDescriptionsCoverEveryMemberInOrder) {
   for (auto v : {coverage<Matrix>(), coverage<IntegratorSettings>(), coverage<CostDefinition>(), coverage<Bounds>(),
                  coverage<ConstraintsDefinition>(), coverage<SolverOptions>(), coverage<ModelDefinition>(), coverage<OcpDefinition>(),
                  coverage<StateEstimate>(), coverage<SolveStatistics>(), coverage<RtiSolution>(),
-                 coverage<OcpDimensions>(), coverage<OcpStatus>()})
+                 coverage<OcpDimensions>(), coverage<OcpStatus>(), coverage<OcpDiagnostics>(),
+                 coverage<ServiceDiagnostics>()})
     m.insert(m.end(), v.begin(), v.end());
   EXPECT_TRUE(m.empty()) << join(m);
 }

@@ -104,6 +104,7 @@ using Milliseconds = std::chrono::milliseconds;
 inline constexpr Milliseconds kDefaultTimeout{5000};
 
 using SolutionCallback = std::function<void(const RtiSolution&)>;
+using DiagnosticsCallback = std::function<void(const ServiceDiagnostics&)>;
 
 class Client;
 
@@ -186,6 +187,21 @@ class Client {
   /// Calls `cb` for every solution of `ocp_id` on the solution topic (from any
   /// client's estimates); an empty ocp_id means every OCP.
   Subscription subscribe(const std::string& ocp_id, SolutionCallback cb);
+
+  /// Calls `cb` for every ServiceDiagnostics sample (topic liftmpc/diagnostics,
+  /// every service's, one per --diagnostics-period; the latest one of each
+  /// running service at once when it matches). Same threading rules as subscribe().
+  Subscription subscribe_diagnostics(DiagnosticsCallback cb);
+
+  /// The latest diagnostics of every running service this client sees, sorted by
+  /// service name: waits until the first sample arrived (at most `timeout`),
+  /// then `settle` longer for other services' samples. Empty when no service
+  /// published within `timeout` (not an error: there may be none). A service
+  /// that stopped cleanly disposes its sample and is dropped at once; one whose
+  /// last sample is older than max(3 s, 3 periods) (crashed, unreachable) is
+  /// not listed.
+  std::vector<ServiceDiagnostics> diagnostics(Milliseconds timeout = kDefaultTimeout,
+                                              Milliseconds settle = Milliseconds(300));
 
   struct Impl;
 

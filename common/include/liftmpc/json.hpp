@@ -30,6 +30,7 @@ std::string to_json(const OcpDefinition& def, int indent = 2);
 std::string to_json(const StateEstimate& est, int indent = 2);
 std::string to_json(const RtiSolution& sol, int indent = 2);
 std::string to_json(const OcpStatus& status, int indent = 2);
+std::string to_json(const ServiceDiagnostics& diagnostics, int indent = 2);
 
 /// Parses `text` into `out` (which is reset to the struct's defaults first).
 /// On failure returns false and, when error != nullptr, sets *error to

@@ -424,6 +424,74 @@ struct OcpStatus {
   }
 };
 
+/// One OCP in a ServiceDiagnostics sample (docs/observability.md). Percentiles
+/// are over the OCP's last 1024 samples; 0 when there were none.
+struct OcpDiagnostics {
+  std::string ocp;                  ///< the OCP's id
+  std::string model;
+  uint64_t samples = 0;             ///< estimates answered with a solver solution (total)
+  uint64_t errors = 0;              ///< estimates answered with an error status (total)
+  uint64_t overloads = 0;           ///< of the errors: NOT_READY because the OCP could not keep up
+  double rate_hz = 0;               ///< answered estimates (samples + errors) per second over the last period
+  double feedback_p50_us = 0;
+  double feedback_p99_us = 0;
+  double preparation_p50_us = 0;
+  double preparation_p99_us = 0;
+  double roundtrip_p50_us = 0;      ///< in the service: estimate received -> its solution written
+  double roundtrip_p99_us = 0;
+  int32_t queue_depth = 0;          ///< estimates waiting for this OCP now
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(ocp);
+    LIFTMPC_FIELD(model);
+    LIFTMPC_FIELD(samples);
+    LIFTMPC_FIELD(errors);
+    LIFTMPC_FIELD(overloads);
+    LIFTMPC_FIELD(rate_hz);
+    LIFTMPC_FIELD(feedback_p50_us);
+    LIFTMPC_FIELD(feedback_p99_us);
+    LIFTMPC_FIELD(preparation_p50_us);
+    LIFTMPC_FIELD(preparation_p99_us);
+    LIFTMPC_FIELD(roundtrip_p50_us);
+    LIFTMPC_FIELD(roundtrip_p99_us);
+    LIFTMPC_FIELD(queue_depth);
+  }
+};
+
+/// Topic liftmpc/diagnostics (keyed by service_name): what one liftmpc-service
+/// reports about itself and its OCPs every --diagnostics-period seconds.
+struct ServiceDiagnostics {
+  std::string service_name;         ///< "liftmpc-service@HOST:PID" (unique per process)
+  int64_t stamp_ns = 0;             ///< system clock, ns since the epoch
+  double period_s = 0;              ///< time the rates and CPU cover
+  double cpu_percent = 0;           ///< process CPU time over the period / wall time (100 = one core)
+  double rss_mb = 0;                ///< resident memory of the process
+  double memory_budget_mb = 0;      ///< 0 = unlimited
+  double memory_used_mb = 0;        ///< estimated solver memory of the OCPs
+  int32_t ocp_count = 0;
+  int32_t threads = 0;              ///< worker threads
+  uint64_t samples = 0;             ///< totals over the OCPs
+  uint64_t errors = 0;
+  std::vector<OcpDiagnostics> ocps; ///< sorted by id
+
+  template <class S, class V>
+  static void fields(S& s, V&& v) {
+    LIFTMPC_FIELD(service_name);
+    LIFTMPC_FIELD(stamp_ns);
+    LIFTMPC_FIELD(period_s);
+    LIFTMPC_FIELD(cpu_percent);
+    LIFTMPC_FIELD(rss_mb);
+    LIFTMPC_FIELD(memory_budget_mb);
+    LIFTMPC_FIELD(memory_used_mb);
+    LIFTMPC_FIELD(ocp_count);
+    LIFTMPC_FIELD(threads);
+    LIFTMPC_FIELD(samples);
+    LIFTMPC_FIELD(errors);
+    LIFTMPC_FIELD(ocps);
+  }
+};
+
 /// The name of v in its enum's table, or nullptr when v is not a named value
 /// (e.g. an out-of-range number from the wire).
 template <class E>

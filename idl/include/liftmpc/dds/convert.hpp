@@ -34,6 +34,9 @@ void from_msg(const msg::StateEstimate& in, StateEstimate& out);
 void to_msg(const RtiSolution& in, msg::RtiSolution& out);
 bool from_msg(const msg::RtiSolution& in, RtiSolution& out, std::string* error = nullptr);
 
+void to_msg(const ServiceDiagnostics& in, msg::ServiceDiagnostics& out);
+void from_msg(const msg::ServiceDiagnostics& in, ServiceDiagnostics& out);
+
 /// The removal request of OCP `ocp_id` (topic liftmpc/ocp/removal).
 void to_removal_msg(const std::string& ocp_id, msg::OcpRemoval& out);
 

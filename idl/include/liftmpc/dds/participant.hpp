@@ -8,6 +8,7 @@
 //   liftmpc/ocp/removal      liftmpc::msg::OcpRemoval      ocp_id   RELIABLE, VOLATILE,        KEEP_LAST 1
 //   liftmpc/estimate         liftmpc::msg::StateEstimate   ocp_id   RELIABLE, VOLATILE,        KEEP_LAST depth (8)
 //   liftmpc/solution         liftmpc::msg::RtiSolution     ocp_id   RELIABLE, VOLATILE,        KEEP_LAST depth (8)
+//   liftmpc/diagnostics      liftmpc::msg::ServiceDiagnostics service_name  RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
 // History depths are per instance (= per OCP id); instances are unlimited.
 //
 // Network: by default the participant uses ONLY loopback transports:
@@ -62,6 +63,7 @@ class OcpStatus;
 class OcpRemoval;
 class StateEstimate;
 class RtiSolution;
+class ServiceDiagnostics;
 }  // namespace liftmpc::msg
 
 namespace liftmpc::dds {
@@ -72,14 +74,15 @@ inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& rc) {
   return rc() == static_cast<uint32_t>(eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
 }
 
-/// The five topics of the wire contract.
-enum class TopicId : int { DEFINITION = 0, STATUS = 1, REMOVAL = 2, ESTIMATE = 3, SOLUTION = 4 };
-inline constexpr int kTopicCount = 5;
-inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {
-    TopicId::DEFINITION, TopicId::STATUS, TopicId::REMOVAL, TopicId::ESTIMATE, TopicId::SOLUTION};
+/// The six topics of the wire contract.
+enum class TopicId : int { DEFINITION = 0, STATUS = 1, REMOVAL = 2, ESTIMATE = 3, SOLUTION = 4, DIAGNOSTICS = 5 };
+inline constexpr int kTopicCount = 6;
+inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {TopicId::DEFINITION, TopicId::STATUS,
+                                                                TopicId::REMOVAL,    TopicId::ESTIMATE,
+                                                                TopicId::SOLUTION,   TopicId::DIAGNOSTICS};
 
 /// "liftmpc/ocp/definition", "liftmpc/ocp/status", "liftmpc/ocp/removal",
-/// "liftmpc/estimate", "liftmpc/solution".
+/// "liftmpc/estimate", "liftmpc/solution", "liftmpc/diagnostics".
 const char* topic_name(TopicId t);
 /// "liftmpc::msg::OcpDefinition", ... (the IDL's module-qualified names).
 const char* type_name(TopicId t);
@@ -96,7 +99,7 @@ void set_intraprocess_delivery(bool enabled);
 
 class Participant {
  public:
-  /// Creates the participant, registers the five types and creates the five
+  /// Creates the participant, registers the six types and creates the six
   /// topics, one publisher and one subscriber. nullptr + *error on failure
   /// (bad domain id, unreadable XML, unknown profile, Fast DDS refusal).
   static std::unique_ptr<Participant> create(const ParticipantOptions& options, std::string* error);
@@ -138,6 +141,7 @@ class Participant {
   bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::OcpRemoval& sample);
   bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::StateEstimate& sample);
   bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::RtiSolution& sample);
+  bool write(eprosima::fastdds::dds::DataWriter* writer, const msg::ServiceDiagnostics& sample);
   /// The same through a pointer (null = false), so `write(w, &m)` reads as before.
   template <class Msg>
   bool write(eprosima::fastdds::dds::DataWriter* writer, const Msg* sample) {

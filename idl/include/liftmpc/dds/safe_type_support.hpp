@@ -1,4 +1,4 @@
-// Type support for the five liftmpc topics that no sample can break.
+// Type support for the six liftmpc topics that no sample can break.
 //
 // Each topic's type is registered as a SafeTypeSupport wrapping the code that
 // fastddsgen generated from idl/liftmpc.idl (same type name, same wire format,
@@ -44,7 +44,7 @@ namespace liftmpc::dds {
 
 /// Largest sample (serialized bytes) a PREALLOCATED reader of topic `t`
 /// accepts: definition 64 MiB, status 1 MiB, removal 64 KiB, estimate 4 MiB,
-/// solution 16 MiB.
+/// solution 16 MiB, diagnostics 4 MiB.
 uint32_t max_sample_bytes(TopicId t);
 
 /// Payloads above this size are given back to the kernel after deserialization.

@@ -31,6 +31,8 @@
 //   worker_pool    solving workers + the set-up thread;
 //   memory_budget  leases of estimated solver memory;
 //   statistics     per-OCP counters, windows, the stats lines;
+//   diagnostics    the liftmpc/diagnostics samples (process CPU / memory, per-OCP
+//                  rates and percentiles) on their own thread;
 //   service.cpp    the core composing them (definition/removal/estimate flow).
 //
 // Threading
@@ -65,6 +67,10 @@ struct ServiceOptions {
   /// Total estimated solver memory of all OCPs (bytes); < 0 = default_memory_budget()
   /// (half the machine's or cgroup's memory); 0 = unlimited.
   double memory_budget_bytes = -1;
+  /// Seconds between ServiceDiagnostics samples on liftmpc/diagnostics (0 = none).
+  double diagnostics_period_s = 1.0;
+  /// The key of this service's diagnostics; empty = "liftmpc-service@HOST:PID".
+  std::string service_name;
   /// Log sink, one line per call (no trailing newline). Empty = std::cerr.
   /// Called from any thread (serialize inside if needed).
   std::function<void(const std::string&)> log;
@@ -81,6 +87,13 @@ struct OcpStatistics {
   double median_feedback_us = 0; ///< over the last 1024 samples
   double median_preparation_us = 0;
   double max_feedback_us = 0;    ///< over the last 1024 samples
+  double p99_feedback_us = 0;    ///< 99th percentile over the last 1024 samples (nearest rank)
+  double p99_preparation_us = 0;
+  /// Estimate received by the service -> its solution written (queue wait +
+  /// feedback + publish), median and 99th percentile over the last 1024 samples.
+  double median_roundtrip_us = 0;
+  double p99_roundtrip_us = 0;
+  uint64_t queue_depth = 0;      ///< estimates waiting for this OCP now
 };
 
 class Service {
