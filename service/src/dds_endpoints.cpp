@@ -249,10 +249,16 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   // Writers before readers: a definition received at once can be answered.
   impl->status_writer = impl->participant->create_writer(TopicId::STATUS, nullptr, fdds::StatusMask::none(), error);
   impl->solution_writer = impl->participant->create_writer(TopicId::SOLUTION, nullptr, fdds::StatusMask::none(), error);
-  impl->diagnostics_writer =
-      impl->participant->create_writer(TopicId::DIAGNOSTICS, nullptr, fdds::StatusMask::none(), error);
-  if (!impl->status_writer || !impl->solution_writer || !impl->diagnostics_writer) return nullptr;
+  if (!impl->status_writer || !impl->solution_writer) return nullptr;
   impl->inbox = &inbox;
+  // Diagnostics are optional: without the writer (e.g. DDS Security permissions
+  // that do not allow liftmpc/diagnostics) the service runs without them.
+  std::string diag_error;
+  impl->diagnostics_writer =
+      impl->participant->create_writer(TopicId::DIAGNOSTICS, nullptr, fdds::StatusMask::none(), &diag_error);
+  if (!impl->diagnostics_writer)
+    impl->log("warning: no diagnostics: " + diag_error +
+              " (with DDS Security the permissions must allow publishing liftmpc/diagnostics)");
   return std::unique_ptr<DdsEndpoints>(new DdsEndpoints(std::move(impl)));
 }
 
@@ -295,8 +301,11 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
     m.log("warning: could not publish the status of ocp '" + id + "'");
 }
 
+bool DdsEndpoints::has_diagnostics() const { return impl_->diagnostics_writer != nullptr; }
+
 void DdsEndpoints::publish_diagnostics(const ServiceDiagnostics& d) {
   Impl& m = *impl_;
+  if (!m.diagnostics_writer) return;
   std::lock_guard<std::mutex> l(m.diagnostics_m);
   dds::to_msg(d, m.diagnostics_out);
   if (!m.participant->write(m.diagnostics_writer, &m.diagnostics_out))

@@ -70,8 +70,10 @@ class DdsEndpoints : public SolutionSink {
 
   void publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
                       const OcpDimensions& dims);
-  /// One sample on liftmpc/diagnostics (the diagnostics thread).
+  /// One sample on liftmpc/diagnostics (the diagnostics thread); a no-op when
+  /// the writer could not be created (has_diagnostics() false, logged once).
   void publish_diagnostics(const ServiceDiagnostics& d);
+  bool has_diagnostics() const;
   // SolutionSink
   void publish_solution(const RtiSolution& s) override;
   void publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,

@@ -276,7 +276,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   Impl* p = impl.get();
   impl->setup = std::make_unique<SetupQueue>([p](const std::string& l) { p->log(l); });
   if (!impl->dds->start(error)) return nullptr;  // ~Impl cleans up
-  if (options.diagnostics_period_s > 0) {
+  if (options.diagnostics_period_s > 0 && impl->dds->has_diagnostics()) {
     DiagnosticsPublisher::Sources src;
     src.statistics = [p] { return p->statistics(); };
     src.service_fields = [p](ServiceDiagnostics& d) {
