@@ -84,11 +84,16 @@ TEST(Diagnostics, RatesFromTwoSnapshotsSortedByOcp) {
 TEST(Diagnostics, ProcessUsageAndName) {
   const ProcessUsage u0 = read_process_usage();
   EXPECT_GT(u0.rss_bytes, 1e5);
+  // Burn CPU until 50 ms of it are counted (a loaded machine gives this thread
+  // only part of a core: bounded by wall time, not assumed from it).
   volatile double x = 0;
-  const auto end = std::chrono::steady_clock::now() + 200ms;
-  while (std::chrono::steady_clock::now() < end) x = x + 1;  // burn CPU
-  const ProcessUsage u1 = read_process_usage();
-  EXPECT_GT(u1.cpu_s, u0.cpu_s + 0.05);
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  ProcessUsage u1 = u0;
+  while (std::chrono::steady_clock::now() < end && u1.cpu_s < u0.cpu_s + 0.05) {
+    for (int i = 0; i < 100000; ++i) x = x + 1;
+    u1 = read_process_usage();
+  }
+  EXPECT_GE(u1.cpu_s, u0.cpu_s + 0.05) << "20 s of busy loop counted less than 50 ms of CPU";
   const std::string n = default_service_name();
   EXPECT_EQ(n.rfind("liftmpc-service@", 0), 0u) << n;
   EXPECT_NE(n.find(":" + std::to_string(getpid())), std::string::npos) << n;
