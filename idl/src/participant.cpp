@@ -27,7 +27,8 @@ using eprosima::fastrtps::types::ReturnCode_t;
 namespace {
 
 constexpr int kMaxDomainId = 232;  // Fast DDS: higher ids overflow the port formula
-constexpr uint32_t kInitialPeersRange = 16;  // participants per host reachable via the initial peer
+constexpr uint32_t kInitialPeersRange = 16;
+constexpr uint32_t kShmHealthCheckMs = 10000;  // see the shared-memory descriptor below  // participants per host reachable via the initial peer
 const eprosima::fastrtps::Duration_t kAnnouncementPeriod(0, 250000000);  // 250 ms
 
 // Latest-value topics: a late joiner gets the current sample of each instance.
@@ -290,7 +291,20 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
     tr.user_transports.clear();
     const bool shm = options.transport == Transport::BOTH || options.transport == Transport::SHM;
     const bool udp = options.transport == Transport::BOTH || options.transport == Transport::UDP;
-    if (shm) tr.user_transports.push_back(std::make_shared<SharedMemTransportDescriptor>());
+    if (shm) {
+      // Opening an existing shared-memory port, Fast DDS 2.9 waits for every
+      // listener of the port to answer a health check; one that does not answer
+      // within healthy_check_timeout_ms (default 1000) makes it remove the
+      // segment and create a new one, under the live listeners, who then never
+      // hear from the new participant. Under CPU starvation (a loaded robot
+      // computer, the fresh-client test's busy loops) a live listener's watchdog
+      // thread can miss 1 s: a fresh client on shared memory then never
+      // discovered the service (1-2 of 50 in 3 of 18 runs). kShmHealthCheckMs
+      // gives live listeners that long to answer.
+      auto d = std::make_shared<SharedMemTransportDescriptor>();
+      d->healthy_check_timeout_ms(kShmHealthCheckMs);
+      tr.user_transports.push_back(d);
+    }
     auto& builtin = qos.wire_protocol().builtin;
     builtin.initialPeersList.clear();
     builtin.metatrafficMulticastLocatorList.clear();
