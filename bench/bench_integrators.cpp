@@ -93,9 +93,8 @@ int liftmpc_bench_integrators(int argc, char** argv) {
     double median_us, min_us, cpu_us, flops, gflops, rti20_us, model_us, dir_us;
   };
   std::vector<Row> rows;
-  const IntegratorScheme schemes[] = {
-      IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED, IntegratorScheme::INEXACT_REUSE,
-      IntegratorScheme::SIMPLIFIED_NEWTON, IntegratorScheme::SINGLE_NEWTON};
+  std::vector<IntegratorScheme> schemes;  // every scheme of the table (liftmpc/schemes.hpp)
+  for (const auto& info : kIntegratorSchemes) schemes.push_back(info.value);
   for (auto [S, Ns] : {std::pair{4, 1}, std::pair{3, 2}}) {
     // Model Jacobians alone: S Ns evaluations per interval.
     double model_us = 0;
@@ -133,6 +132,7 @@ int liftmpc_bench_integrators(int argc, char** argv) {
     }
     for (auto sc : schemes) {
       if (!only.empty() && only != to_string(sc)) continue;
+      if (!scheme_info(sc)->supports(S)) continue;
       IntegratorSettings s;
       s.scheme = sc;
       s.stages = S;

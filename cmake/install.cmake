@@ -103,6 +103,8 @@ foreach(comp types json models solver dds client)
 endforeach()
 if(types IN_LIST LIFTMPC_SDK_COMPONENTS)
   install(FILES ${PROJECT_SOURCE_DIR}/common/include/liftmpc/types.hpp
+    ${PROJECT_SOURCE_DIR}/common/include/liftmpc/limits.hpp
+    ${PROJECT_SOURCE_DIR}/common/include/liftmpc/schemes.hpp
     ${PROJECT_BINARY_DIR}/generated/version/liftmpc/version.hpp
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/liftmpc COMPONENT liftmpc_types)
 endif()

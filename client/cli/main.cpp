@@ -29,6 +29,7 @@
 #include <string>
 #include <thread>
 #include <vector>
+#include <vector>
 
 #include "liftmpc/client.hpp"
 #include "liftmpc/json.hpp"
@@ -69,12 +70,23 @@ bool parse_doubles(const std::string& text, std::vector<double>& out, std::strin
 }
 
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+/// "standard, exact, reuse, simplified, single" (the scheme table's names).
+std::string scheme_names() {
+  std::string out;
+  for (const auto& info : liftmpc::kIntegratorSchemes) out += (out.empty() ? "" : ", ") + std::string(info.name);
+  return out;
+}
+
+std::vector<std::string> scheme_list() {
+  std::vector<std::string> out;
+  for (const auto& info : liftmpc::kIntegratorSchemes) out.emplace_back(info.name);
+  return out;
+}
+
 liftmpc::IntegratorScheme parse_scheme(const std::string& s) {
-  using liftmpc::IntegratorScheme;
-  for (auto sc : {IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED, IntegratorScheme::INEXACT_REUSE,
-                  IntegratorScheme::SIMPLIFIED_NEWTON, IntegratorScheme::SINGLE_NEWTON})
-    if (s == liftmpc::to_string(sc)) return sc;
-  throw CLI::ValidationError("--scheme", "unknown scheme '" + s + "' (standard, exact, reuse, simplified, single)");
+  for (const auto& info : liftmpc::kIntegratorSchemes)
+    if (s == info.name) return info.value;
+  throw CLI::ValidationError("--scheme", "unknown scheme '" + s + "' (" + scheme_names() + ")");
 }
 #endif
 
@@ -167,8 +179,8 @@ int main(int argc, char** argv) {
   closed->add_option("--x0", cl.x0_text, "with --ocp: initial plant state v1,...,v_nx (default: the file's x_init)");
   closed->add_option("--plant-params", cl.plant_params_text,
                      "with --ocp: plant model parameters p1,...,p_np (default: the file's; shows model mismatch)");
-  closed->add_option("--scheme", scheme, "benchmark OCP integrator: standard, exact, reuse, simplified, single")
-      ->check(CLI::IsMember({"standard", "exact", "reuse", "simplified", "single"}))
+  closed->add_option("--scheme", scheme, "benchmark OCP integrator: " + scheme_names())
+      ->check(CLI::IsMember(scheme_list()))
       ->capture_default_str();
   closed->add_option("--stages", cl.stages, "OCP integrator stages S")->capture_default_str();
   closed->add_option("--steps", cl.steps, "OCP integrator steps N_s")->capture_default_str();

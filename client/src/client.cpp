@@ -498,8 +498,8 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     std::promise<RtiSolution> local;
     std::future<RtiSolution> fut = local.get_future();
     const std::string what = "solve '" + est.ocp_id + "' #" + std::to_string(est.sequence);
-    if (est.ocp_id.empty()) {
-      local.set_exception(std::make_exception_ptr(Error("solve: ocp_id: must not be empty")));
+    if (std::string why = id_problem(est.ocp_id); !why.empty()) {  // before serializing (liftmpc/limits.hpp)
+      local.set_exception(std::make_exception_ptr(Error("solve: ocp_id: " + why)));
       return fut;
     }
     if (is_probe_id(est.ocp_id)) {
@@ -683,7 +683,7 @@ bool Client::service_matched() const {
 }
 
 OcpStatus Client::define(const OcpDefinition& def, Milliseconds timeout) {
-  if (def.id.empty()) throw Error("define: id: must not be empty");
+  if (std::string why = id_problem(def.id); !why.empty()) throw Error("define: id: " + why);
   msg::OcpDefinition m;
   dds::to_msg(def, m);
   OcpStatus st = impl_->request_status("define", def.id, dds::TopicId::DEFINITION, m,
@@ -705,7 +705,7 @@ OcpStatus Client::define(const OcpDefinition& def, Milliseconds timeout) {
 }
 
 OcpStatus Client::remove(const std::string& ocp_id, Milliseconds timeout) {
-  if (ocp_id.empty()) throw Error("remove: ocp_id: must not be empty");
+  if (std::string why = id_problem(ocp_id); !why.empty()) throw Error("remove: ocp_id: " + why);
   msg::OcpRemoval m;
   dds::to_removal_msg(ocp_id, m);
   OcpStatus st = impl_->request_status("remove", ocp_id, dds::TopicId::REMOVAL, m,

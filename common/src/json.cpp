@@ -1,7 +1,9 @@
 // JSON forms of the plain structs (see liftmpc/json.hpp and docs/ocp.md).
 #include "liftmpc/json.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <fstream>
 #include <limits>
@@ -245,12 +247,51 @@ void read_value(const Json& j, const std::string& path, T& out) {
   }
 }
 
+/// Where the first number of `text` that does not fit a double starts, as "line L,
+/// column C" (both from 1); empty when there is none. Only called after nlohmann's
+/// lexer reported a number overflow, which carries no position.
+std::string overflowing_number_position(const std::string& text) {
+  bool in_string = false;
+  std::size_t line = 1, line_start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      line_start = i + 1;
+      continue;
+    }
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+      continue;
+    }
+    if (c == '-' || (c >= '0' && c <= '9')) {
+      std::size_t j = i;
+      while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '-' ||
+                                 text[j] == '+' || text[j] == '.' || text[j] == 'e' || text[j] == 'E'))
+        ++j;
+      const std::string token = text.substr(i, j - i);
+      const double v = std::strtod(token.c_str(), nullptr);
+      if (std::isinf(v))
+        return "line " + std::to_string(line) + ", column " + std::to_string(i - line_start + 1) + " ('" +
+               (token.size() > 40 ? token.substr(0, 40) + "..." : token) + "')";
+      i = j - 1;
+    }
+  }
+  return "";
+}
+
 /// Parses with duplicate-key and depth checks; throws Failure.
 Json parse(const std::string& text) {
   struct Frame {
     std::set<std::string> keys;
     std::string last;
     bool object;
+    std::size_t count = 0;  ///< arrays: elements completed so far
   };
   std::vector<Frame> stack;
   std::string problem;
@@ -259,6 +300,12 @@ Json parse(const std::string& text) {
     for (std::size_t i = 0; i + 1 < stack.size(); ++i)
       if (stack[i].object) p = sub(p, stack[i].last);
     return sub(p, key);
+  };
+  // The path of the value being read now (the lexer stopped inside it).
+  auto current_path = [&] {
+    std::string p;
+    for (const Frame& f : stack) p = f.object ? sub(p, f.last) : idx(p, f.count);
+    return p.empty() ? std::string("json") : p;
   };
   Json::parser_callback_t cb = [&](int depth, Json::parse_event_t ev, Json& parsed) {
     using E = Json::parse_event_t;
@@ -270,6 +317,7 @@ Json parse(const std::string& text) {
       case E::object_end:
       case E::array_end:
         if (!stack.empty()) stack.pop_back();
+        if (!stack.empty() && !stack.back().object) ++stack.back().count;
         break;
       case E::key:
         if (!stack.empty() && parsed.is_string()) {
@@ -279,7 +327,9 @@ Json parse(const std::string& text) {
           stack.back().last = k;
         }
         break;
-      case E::value: break;
+      case E::value:
+        if (!stack.empty() && !stack.back().object) ++stack.back().count;
+        break;
     }
     return true;
   };
@@ -290,6 +340,12 @@ Json parse(const std::string& text) {
     std::string w = e.what();
     const auto pos = w.find("] ");
     throw Failure{"json: " + (pos == std::string::npos ? w : w.substr(pos + 2))};
+  } catch (const Json::out_of_range&) {
+    // A number beyond the double range (nlohmann: "number overflow parsing ..."):
+    // name the field and where the number is.
+    const std::string where = overflowing_number_position(text);
+    throw Failure{current_path() + ": number outside the range of a double (magnitude above " +
+                  "1.7976931348623157e308)" + (where.empty() ? std::string() : " at " + where)};
   }
   if (!problem.empty()) throw Failure{problem};
   return j;

@@ -71,7 +71,7 @@ double rel_rows(const MatrixXd& a, const MatrixXd& b, int* row) {
   }
   return worst;
 }
-bool is_bound(double v) { return std::isfinite(v) && std::abs(v) < 1e20; }
+bool is_bound(double v) { return std::isfinite(v) && std::abs(v) < liftmpc::kNoBound; }
 
 // --- Ceres cost functions ----------------------------------------------------
 template <class F>

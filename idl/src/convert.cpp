@@ -39,13 +39,7 @@ template <class E>
 void append_enum_error(std::string* error, const Path& path, int32_t value) {
   if (error == nullptr) return;
   if (!error->empty()) *error += "; ";
-  *error += spell(path) + ": unknown value " + std::to_string(value) + " (expected one of";
-  bool first = true;
-  for (const auto& e : enum_names(E{})) {
-    *error += (first ? " " : ", ") + std::to_string(static_cast<int32_t>(e.value)) + " (" + e.name + ")";
-    first = false;
-  }
-  *error += ")";
+  *error += spell(path) + ": unknown value " + std::to_string(value) + " (known: " + enum_values_text<E>() + ")";
 }
 
 /// Plain -> generated: field by field through the description; enums as int32.

@@ -1,6 +1,7 @@
 // The model registry: an immutable table of (name, info, factory). Thread-safe.
 #include "liftmpc/registry.hpp"
 
+#include <array>
 #include <cmath>
 #include <charconv>
 
@@ -19,7 +20,48 @@ struct Entry {
   const char* name;
   ModelInfo (*info)(const double* p);
   std::unique_ptr<Model> (*create)(const std::vector<double>& p);
+  /// configuration_problem's rule (p: np values), or nullptr.
+  std::string (*configuration)(const std::vector<double>& p, const double* x) = nullptr;
 };
+
+std::string num(double v);
+
+std::string delta_robot_configuration(const std::vector<double>& p, const double* x) {
+  const double l = p[DeltaRobot::L], l_arm = p[DeltaRobot::L_ARM];
+  const std::string geometry = "l = " + num(l) + ", l_arm = " + num(l_arm);
+  const std::array<double, 3> ref = {p[DeltaRobot::PREF_X], p[DeltaRobot::PREF_Y], p[DeltaRobot::PREF_Z]};
+  std::array<double, 3> theta{};
+  std::string err;
+  if (!delta_robot_ik(ref, p, theta, &err))
+    return "model_parameters: the reference p_ref = (" + num(ref[0]) + ", " + num(ref[1]) + ", " + num(ref[2]) +
+           ") admits no consistent configuration with " + geometry + " (" + err +
+           "); at theta = 0 the nacelle hangs at p_z = -sqrt(l^2 - l_arm^2)";
+  if (x == nullptr) return "";
+  for (int k = 0; k < 3; ++k) {
+    // Elbow e_k and c_k = |p - e_k|^2 - l^2 (spec delta-robot.md, "Geometry").
+    const double ct = std::cos(x[k]), st = std::sin(x[k]);
+    const double e[3] = {l_arm * delta_robot_detail::kCosAlpha[k] * ct, l_arm * delta_robot_detail::kSinAlpha[k] * ct,
+                         l_arm * st};
+    double d2 = 0;
+    for (int i = 0; i < 3; ++i) d2 += (x[3 + i] - e[i]) * (x[3 + i] - e[i]);
+    const double c = d2 - l * l;
+    if (!(std::abs(c) <= 1e-3 * l * l))
+      return "x_init: not a consistent configuration of the delta robot with " + geometry + ": |p - e_" +
+             std::to_string(k + 1) + "| = " + num(std::sqrt(d2)) + ", not l (the kinematic chain of arm " +
+             std::to_string(k + 1) + " does not close; x_init must be a pose of this geometry)";
+  }
+  return "";
+}
+
+std::string pendulum_configuration(const std::vector<double>& p, const double* x) {
+  if (x == nullptr) return "";
+  const double L = p[Pendulum::LENGTH];
+  const double r2 = x[0] * x[0] + x[1] * x[1];
+  if (!(std::abs(r2 - L * L) <= 1e-3 * L * L))
+    return "x_init: not a consistent configuration of the pendulum with L = " + num(L) + ": |(px, py)| = " +
+           num(std::sqrt(r2)) + ", not L (the rod's length)";
+  return "";
+}
 
 // Jet strides, chosen by measurement (residual_jacobian, Release -O3 -march=native, AMD EPYC
 // 2 vCPU, median of 15 x 2000 calls): delta robot (42 columns) S=8 0.82 us, S=4 3.4 us,
@@ -34,9 +76,9 @@ std::unique_ptr<Model> make(const std::vector<double>& p) {
 // Sorted by name.
 const Entry kModels[] = {
     {"chain", &Chain::make_info, &make<Chain, 16>},
-    {"delta_robot", &DeltaRobot::make_info, &make<DeltaRobot, 8>},
+    {"delta_robot", &DeltaRobot::make_info, &make<DeltaRobot, 8>, &delta_robot_configuration},
     {"mass_spring", &MassSpring::make_info, &make<MassSpring, 5>},
-    {"pendulum", &Pendulum::make_info, &make<Pendulum, 10>},
+    {"pendulum", &Pendulum::make_info, &make<Pendulum, 10>, &pendulum_configuration},
 };
 
 const Entry* find(const std::string& name) {
@@ -53,6 +95,22 @@ std::string num(double v) {
 }
 
 }  // namespace
+
+std::string configuration_problem(const std::string& name, const std::vector<double>& params, const double* x) {
+  const Entry* e = find(name);
+  if (e == nullptr || e->configuration == nullptr) return "";
+  const ModelInfo defaults = e->info(nullptr);
+  const std::vector<double> p = params.empty() ? defaults.default_parameters() : params;
+  if (static_cast<int>(p.size()) != defaults.np()) return "";  // create_model reports the count
+  return e->configuration(p, x);
+}
+
+ParameterProblem check_parameter(const ParameterInfo& p, double v) {
+  if (!std::isfinite(v)) return ParameterProblem::NOT_FINITE;
+  if (p.kind == ParameterKind::STRUCTURAL && v != std::round(v)) return ParameterProblem::NOT_INTEGER;
+  if (v < p.lower || v > p.upper) return ParameterProblem::OUT_OF_RANGE;
+  return ParameterProblem::NONE;
+}
 
 std::vector<std::string> model_names() {
   std::vector<std::string> n;
@@ -100,11 +158,13 @@ bool check_parameters(const ModelInfo& info, const std::vector<double>& params, 
   for (int i = 0; i < info.np(); ++i) {
     const ParameterInfo& pi = info.parameters[i];
     const std::string field = "model_parameters[" + std::to_string(i) + "] (" + pi.name + ")";
-    if (!std::isfinite(params[i])) return fail(field + ": must be finite, got " + num(params[i]));
-    if (pi.kind == ParameterKind::STRUCTURAL && params[i] != std::round(params[i]))
-      return fail(field + ": must be an integer, got " + num(params[i]));
-    if (params[i] < pi.lower || params[i] > pi.upper)
-      return fail(field + ": must be in [" + num(pi.lower) + ", " + num(pi.upper) + "], got " + num(params[i]));
+    switch (check_parameter(pi, params[i])) {  // the one rule (check_ocp applies it too)
+      case ParameterProblem::NONE: break;
+      case ParameterProblem::NOT_FINITE: return fail(field + ": must be finite, got " + num(params[i]));
+      case ParameterProblem::NOT_INTEGER: return fail(field + ": must be an integer, got " + num(params[i]));
+      case ParameterProblem::OUT_OF_RANGE:
+        return fail(field + ": must be in [" + num(pi.lower) + ", " + num(pi.upper) + "], got " + num(params[i]));
+    }
   }
   return true;
 }

@@ -1,5 +1,5 @@
 // The service's memory budget: every accepted OCP holds a lease of its
-// estimated solver memory (check_ocp's estimate_memory_bytes plus the
+// estimated solver memory (check_ocp's estimate_memory (OcpCheck::memory_bytes) plus the
 // service's per-OCP buffers); a definition whose lease does not fit in what is
 // left is REJECTED, naming the budget. A lease is given back when its owner
 // (the OcpRunner) is destroyed, i.e. after a removal or replacement once the

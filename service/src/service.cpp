@@ -129,11 +129,8 @@ struct Service::Impl : Inbox {
           if (err.empty()) err = "model: '" + def.model + "' could not be created";
         } else {
           const OcpDimensions& d = chk.dims;
-          const int nbx = static_cast<int>(def.constraints.x.idx.size());
-          const double bytes =
-              estimate_memory_bytes(d.N, def.integrator.stages, def.integrator.steps, d.nx, d.nz, d.nu,
-                                    std::max(d.ny, d.ny_N), nbx, def.constraints.D.rows) +
-              service_buffer_bytes(d, runner_opts.queue_capacity);
+          // check_ocp's estimate of the solver (estimate_memory) + this service's buffers.
+          const double bytes = chk.memory_bytes + service_buffer_bytes(d, runner_opts.queue_capacity);
           std::unique_ptr<MemoryBudget::Lease> lease = budget->acquire(bytes, &err);
           if (lease) {
             std::unique_ptr<OcpSolver> solver = OcpSolver::create(def, &err);

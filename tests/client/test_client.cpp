@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <mutex>
 #include <sstream>
@@ -114,6 +115,25 @@ TEST(ClientNoService, BadArgumentsAreErrors) {
   EXPECT_THROW(c.solve(e, 100ms), lc::Error);
   EXPECT_THROW(c.define(liftmpc::OcpDefinition{}, 100ms), lc::Error);
   EXPECT_THROW(c.remove("", 100ms), lc::Error);
+  // Ids beyond liftmpc::kMaxIdLength (128) are refused before anything is sent, naming the limit.
+  const std::string long_id(liftmpc::kMaxIdLength + 1, 'a');
+  for (const auto& call : std::vector<std::function<void()>>{
+           [&] { c.solve(long_id, {1.0}, 100ms); },
+           [&] {
+             liftmpc::OcpDefinition d;
+             d.id = long_id;
+             c.define(d, 100ms);
+           },
+           [&] { c.remove(long_id, 100ms); }}) {
+    try {
+      call();
+      ADD_FAILURE() << "a 129-character id was accepted";
+    } catch (const lc::TimeoutError& t) {
+      ADD_FAILURE() << "sent (timed out) instead of refused: " << t.what();
+    } catch (const lc::Error& err) {
+      EXPECT_NE(std::string(err.what()).find("longer than 128 characters (129)"), std::string::npos) << err.what();
+    }
+  }
   EXPECT_THROW(c.subscribe("x", nullptr), lc::Error);
   EXPECT_EQ(lc::parse_transport("shm"), lc::Transport::SHM);
   EXPECT_THROW(lc::parse_transport("tcp"), std::invalid_argument);

@@ -1,5 +1,5 @@
 // Models carried in the OCP definition, through a real liftmpc-service process on loopback
-// (domain ids 50..59): the expression delta robot is served like the compiled one, and every
+// (domain ids 50..59; 50-53 used): the expression delta robot is served like the compiled one, and every
 // bad model definition is REJECTED with its field and reason while another OCP keeps being
 // served.
 #include <gtest/gtest.h>
@@ -172,6 +172,72 @@ TEST_F(ExpressionService, BadModelDefinitionsRejectedWithTheFieldWhileOthersKeep
     ASSERT_TRUE(c.wait_status(b.id, &st, 30s)) << b.id;
     EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << b.id;
     EXPECT_NE(st.message.find(b.message), std::string::npos) << b.id << ": '" << st.message << "' lacks '" << b.message << "'";
+  }
+  serve_good();
+}
+
+// The held-out bad definitions of issue 10 that are validation rules, through the service:
+// ids at and beyond the documented length limit, sampling times far outside a physical
+// range, and model parameters (or an x_init) that admit no consistent configuration; each
+// REJECTED with its field while another OCP keeps being served. (Numbers beyond the double
+// range never reach the wire: the JSON reader names their field and position,
+// tests/ocp/test_ocp_json.cpp.)
+TEST_F(ExpressionService, HeldOutBadDefinitionsRejectedWithTheField) {
+  start_service(53);
+  TestClient c(53);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  const OcpDefinition good = small("good");
+  c.define(good);
+  OcpStatus st;
+  ASSERT_TRUE(c.wait_status(good.id, &st, 30s));
+  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+  uint64_t seq = 0;
+  auto serve_good = [&] {
+    StateEstimate e;
+    e.ocp_id = good.id;
+    e.sequence = ++seq;
+    e.x0 = {0.1, 0.0};
+    const RtiSolution s = c.solve(e);
+    EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+  };
+  serve_good();
+  // At the limit: accepted.
+  OcpDefinition at_limit = small(std::string(kMaxIdLength, 'a'));
+  c.define(at_limit);
+  ASSERT_TRUE(c.wait_status(at_limit.id, &st, 30s));
+  EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+  struct Bad {
+    OcpDefinition def;
+    std::string message;
+  };
+  std::vector<Bad> bad;
+  bad.push_back({small(std::string(kMaxIdLength + 1, 'a')), "id: longer than 128 characters (129)"});
+  for (double ts : {1e-300, 1e-12, 1e5}) {
+    OcpDefinition d = small("ts" + std::to_string(bad.size()));
+    d.Ts = ts;
+    bad.push_back({d, "Ts: must be in [1e-09, 10000] s, got "});
+  }
+  {
+    OcpDefinition d = robot("reach", false);  // l = 0.3: the default reference is out of reach
+    d.model_parameters[0] = 0.3;
+    bad.push_back({d, "model_parameters: the reference p_ref = (0, 0, -0.565685424949238) admits no consistent "
+                      "configuration with l = 0.3, l_arm = 0.2"});
+  }
+  {
+    OcpDefinition d = robot("pose", false);  // l = 0.7: reachable, but x_init is a pose of l = 0.6
+    d.model_parameters[0] = 0.7;
+    bad.push_back({d, "x_init: not a consistent configuration of the delta robot with l = 0.7, l_arm = 0.2"});
+  }
+  for (const auto& b : bad) {
+    c.define(b.def);
+    serve_good();
+  }
+  for (const auto& b : bad) {
+    ASSERT_TRUE(c.wait_status(b.def.id, &st, 30s)) << b.def.id;
+    EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << b.def.id;
+    EXPECT_NE(st.message.find(b.message), std::string::npos) << b.def.id << ": '" << st.message << "' lacks '"
+                                                             << b.message << "'";
   }
   serve_good();
 }

@@ -13,6 +13,7 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/utils/md5.h>
 
+#include "liftmpc/ocp_validate.hpp"
 #include "service_fixture.hpp"
 #include "liftmpc/problems.hpp"
 
@@ -175,12 +176,14 @@ TEST_F(Hardening, BadCdrEncapsulationOnDefinitionAndEstimateDoesNotKillTheServic
   EXPECT_EQ(s.u0.size(), 3u);
 }
 
-TEST_F(Hardening, KeysOf256And300CharactersAreAnsweredNotFatal) {
+TEST_F(Hardening, KeysAtAndBeyondTheIdLimitAreAnsweredNotFatal) {
   start_service(11);
   TestClient c(11);
   ASSERT_TRUE(c.wait_service());
   ASSERT_TRUE(c.ping());
-  for (std::size_t n : {255u, 256u, 300u, 5000u}) {
+  // kMaxIdLength (liftmpc/limits.hpp) = 128: the longest id a definition may have.
+  for (std::size_t n : {kMaxIdLength, kMaxIdLength + 1, std::size_t{255}, std::size_t{256}, std::size_t{300},
+                        std::size_t{5000}}) {
     const std::string id(n, 'k');
     // Estimate for an unknown long id: answered UNKNOWN_OCP (the answer's key is as long).
     StateEstimate e = robot_estimate(id, n);
@@ -191,16 +194,19 @@ TEST_F(Hardening, KeysOf256And300CharactersAreAnsweredNotFatal) {
     // A definition with that id: rejected above the id limit, with the field.
     OcpDefinition d = robot(id);
     const OcpStatus st = define(c, d);
-    if (n <= 256) {
+    if (n <= kMaxIdLength) {
       EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << n << ": " << st.message;
     } else {
       EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << n;
-      EXPECT_NE(st.message.find("id"), std::string::npos) << st.message;
+      EXPECT_NE(st.message.find("id: longer than " + std::to_string(kMaxIdLength) + " characters (" +
+                                std::to_string(n) + ")"),
+                std::string::npos)
+          << st.message;
     }
     ASSERT_TRUE(service_.alive()) << "died on a key of " << n << " characters";
   }
   // Served afterwards.
-  const RtiSolution s = c.solve(robot_estimate(std::string(256, 'k'), 1));
+  const RtiSolution s = c.solve(robot_estimate(std::string(kMaxIdLength, 'k'), 1));
   EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
 }
 
@@ -296,7 +302,11 @@ TEST_F(Hardening, DefinitionBeyondTheMemoryBudgetIsRejectedNamingTheBudget) {
   OcpDefinition small = robot("small");
   ASSERT_EQ(define(c, small).code, OcpStatusCode::ACCEPTED);
   OcpDefinition big = robot("big", 4);
-  big.N = 400;  // condensed QP (N nu)^2 and (N+1) nx N nu: ~ 60 MB
+  // N = 1000 (the Riccati path, linear in N): the estimate of what the solver would hold
+  // (check_ocp, within 20% of the real heap: tests/ocp/test_memory_estimate) is above 40 MB.
+  // (N = 400 was above it by the old hand formula, not by what the solver allocates.)
+  big.N = 1000;
+  ASSERT_GT(check_ocp(big).memory_bytes, 40.0 * 1024 * 1024);
   const OcpStatus st = define(c, big);
   EXPECT_EQ(st.code, OcpStatusCode::REJECTED);
   EXPECT_NE(st.message.find("memory budget"), std::string::npos) << st.message;

@@ -100,9 +100,12 @@ struct SingularDae {
   }
 };
 
-const IntegratorScheme kAllSchemes[] = {
-    IntegratorScheme::STANDARD, IntegratorScheme::EXACT_LIFTED, IntegratorScheme::INEXACT_REUSE,
-    IntegratorScheme::SIMPLIFIED_NEWTON, IntegratorScheme::SINGLE_NEWTON};
+// Every scheme of the table (liftmpc/schemes.hpp): a new scheme is tested here too.
+const std::vector<IntegratorScheme> kAllSchemes = [] {
+  std::vector<IntegratorScheme> v;
+  for (const auto& info : kIntegratorSchemes) v.push_back(info.value);
+  return v;
+}();
 
 std::unique_ptr<Integrator> make(const Model& m, IntegratorScheme sc, int S, int Ns, double Ts,
                                  int L = 5) {
@@ -228,7 +231,7 @@ TEST(IntegratorSettings, CreateRejectsBadSettingsNamingTheField) {
   EXPECT_EQ(err, "integrator.stages: SINGLE_NEWTON supports S = 1, 3, 4; got 2");
   for (auto sc : kAllSchemes)
     for (int st = 1; st <= 4; ++st) {
-      if (sc == IntegratorScheme::SINGLE_NEWTON && st == 2) continue;
+      if (!scheme_info(sc)->supports(st)) continue;  // SINGLE_NEWTON and S = 2: rejected above
       EXPECT_TRUE(Integrator::create(m, S(sc, st, 3, 5), 0.1, &err)) << err;
     }
 }

@@ -8,3 +8,11 @@ target_link_libraries(liftmpc_ocp_examples PRIVATE liftmpc_json liftmpc_ocp lift
 # The one-contract rule: IDL vs the field descriptions of liftmpc/types.hpp.
 liftmpc_add_test(test_contract SOURCES test_contract.cpp LIBS liftmpc_types)
 target_compile_definitions(test_contract PRIVATE LIFTMPC_IDL_FILE="${PROJECT_SOURCE_DIR}/idl/liftmpc.idl")
+# The scheme table: names, values, supported S; validation == integrator factory.
+if(TARGET liftmpc_integrators)
+  liftmpc_add_test(test_schemes SOURCES test_schemes.cpp LIBS liftmpc_json liftmpc_ocp liftmpc_integrators liftmpc_models)
+endif()
+# The memory estimate against the heap a real OcpSolver holds (allocation hook).
+if(TARGET liftmpc_solver)
+  liftmpc_add_test(test_memory_estimate SOURCES test_memory_estimate.cpp LIBS liftmpc_solver liftmpc_test_alloc)
+endif()

@@ -228,17 +228,31 @@ std::string show(const std::vector<Member>& ms) {
   return "{" + s + "}";
 }
 
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// The IDL constant of each enum value: prefix + upper-case name ("MODE_RTI",
+/// "SOLVE_SUCCESS"); schemes: "SCHEME_" + the table's enumerator ("SCHEME_EXACT_LIFTED").
 template <class E>
+std::string idl_constant(const std::string& prefix, const E& e) {
+  if constexpr (std::is_same_v<E, SchemeInfo>) return prefix + e.enumerator;
+  else return prefix + upper(e.name);
+}
+
+template <class Enum>
 void compare_enum(const Idl& idl, const std::string& prefix, std::vector<std::string>& out) {
-  std::vector<long> idl_values, cpp_values;
+  std::map<std::string, long> idl_values, cpp_values;
   for (const auto& [name, value] : idl.constants)
-    if (name.compare(0, prefix.size(), prefix) == 0) idl_values.push_back(value);
-  for (const auto& e : enum_names(E{})) cpp_values.push_back(static_cast<long>(e.value));
-  std::sort(idl_values.begin(), idl_values.end());
-  std::sort(cpp_values.begin(), cpp_values.end());
-  if (idl_values != cpp_values)
-    out.push_back("constants " + prefix + "*: IDL has " + std::to_string(idl_values.size()) +
-                  " values, the C++ enum table " + std::to_string(cpp_values.size()) + " (or different values)");
+    if (name.compare(0, prefix.size(), prefix) == 0) idl_values[name] = value;
+  for (const auto& e : enum_names(Enum{})) cpp_values[idl_constant(prefix, e)] = static_cast<long>(e.value);
+  if (idl_values != cpp_values) {
+    std::string i, c;
+    for (const auto& [n, v] : idl_values) i += " " + n + "=" + std::to_string(v);
+    for (const auto& [n, v] : cpp_values) c += " " + n + "=" + std::to_string(v);
+    out.push_back("constants " + prefix + "*: IDL" + i + " vs C++ table" + c);
+  }
 }
 
 /// Every disagreement between the IDL text and the C++ field descriptions.
@@ -262,6 +276,10 @@ std::vector<std::string> mismatches(const std::string& idl_text) {
   compare_enum<SolverMode>(idl, "MODE_", out);
   compare_enum<SolveStatus>(idl, "SOLVE_", out);
   compare_enum<OcpStatusCode>(idl, "OCP_", out);
+  // The id limit (liftmpc/limits.hpp) is published to other vendors as MAX_ID_LENGTH.
+  const auto max_id = idl.constants.find("MAX_ID_LENGTH");
+  if (max_id == idl.constants.end() || max_id->second != static_cast<long>(kMaxIdLength))
+    out.push_back("MAX_ID_LENGTH: the IDL constant must equal kMaxIdLength = " + std::to_string(kMaxIdLength));
   return out;
 }
 
@@ -312,6 +330,9 @@ TEST(Contract, EveryKindOfDisagreementIsFound) {
   EXPECT_EQ(mismatches(replace_once(idl, "@key string id;", "string id;")).size(), 1u);
   EXPECT_EQ(mismatches(replace_once(idl, "struct OcpDimensions", "struct OcpDims")).size(), 2u);
   EXPECT_EQ(mismatches(replace_once(idl, "const long SOLVE_NOT_READY = 7;", "")).size(), 1u);
+  EXPECT_EQ(mismatches(replace_once(idl, "SCHEME_EXACT_LIFTED = 1", "SCHEME_EXACT = 1")).size(), 1u);
+  EXPECT_EQ(mismatches(replace_once(idl, "SCHEME_EXACT_LIFTED = 1", "SCHEME_EXACT_LIFTED = 5")).size(), 1u);
+  EXPECT_EQ(mismatches(replace_once(idl, "MAX_ID_LENGTH = 128", "MAX_ID_LENGTH = 256")).size(), 1u);
   // An annotation the interoperability rules forbid.
   EXPECT_EQ(mismatches(replace_once(idl, "  sequence<double> x_init;", "  @optional sequence<double> x_init;")).size(),
             1u);

@@ -209,6 +209,33 @@ TEST(Json, SyntaxErrorsDuplicatesAndLimits) {
   EXPECT_EQ(d.id, "chain3");
 }
 
+TEST(Json, NumbersBeyondTheDoubleRangeNameTheFieldAndThePosition) {
+  // nlohmann's lexer throws out_of_range (no position) on such a number: the reader
+  // names the field being read and where the number starts.
+  std::string e = def_error("{\"id\": \"a\",\n \"Ts\": 1e400}");
+  EXPECT_TRUE(starts_with(e, "Ts: number outside the range of a double")) << e;
+  EXPECT_NE(e.find("at line 2, column 8 ('1e400')"), std::string::npos) << e;
+  EXPECT_EQ(e.find("json.exception"), std::string::npos) << e;
+  e = def_error(R"({"x_init": [0, 1, -2e308, 3]})");
+  EXPECT_TRUE(starts_with(e, "x_init[2]: number outside the range of a double")) << e;
+  EXPECT_NE(e.find("column 19 ('-2e308')"), std::string::npos) << e;
+  e = def_error(R"({"cost": {"Vx": [[1, 2], [3, 1e99999]]}})");
+  EXPECT_TRUE(starts_with(e, "cost.Vx[1][1]: number outside the range of a double")) << e;
+  // A string holding such a number is not a number token.
+  e = def_error(R"({"id": "1e400", "constraints": {"u": {"idx": [0], "lower": [1e400]}}})");
+  EXPECT_TRUE(starts_with(e, "constraints.u.lower[0]: number outside")) << e;
+  EXPECT_NE(e.find("column 61"), std::string::npos) << e;
+  // The largest finite double is read (and the validation decides about it).
+  OcpDefinition d;
+  std::string err;
+  EXPECT_TRUE(from_json(R"({"Ts": 1.7976931348623157e308})", d, &err)) << err;
+  EXPECT_EQ(d.Ts, std::numeric_limits<double>::max());
+  // Estimates too.
+  StateEstimate est;
+  EXPECT_FALSE(from_json(R"({"ocp_id": "a", "x0": [1e309]})", est, &err));
+  EXPECT_TRUE(starts_with(err, "x0[0]: number outside the range of a double")) << err;
+}
+
 TEST(Json, ParsedDefinitionsAreValidatedWithFieldNames) {
   // The JSON layer accepts well-typed nonsense; check_ocp names it.
   OcpDefinition d;

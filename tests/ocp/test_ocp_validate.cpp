@@ -230,6 +230,34 @@ TEST(CheckOcp, Horizon) {
   EXPECT_TRUE(accepted(d));
 }
 
+TEST(CheckOcp, ParametersAdmittingNoConsistentConfiguration) {
+  // Delta robot: each parameter inside its range, but the default reference (the central
+  // equilibrium of l = 0.6) is out of reach of l = 0.3, l_arm = 0.2.
+  OcpDefinition d = delta();
+  d.model_parameters[0] = 0.3;
+  EXPECT_TRUE(rejected_with(d, "model_parameters", "admits no consistent configuration with l = 0.3, l_arm = 0.2"));
+  // A reachable reference for l = 0.3, but x_init is a pose of l = 0.6.
+  d.model_parameters[7] = -0.2;
+  EXPECT_TRUE(rejected_with(d, "x_init", "not a consistent configuration of the delta robot with l = 0.3"));
+  // Without x_init: accepted (the first estimate's x0 is the initial guess).
+  d.x_init.clear();
+  EXPECT_TRUE(accepted(d));
+  // The pendulum: x_init off the rod of length L.
+  OcpDefinition p;
+  p.id = "pendulum";
+  p.model = "pendulum";
+  p.N = 10;
+  p.Ts = 0.05;
+  p.cost.outputs = {"px", "py"};
+  p.cost.W = Matrix::identity(2);
+  p.x_init = {0.0, -1.0, 0.0, 0.0};
+  EXPECT_TRUE(accepted(p));
+  p.model_parameters = {1.0, 2.0, 9.81};
+  EXPECT_TRUE(rejected_with(p, "x_init", "not a consistent configuration of the pendulum with L = 2: |(px, py)| = 1"));
+  p.x_init = {0.0, -2.0005, 0.0, 0.0};  // a few digits off: inside the tolerance
+  EXPECT_TRUE(accepted(p));
+}
+
 TEST(CheckOcp, SamplingTime) {
   OcpDefinition d = delta();
   for (double ts : {0.0, -0.02}) {
@@ -240,8 +268,15 @@ TEST(CheckOcp, SamplingTime) {
   EXPECT_TRUE(rejected_with(d, "Ts", "not finite (nan)"));
   d.Ts = kInf;
   EXPECT_TRUE(rejected_with(d, "Ts", "not finite (inf)"));
-  d.Ts = 1e5;
-  EXPECT_TRUE(rejected_with(d, "Ts", "<="));
+  // Far outside a physical range (OcpLimits::kMinTs, kMaxTs), on both sides.
+  for (double ts : {1e5, 1e300, 5e-10, 1e-300, 4.9e-324}) {
+    d.Ts = ts;
+    EXPECT_TRUE(rejected_with(d, "Ts", "must be in [1e-09, 10000] s, got ")) << ts;
+  }
+  for (double ts : {OcpLimits::kMinTs, OcpLimits::kMaxTs, 0.02}) {
+    d.Ts = ts;
+    EXPECT_TRUE(accepted(d)) << ts;
+  }
 }
 
 TEST(CheckOcp, Integrator) {
@@ -485,7 +520,11 @@ TEST(CheckOcp, Id) {
   d.id = "";
   EXPECT_TRUE(rejected_with(d, "id", "empty"));
   d.id = std::string(300, 'a');
-  EXPECT_TRUE(rejected_with(d, "id", "256"));
+  EXPECT_TRUE(rejected_with(d, "id", "longer than " + std::to_string(kMaxIdLength) + " characters (300)"));
+  d.id = std::string(kMaxIdLength + 1, 'a');
+  EXPECT_TRUE(rejected_with(d, "id", "longer than"));
+  d.id = std::string(kMaxIdLength, 'a');
+  EXPECT_TRUE(accepted(d));
   d.id = "robot\n1";
   EXPECT_TRUE(rejected_with(d, "id", "printable"));
   d.id = "cell-3/robot_1.arm";
@@ -503,8 +542,23 @@ TEST(CheckOcp, AbsurdSizesAreRejectedWithoutCrashing) {
   d.integrator.stages = 4;
   d.integrator.steps = 100;
   EXPECT_TRUE(rejected_with(d, "N", "too large"));
-  EXPECT_GT(estimate_memory_bytes(2000, 4, 100, 114, 0, 3, 0, 0, 0), OcpLimits::kMaxMemoryBytes);
-  EXPECT_LT(estimate_memory_bytes(20, 4, 1, 18, 3, 3, 18, 3, 0), 1e7);
+  MemorySizes big;  // the chain nm = 20: nx = 114, nu = 3
+  big.N = 2000;
+  big.S = 4;
+  big.Ns = 100;
+  big.nx = 114;
+  big.nu = 3;
+  big.riccati = true;
+  EXPECT_GT(estimate_memory(big).total(), OcpLimits::kMaxMemoryBytes);
+  MemorySizes delta_robot;  // the delta robot benchmark
+  delta_robot.N = 20;
+  delta_robot.S = 4;
+  delta_robot.nx = 18;
+  delta_robot.nz = 3;
+  delta_robot.nu = 3;
+  delta_robot.ny = 18;
+  delta_robot.nbx = 3;
+  EXPECT_LT(estimate_memory(delta_robot).total(), 1e7);
   // Claimed huge matrices without data: reported, nothing allocated from the claim.
   OcpDefinition h = delta();
   h.cost.W.rows = h.cost.W.cols = 2000000000;

@@ -7,6 +7,10 @@
 //   liftmpc::test::AllocationCounter counter;   // starts counting
 //   hot_path();
 //   EXPECT_EQ(counter.count(), 0u);
+//
+// thread_live_bytes() measures what a setup keeps (e.g. an OcpSolver):
+//   const long long before = thread_live_bytes();  auto s = build();
+//   const long long held = thread_live_bytes() - before;
 #pragma once
 
 #include <cstddef>
@@ -15,6 +19,11 @@ namespace liftmpc::test {
 
 /// Allocations made by this thread since the last reset (monotonic counter).
 std::size_t thread_allocations();
+
+/// Bytes this thread has allocated minus the bytes it has freed (usable sizes,
+/// as malloc_usable_size reports them): the heap held by what the thread built,
+/// when the thread frees only its own blocks.
+long long thread_live_bytes();
 
 class AllocationCounter {
  public:

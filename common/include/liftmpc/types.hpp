@@ -19,6 +19,9 @@
 #include <type_traits>
 #include <vector>
 
+#include "liftmpc/limits.hpp"
+#include "liftmpc/schemes.hpp"
+
 namespace liftmpc {
 
 // ------------------------------------------------------------ field descriptions
@@ -83,30 +86,14 @@ struct Matrix {
   }
 };
 
-/// The integrator schemes of the seed paper (Quirynen, Gros, Diehl 2015).
-enum class IntegratorScheme : int32_t {
-  STANDARD = 0,           ///< Algorithm 1: L Newton iterations + fresh Jacobian for eq. (8)
-  EXACT_LIFTED = 1,       ///< Algorithm 2 with eq. (9)
-  INEXACT_REUSE = 2,      ///< eq. (12) with the Jacobian of eq. (13) reused over the N_s steps
-  SIMPLIFIED_NEWTON = 3,  ///< eq. (15)-(18), complex arithmetic for complex pairs
-  SINGLE_NEWTON = 4,      ///< eq. (19)-(20), S = 3 and 4
-};
-
-inline constexpr EnumName<IntegratorScheme> kIntegratorSchemeNames[] = {
-    {IntegratorScheme::STANDARD, "standard"},
-    {IntegratorScheme::EXACT_LIFTED, "exact"},
-    {IntegratorScheme::INEXACT_REUSE, "reuse"},
-    {IntegratorScheme::SIMPLIFIED_NEWTON, "simplified"},
-    {IntegratorScheme::SINGLE_NEWTON, "single"},
-};
-constexpr const auto& enum_names(IntegratorScheme) { return kIntegratorSchemeNames; }
+// IntegratorScheme and its table: liftmpc/schemes.hpp.
 
 /// Integrator settings of one OCP.
 struct IntegratorSettings {
   IntegratorScheme scheme = IntegratorScheme::EXACT_LIFTED;
-  int32_t stages = 4;             ///< Gauss-Legendre stages S (1..4)
-  int32_t steps = 1;              ///< integration steps per shooting interval N_s (1..100)
-  int32_t newton_iterations = 5;  ///< L, the Newton iterations of STANDARD (1..100)
+  int32_t stages = 4;             ///< Gauss-Legendre stages S (1..OcpLimits::kMaxStages, as the scheme supports)
+  int32_t steps = 1;              ///< integration steps per shooting interval N_s (1..OcpLimits::kMaxSteps)
+  int32_t newton_iterations = 5;  ///< L, the Newton iterations of STANDARD (1..OcpLimits::kMaxNewtonIterations)
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -163,7 +150,7 @@ struct Bounds {
   }
 };
 
-/// Constraints. Bounds with +-inf (or +-1e20 and beyond) on one side are one-sided.
+/// Constraints. Bounds with +-inf (or beyond +-kNoBound = 1e20) on one side are one-sided.
 struct ConstraintsDefinition {
   Bounds x;                      ///< state bounds on stages 1..N-1 (x_0 is fixed by the estimate)
   Bounds u;                      ///< control bounds on stages 0..N-1
@@ -256,12 +243,12 @@ struct ModelDefinition {
 
 /// Everything a client defines about an OCP. Keyed by `id`.
 struct OcpDefinition {
-  std::string id;
+  std::string id;                       ///< 1..kMaxIdLength printable ASCII characters (liftmpc/limits.hpp)
   std::string model;                    ///< registry name, e.g. "delta_robot", "chain", "pendulum"
   std::vector<double> model_parameters; ///< np values, or empty = the model's defaults
   ModelDefinition model_definition;     ///< a carried model (then `model` is empty); see docs/models.md
-  int32_t N = 20;                       ///< shooting intervals (1..1000)
-  double Ts = 0.02;                     ///< interval length [s] (> 0)
+  int32_t N = 20;                       ///< shooting intervals (1..OcpLimits::kMaxN)
+  double Ts = 0.02;                     ///< interval length [s] (OcpLimits::kMinTs <= Ts <= OcpLimits::kMaxTs)
   IntegratorSettings integrator;
   CostDefinition cost;
   ConstraintsDefinition constraints;
@@ -504,6 +491,15 @@ constexpr const char* enum_name(E v) {
 /// True when v is one of the enum's named values.
 template <class E>
 constexpr bool is_named(E v) { return enum_name(v) != nullptr; }
+
+/// The named values of E for messages: "0 standard, 1 exact, 2 reuse, ...".
+template <class E>
+std::string enum_values_text(E = E{}) {
+  std::string out;
+  for (const auto& e : enum_names(E{}))
+    out += (out.empty() ? "" : ", ") + std::to_string(static_cast<int32_t>(e.value)) + " " + e.name;
+  return out;
+}
 
 inline const char* to_string(SolveStatus s) { return is_named(s) ? enum_name(s) : "UNKNOWN"; }
 inline const char* to_string(OcpStatusCode c) { return is_named(c) ? enum_name(c) : "UNKNOWN"; }

@@ -19,6 +19,20 @@ std::vector<std::string> model_names();
 /// (For models with structural parameters, dimensions are those of the defaults.)
 std::unique_ptr<ModelInfo> model_info(const std::string& name);
 
+/// Whether `v` is admissible for parameter `p`: the one rule that create_model and
+/// check_ocp apply (finite; an integer for STRUCTURAL parameters; in [lower, upper]).
+enum class ParameterProblem { NONE, NOT_FINITE, NOT_INTEGER, OUT_OF_RANGE };
+ParameterProblem check_parameter(const ParameterInfo& p, double v);
+
+/// A combination of a compiled model's parameters (and, when `x` is not null, of the state
+/// x as the initial guess x_init) that admits no consistent configuration: the reason as
+/// "field: reason", or "" when there is none or the model has no such rule. check_ocp
+/// applies it at definition time. delta_robot: the reference p_ref is within reach of
+/// arms of lengths l_arm and l, and x closes the three kinematic chains (|p - e_k| = l);
+/// pendulum: x is on the rod (|p| = L). Tolerance: 1e-3 of l^2 (L^2), so that a hand-written
+/// x_init with a few digits passes. `params` = np values, or empty = the defaults.
+std::string configuration_problem(const std::string& name, const std::vector<double>& params, const double* x);
+
 /// Creates `name` with `params` (np values, or empty for the defaults).
 /// On failure returns nullptr and sets *error to "field: reason", e.g.
 /// "model: unknown model 'foo' (known: chain, delta_robot, mass_spring, pendulum)" or

@@ -32,6 +32,7 @@
 #include <memory>
 #include <string>
 
+#include "liftmpc/ocp_validate.hpp"
 #include "liftmpc/types.hpp"
 
 namespace liftmpc {
@@ -55,8 +56,8 @@ struct ExecutionOptions {
   int threads = 1;
 };
 
-/// The horizon from which AUTO picks RICCATI, for (nx, nu) (measured: docs/qp.md).
-int riccati_crossover_N(int nx, int nu);
+// riccati_crossover_N(nx, nu), the horizon from which AUTO picks RICCATI: liftmpc/ocp_validate.hpp
+// (the memory estimate of check_ocp follows the same rule).
 
 class OcpSolver {
  public:

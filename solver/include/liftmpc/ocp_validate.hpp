@@ -7,24 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "liftmpc/limits.hpp"
 #include "liftmpc/model.hpp"
 #include "liftmpc/types.hpp"
 
 namespace liftmpc {
 
-/// Sanity limits (documented in the README).
-struct OcpLimits {
-  static constexpr int kMaxN = 2000;
-  static constexpr int kMaxSteps = 100;
-  static constexpr int kMaxNewtonIterations = 100;
-  static constexpr int kMaxStages = 4;
-  static constexpr double kMaxTs = 1e4;
-  static constexpr double kInfinity = 1e20;  ///< |bound| >= this means "no bound"
-  /// Upper limit on the solver's memory for one OCP (bytes), from the sizes.
-  static constexpr double kMaxMemoryBytes = 2.0e9;
-  /// Upper limit on the rows of a least-squares residual (ny, ny_N).
-  static constexpr int kMaxCostRows = 1000;
-};
+// The limits (OcpLimits, kNoBound, kMaxIdLength) are in liftmpc/limits.hpp.
 
 struct ValidationError {
   std::string field;   ///< e.g. "cost.W", "constraints.x.lower[2]", "N"
@@ -40,6 +29,9 @@ struct OcpCheck {
   std::vector<ValidationError> errors;
   std::unique_ptr<Model> model;  ///< null when the model could not be created
   OcpDimensions dims;
+  /// estimate_memory(...).total() of the definition with the default ExecutionOptions
+  /// (1 thread, AUTO QP path); 0 when the sizes it needs are invalid.
+  double memory_bytes = 0;
   bool ok() const { return errors.empty() && model != nullptr; }
 };
 
@@ -54,9 +46,34 @@ std::vector<ValidationError> validate_estimate(const StateEstimate& est, const O
 int cost_ny(const CostDefinition& cost, const ModelInfo& info);
 int cost_ny_N(const CostDefinition& cost, const ModelInfo& info);
 
-/// The estimate of the solver's memory (bytes) that check_ocp compares with
-/// OcpLimits::kMaxMemoryBytes (nbx: bounded state components, nd: rows of D).
-double estimate_memory_bytes(int64_t N, int64_t S, int64_t Ns, int64_t nx, int64_t nz, int64_t nu,
-                             int64_t ny, int64_t nbx, int64_t nd);
+/// The sizes that decide what an OcpSolver allocates (check_ocp fills them from a definition).
+struct MemorySizes {
+  int64_t N = 1, S = 1, Ns = 1;            ///< intervals, collocation stages, integration steps
+  int64_t nx = 0, nz = 0, nu = 0, np = 0;  ///< the model's dimensions
+  int64_t ny = 0, ny_N = 0;                ///< least-squares rows (stage, terminal)
+  int64_t nbx = 0, nbx_N = 0, nbu = 0;     ///< bounded components of x (stages 1..N-1), x_N, u
+  int64_t nd = 0;                          ///< rows of D
+  IntegratorScheme scheme = IntegratorScheme::EXACT_LIFTED;
+  int64_t threads = 1;   ///< preparation threads (one integrator workspace each)
+  bool riccati = false;  ///< the Riccati interior point QP path (else condensed + dense)
+};
+
+/// What an OcpSolver holds after setup, in bytes, by the part that allocates it. Each
+/// term counts the allocations of its part's setup (the files named below) from the
+/// same sizes, including the allocator's per-block overhead; tests/ocp/
+/// test_memory_estimate.cpp compares the total with the heap a real solver holds.
+struct MemoryEstimate {
+  double shooting = 0;     ///< rti/shooting_memory.cpp: iterate, lifted memories K, K^w, [A B], Q, q
+  double integrators = 0;  ///< integrators/integrator.cpp + the scheme's file: one workspace per thread
+  double cost = 0;         ///< rti/stage_cost.cpp: weights, references; scratch per thread
+  double layout = 0;       ///< rti/ocp_layout.cpp: bounds, D, the constraint rows
+  double qp = 0;           ///< rti/condensed_path.cpp + qp/dense_qp.cpp, or rti/riccati_path.cpp + qp/riccati_ipm.cpp
+  double total() const { return shooting + integrators + cost + layout + qp; }
+};
+MemoryEstimate estimate_memory(const MemorySizes& s);
+
+/// The N from which ExecutionOptions::qp_solver = AUTO takes the Riccati path
+/// (docs/qp.md); the memory estimate follows the same rule.
+int riccati_crossover_N(int nx, int nu);
 
 }  // namespace liftmpc

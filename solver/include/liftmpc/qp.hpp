@@ -1,7 +1,7 @@
 // Dense convex QP solver for the condensed RTI subproblem:
 //
 //   min_z  0.5 z' H z + g' z
-//   s.t.   lb  <= z   <= ub     (simple bounds; +-inf or |v| >= 1e20 means none)
+//   s.t.   lb  <= z   <= ub     (simple bounds; +-inf or |v| >= kNoBound = 1e20 means none)
 //          lbA <= A z <= ubA    (general constraints, m rows)
 //
 // The split follows the RTI phases: set_hessian() (preparation: factorize H,

@@ -202,15 +202,13 @@ class LiftedIntegrator : public CollocationIntegrator {
   Mat df_;                 ///< nk x (1 + nw) directional derivatives (non-blocked layout)
 };
 
-std::unique_ptr<Integrator> make_standard(const Model&, const IntegratorSettings&, double,
-                                          CollocationTableau);
-std::unique_ptr<Integrator> make_exact_lifted(const Model&, const IntegratorSettings&, double,
-                                              CollocationTableau);
-std::unique_ptr<Integrator> make_inexact_reuse(const Model&, const IntegratorSettings&, double,
-                                               CollocationTableau);
-std::unique_ptr<Integrator> make_simplified_newton(const Model&, const IntegratorSettings&, double,
-                                                   CollocationTableau, std::string* error);
-std::unique_ptr<Integrator> make_single_newton(const Model&, const IntegratorSettings&, double,
-                                               CollocationTableau, std::string* error);
+// The factory of each scheme of the table (liftmpc/schemes.hpp), defined in its
+// own file: make_<factory>(model, settings, Ts, tableau, error) returns null and
+// sets *error when the scheme cannot be built for these settings.
+#define LIFTMPC_SCHEME_FACTORY(e, value, name, factory, ...)                                     \
+  std::unique_ptr<Integrator> make_##factory(const Model&, const IntegratorSettings&, double, \
+                                             CollocationTableau, std::string* error);
+LIFTMPC_INTEGRATOR_SCHEMES(LIFTMPC_SCHEME_FACTORY)
+#undef LIFTMPC_SCHEME_FACTORY
 
 }  // namespace liftmpc::detail

@@ -19,7 +19,7 @@ class ExactLiftedIntegrator final : public LiftedIntegrator {
 }  // namespace
 
 std::unique_ptr<Integrator> make_exact_lifted(const Model& m, const IntegratorSettings& s,
-                                              double Ts, CollocationTableau t) {
+                                              double Ts, CollocationTableau t, std::string*) {
   return std::make_unique<ExactLiftedIntegrator>(m, s, Ts, std::move(t));
 }
 

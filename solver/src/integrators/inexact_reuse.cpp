@@ -23,7 +23,7 @@ class InexactReuseIntegrator final : public LiftedIntegrator {
 }  // namespace
 
 std::unique_ptr<Integrator> make_inexact_reuse(const Model& m, const IntegratorSettings& s,
-                                               double Ts, CollocationTableau t) {
+                                               double Ts, CollocationTableau t, std::string*) {
   return std::make_unique<InexactReuseIntegrator>(m, s, Ts, std::move(t));
 }
 

@@ -19,45 +19,41 @@ std::unique_ptr<Integrator> Integrator::create(const Model& model, const Integra
     if (error) *error = std::move(msg);
     return nullptr;
   };
-  const int scheme = static_cast<int>(s.scheme);
-  if (scheme < 0 || scheme > 4)
-    return fail("integrator.scheme: unknown scheme " + std::to_string(scheme) +
-                " (known: 0 standard, 1 exact, 2 reuse, 3 simplified, 4 single)");
+  const SchemeInfo* scheme = scheme_info(s.scheme);
+  if (scheme == nullptr)
+    return fail("integrator.scheme: unknown scheme " + std::to_string(static_cast<int32_t>(s.scheme)) +
+                " (known: " + enum_values_text<IntegratorScheme>() + ")");
   if (!std::isfinite(Ts) || !(Ts > 0.0)) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", Ts);
     return fail(std::string("Ts: must be finite and > 0, got ") + buf);
   }
-  if (s.stages < 1 || s.stages > 4)
-    return fail("integrator.stages: must be in 1..4, got " + std::to_string(s.stages));
-  if (s.steps < 1 || s.steps > 100)
-    return fail("integrator.steps: must be in 1..100, got " + std::to_string(s.steps));
-  if (s.newton_iterations < 1 || s.newton_iterations > 100)
-    return fail("integrator.newton_iterations: must be in 1..100, got " +
-                std::to_string(s.newton_iterations));
-  if (s.scheme == IntegratorScheme::SINGLE_NEWTON && s.stages == 2)
-    return fail("integrator.stages: SINGLE_NEWTON supports S = 1, 3, 4; got 2");
+  auto out_of = [](const char* field, int v, int hi) {
+    return std::string(field) + ": must be in 1.." + std::to_string(hi) + ", got " + std::to_string(v);
+  };
+  if (s.stages < 1 || s.stages > OcpLimits::kMaxStages)
+    return fail(out_of("integrator.stages", s.stages, OcpLimits::kMaxStages));
+  if (s.steps < 1 || s.steps > OcpLimits::kMaxSteps)
+    return fail(out_of("integrator.steps", s.steps, OcpLimits::kMaxSteps));
+  if (s.newton_iterations < 1 || s.newton_iterations > OcpLimits::kMaxNewtonIterations)
+    return fail(out_of("integrator.newton_iterations", s.newton_iterations, OcpLimits::kMaxNewtonIterations));
+  if (!scheme->supports(s.stages))
+    return fail(std::string("integrator.stages: ") + scheme->enumerator + " supports S = " + stages_text(*scheme) +
+                "; got " + std::to_string(s.stages));
   if (model.nx() <= 0) return fail("model: nx must be > 0, got " + std::to_string(model.nx()));
   if (model.nz() < 0 || model.nu() < 0) return fail("model: negative dimension");
   CollocationTableau tab;
   std::string err;
   if (!gauss_legendre_tableau(s.stages, &tab, &err)) return fail(err);
-  switch (s.scheme) {
-    case IntegratorScheme::STANDARD: return detail::make_standard(model, s, Ts, std::move(tab));
-    case IntegratorScheme::EXACT_LIFTED:
-      return detail::make_exact_lifted(model, s, Ts, std::move(tab));
-    case IntegratorScheme::INEXACT_REUSE:
-      return detail::make_inexact_reuse(model, s, Ts, std::move(tab));
-    case IntegratorScheme::SIMPLIFIED_NEWTON: {
-      auto p = detail::make_simplified_newton(model, s, Ts, std::move(tab), &err);
-      return p ? std::move(p) : fail(err);
-    }
-    case IntegratorScheme::SINGLE_NEWTON: {
-      auto p = detail::make_single_newton(model, s, Ts, std::move(tab), &err);
-      return p ? std::move(p) : fail(err);
-    }
+  std::unique_ptr<Integrator> p;
+  switch (s.scheme) {  // one case per line of the scheme table
+#define LIFTMPC_SCHEME_CASE(e, value, name, factory, ...) \
+  case IntegratorScheme::e: p = detail::make_##factory(model, s, Ts, std::move(tab), &err); break;
+    LIFTMPC_INTEGRATOR_SCHEMES(LIFTMPC_SCHEME_CASE)
+#undef LIFTMPC_SCHEME_CASE
   }
-  return fail("integrator.scheme: unknown scheme");
+  if (!p) return fail(err.empty() ? std::string("integrator.scheme: unknown scheme") : err);
+  return p;
 }
 
 IntervalMemory Integrator::make_memory() const {
@@ -69,7 +65,8 @@ IntervalMemory Integrator::make_memory() const {
 }
 
 void Integrator::lift(IntervalMemory& mem, const double* dx, const double* du) const {
-  if (settings_.scheme == IntegratorScheme::STANDARD || !mem.initialized) return;
+  const SchemeInfo* scheme = scheme_info(settings_.scheme);
+  if (scheme == nullptr || !scheme->lifted || !mem.initialized) return;
   const int n = n_collocation(), nx_ = nx(), nu_ = nu();
   if (mem.K.size() != n || mem.Kw.rows() != n || mem.Kw.cols() != nx_ + nu_) return;
   if (!detail::all_finite(dx, nx_) || (nu_ > 0 && !detail::all_finite(du, nu_))) return;

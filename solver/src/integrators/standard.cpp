@@ -81,7 +81,7 @@ class StandardIntegrator final : public CollocationIntegrator {
 }  // namespace
 
 std::unique_ptr<Integrator> make_standard(const Model& m, const IntegratorSettings& s, double Ts,
-                                          CollocationTableau t) {
+                                          CollocationTableau t, std::string*) {
   return std::make_unique<StandardIntegrator>(m, s, Ts, std::move(t));
 }
 

@@ -169,14 +169,14 @@ void check_bounds(Errors& e, const std::string& field, const Bounds& b, int n, c
   for (std::size_t j = 0; j < b.lower.size(); ++j) {
     const double lo = b.lower[j];
     const std::string f = field + ".lower[" + std::to_string(j) + "]";
-    if (std::isnan(lo)) fl.add(f, "not a number (nan); use -inf or -1e20 for no lower bound");
-    else if (lo >= OcpLimits::kInfinity) fl.add(f, "is " + num(lo) + " (no value can satisfy it)");
+    if (std::isnan(lo)) fl.add(f, "not a number (nan); use -inf or -" + num(kNoBound) + " for no lower bound");
+    else if (lo >= kNoBound) fl.add(f, "is " + num(lo) + " (no value can satisfy it)");
   }
   for (std::size_t j = 0; j < b.upper.size(); ++j) {
     const double up = b.upper[j];
     const std::string f = field + ".upper[" + std::to_string(j) + "]";
-    if (std::isnan(up)) fu.add(f, "not a number (nan); use inf or 1e20 for no upper bound");
-    else if (up <= -OcpLimits::kInfinity) fu.add(f, "is " + num(up) + " (no value can satisfy it)");
+    if (std::isnan(up)) fu.add(f, "not a number (nan); use inf or " + num(kNoBound) + " for no upper bound");
+    else if (up <= -kNoBound) fu.add(f, "is " + num(up) + " (no value can satisfy it)");
   }
   if (!sizes_ok) return;
   for (std::size_t j = 0; j < ni; ++j) {
@@ -254,22 +254,277 @@ int cost_ny_N(const CostDefinition& cost, const ModelInfo& info) {
   return ny > OcpLimits::kMaxCostRows ? -1 : static_cast<int>(ny);
 }
 
-double estimate_memory_bytes(int64_t N, int64_t S, int64_t Ns, int64_t nx, int64_t nz, int64_t nu, int64_t ny,
-                             int64_t nbx, int64_t nd) {
-  // A generous estimate of the solver's memory in doubles, computed in floating point
-  // so that it cannot overflow. Per shooting interval: the lifted variables K and
-  // their sensitivities K^w (Ns*S*nk*(1 + nw)), A, B and the residuals, the cost
-  // Jacobians; once: the collocation Newton matrix and its factors (S*nk)^2 (x 4 for
-  // complex / transformed variants); the condensed QP: Hessian (N nu)^2, the
-  // state-to-control map (N+1) nx x N nu, constraint rows (N nbx + N nd) x N nu,
-  // plus factorization workspace of the same order as the Hessian.
-  const double n = static_cast<double>(N), nk = static_cast<double>(nx + nz), nw = static_cast<double>(nx + nu);
-  const double ncol = static_cast<double>(Ns) * S * nk;
-  const double per_interval = ncol * (1.0 + nw) + nx * nw + 4.0 * nx + ny * nw + ny;
-  const double once = 4.0 * (S * nk) * (S * nk) + 2.0 * ncol * nw;
-  const double nU = n * nu;
-  const double qp = 3.0 * nU * nU + (n + 1) * nx * nU + (n * static_cast<double>(nbx + nd)) * nU + 10.0 * nU;
-  return 8.0 * (n * per_interval + once + qp);
+int riccati_crossover_N(int nx, int nu) {
+  // Measured on the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
+  // docs/qp.md): the dense path is faster at N <= 80, the Riccati path at 160.
+  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati
+  // path's with N (nx + nu)^3 per interior point iteration; one number for now.
+  (void)nx;
+  (void)nu;
+  return 120;
+}
+
+namespace {
+
+/// Bytes of heap blocks, counted as the solver's parts allocate them. Floating point,
+/// so that absurd sizes cannot overflow. A block costs its payload plus the allocator's
+/// overhead: glibc's chunk header, rounded to 16 bytes, and for Eigen's dynamic
+/// matrices the extra bytes of Eigen's own alignment when malloc's 16 bytes are less
+/// than the EIGEN_MAX_ALIGN_BYTES this build uses (64 with AVX-512).
+struct Heap {
+  double bytes = 0;
+  static double block(double payload) { return payload <= 0 ? 0 : std::ceil((payload + 8.0) / 16.0) * 16.0; }
+  /// An Eigen VectorXd / MatrixXd of n doubles (no block when n == 0).
+  void eigen(double n, double count = 1) {
+    if (n <= 0 || count <= 0) return;
+#if EIGEN_MALLOC_ALREADY_ALIGNED
+    constexpr double kAlign = 0;
+#else
+    constexpr double kAlign = EIGEN_MAX_ALIGN_BYTES;
+#endif
+    bytes += count * block(8.0 * n + kAlign);
+  }
+  /// A std::vector of n elements of `size` bytes each.
+  void vec(double n, double size, double count = 1) {
+    if (n > 0 && count > 0) bytes += count * block(n * size);
+  }
+};
+
+}  // namespace
+
+MemoryEstimate estimate_memory(const MemorySizes& z) {
+  const double N = static_cast<double>(z.N), S = static_cast<double>(z.S), Ns = static_cast<double>(z.Ns);
+  const double nx = static_cast<double>(z.nx), nz = static_cast<double>(z.nz), nu = static_cast<double>(z.nu);
+  const double np = static_cast<double>(z.np), ny = static_cast<double>(z.ny), nyN = static_cast<double>(z.ny_N);
+  const double nk = nx + nz, nw = nx + nu, n = S * nk;  // n: collocation unknowns of one step
+  auto pad8 = [](double v) { return std::ceil(v / 8.0) * 8.0; };  // small_kernels.hpp pad8
+  const double nkp = pad8(nk);                                     // padded leading dimension
+  const double T = static_cast<double>(std::max<int64_t>(z.threads, 1));
+  const double nd = static_cast<double>(z.nd), nbx = static_cast<double>(z.nbx);
+  const double nbxN = static_cast<double>(z.nbx_N), nbu = static_cast<double>(z.nbu);
+  constexpr double kMat = 24, kVec = 16;  // sizeof(MatrixXd), sizeof(VectorXd) inside std::vectors
+  MemoryEstimate m;
+
+  // ShootingMemory::setup: X, U, Pstage, phi, d, q, QN, qN, stage_value, dX, dU; per
+  // interval the lifted memory (K: Ns S nk, K^w: Ns S nk x nw; Integrator::make_memory),
+  // [A B] (nx x nw) and Q (nw x nw), each in a std::vector.
+  {
+    Heap h;
+    h.eigen(nx * (N + 1), 2);  // X, dX
+    h.eigen(nu * N, 2);        // U, dU
+    h.eigen(np * (N + 1));     // Pstage
+    h.eigen(nx * N, 2);        // phi, d
+    h.eigen(nw * N);           // q
+    h.eigen(nx * nx);          // QN
+    h.eigen(nx);               // qN
+    h.eigen(N + 1);            // stage_value
+    h.vec(N, 48);              // mems (IntervalMemory: K, Kw, initialized)
+    h.eigen(Ns * n, N);        // K
+    h.eigen(Ns * n * nw, N);   // K^w
+    h.vec(N, kMat, 2);         // dphi, Q
+    h.eigen(nx * nw, N);       // [A_k B_k]
+    h.eigen(nw * nw, N);       // Q_k
+    m.shooting = h.bytes;
+  }
+
+  // One integrator per preparation thread (ShootingMemory::make_worker): the collocation
+  // workspace of CollocationIntegrator's constructor, the lifted schemes' seeds, and the
+  // scheme's own factors (standard.cpp, simplified_newton.cpp, single_newton.cpp).
+  {
+    Heap h;
+    h.eigen(S, 2);                // tableau c, b
+    h.eigen(S * S, 2);            // tableau A, h A
+    h.eigen(S);                   // h b
+    h.eigen(nk * (2 * nx + nz + nu));  // jac_raw_
+    h.eigen(nk * S * (nk + nx + nu));  // jac_
+    h.eigen(n);                   // f_
+    h.eigen(nx, 2);               // xs_, xprev_
+    h.eigen(S * nkp * n);         // D_ (block-padded)
+    h.eigen(n * n, 2);            // Dlu_, the fallback PartialPivLU's matrix
+    h.vec(n, 4, 2);               // its permutation and transpositions (int)
+    h.vec(S, kVec);               // Dinv_
+    h.eigen(nkp * nk, S);         // Dinv_ blocks
+    h.eigen(S * nkp * (1 + nw));  // Xp_
+    h.eigen(nkp * std::max(nk, 1 + nw));  // Tp_
+    h.vec(nk, 4);                 // piv_
+    h.eigen(nk, 2);               // col_, col2_
+    h.eigen(nx * nw);             // Xw_
+    h.eigen(n * (1 + nw), 2);     // rhs_, sol_
+    const SchemeInfo* info = scheme_info(z.scheme);
+    if (info != nullptr && info->lifted) {
+      h.eigen(nx);                           // dx_
+      h.eigen(nx * (1 + nw), 2);             // sk_, sx_
+      h.eigen(nz * (1 + nw));                // sz_
+      h.eigen(nu * (1 + nw));                // su_
+      h.eigen(nk * (1 + nw));                // df_
+      h.eigen(n * (1 + nw) + 8);             // rhsb_
+      h.eigen(S * nkp * (1 + nw));           // solb_
+    }
+    switch (z.scheme) {
+      case IntegratorScheme::STANDARD:
+        h.eigen(n);       // delta_
+        h.eigen(n * nw);  // Kw_
+        break;
+      case IntegratorScheme::SIMPLIFIED_NEWTON: {
+        // Real blocks R^{-1} and complex pairs (C_r, C_i) of the transformed matrix:
+        // S blocks of nkp x nk in total (one per real eigenvalue, two per complex pair).
+        h.eigen(nkp * nk, S);
+        h.vec(std::fmod(S, 2.0) + std::floor(S / 2.0), kVec);  // the vectors of blocks (real, complex)
+        h.vec(nk, 4);                  // piv_
+        h.eigen(nkp, 2);               // colr_, coli_
+        h.eigen(S * nkp * (1 + nw), 2);  // rhat_, y_
+        h.eigen(S * S, 2);             // V_, the transformation's V
+        break;
+      }
+      case IntegratorScheme::SINGLE_NEWTON:
+        h.eigen(nkp * nk);             // Minv_
+        h.eigen(nkp * nx);             // MinvFx_
+        h.vec(nk, 4);                  // piv_
+        h.eigen(nkp);                  // col_
+        h.eigen(S * nkp * (1 + nw), 2);  // rhat_, y_
+        h.eigen(nkp * (1 + nw));       // acc_
+        break;
+      default: break;
+    }
+    m.integrators = T * h.bytes;
+  }
+
+  // StageCost::setup (Vx, Vu, W, Vx_N, W_N, Yref, yref_N) and make_scratch: per
+  // thread one stage and one terminal scratch (h, hj, r, Wr, J, WJ).
+  {
+    Heap h;
+    h.eigen(ny * nx);
+    h.eigen(ny * nu);
+    h.eigen(ny * ny);
+    h.eigen(nyN * nx);
+    h.eigen(nyN * nyN);
+    h.eigen(ny * N);
+    h.eigen(nyN);
+    Heap w;
+    w.eigen(ny, 3);           // h, r, Wr
+    w.eigen(ny * nw, 3);      // hj, J, WJ
+    w.eigen(nyN, 3);
+    w.eigen(nyN * nw);        // terminal hj
+    w.eigen(nyN * nx, 2);     // terminal J, WJ
+    w.eigen(nw * nw);         // the worker's Qdummy
+    w.eigen(nw);              // qdummy
+    m.cost = h.bytes + T * w.bytes;
+  }
+
+  // OcpLayout::setup: lbu, ubu, Dx, Du, the constraint rows (32 bytes each), stage_row_begin.
+  const double rows = std::max(N - 1, 0.0) * nbx + N * nd + nbxN;
+  {
+    Heap h;
+    h.eigen(nu, 2);
+    h.eigen(nd * nx);
+    h.eigen(nd * nu);
+    h.vec(rows, 32);
+    h.vec(N + 2, 4);
+    m.layout = h.bytes;
+  }
+
+  Heap q;
+  if (!z.riccati) {
+    // Condenser (condensed_path.cpp, padded storage for the register-blocked kernels:
+    // ldx = pad8(nx), ldw = pad8(nw), ldu = pad8(nu)): P_k for every stage in one buffer,
+    // the stage products, M_k, G (N ldx x N nu), the condensed Hessian and rows;
+    // DenseQpSolver (dense_qp.cpp, qp_internal.hpp, active_set.cpp): H, L, J0 (n x n),
+    // A and A' (m x n), the active set's J, R.
+    const double nq = N * nu, mq = rows;
+    const double ldx = pad8(nx), ldw = pad8(nw), ldu = pad8(std::max(nu, 1.0));
+    q.eigen(ldx * nx * (N + 1));  // Pbuf_
+    q.eigen(ldx * nw);            // PBA_
+    q.eigen(ldw * nx);            // BAt_
+    q.eigen(ldw * nw);            // W_
+    q.eigen(ldx * nx);            // Ap_
+    q.eigen(ldu * nx * N);        // Mbuf_
+    q.eigen(ldu * std::max(nq, 1.0));  // Htmp_
+    q.eigen(N * ldx * nq);        // G_
+    q.eigen(nq * nq);             // Hc_
+    q.eigen(mq * nq);             // Ac_
+    q.eigen(nx * (N + 1), 2);     // dxf_, lam_
+    q.eigen(nq, 4);               // g_, lb_, ub_, tmp_grad_
+    q.eigen(mq, 2);               // lbA_, ubA_
+    q.eigen(nx);                  // tmp_nx_
+    q.eigen(nw);                  // tmp_nw_
+    q.eigen(nq * nq, 3);      // QpData H, L, J0
+    q.eigen(mq * nq, 2);      // QpData A, At
+    q.eigen(mq);              // anorm
+    q.eigen(nq * nq, 2);      // active set J_, R_
+    q.eigen(nq, 5);           // d_, zstep_, r_, tmp_, tmp2_
+    q.eigen(nq + 1);          // u_
+    q.eigen(mq);              // Az_
+    q.vec(nq + 1, 4, 5);      // act_, sgn_, iseq_, warm_act_, warm_sgn_
+    q.vec(nq + mq, 4);        // state_
+    q.eigen(nq, 3);           // z, yb, Hz
+    q.eigen(mq, 2);           // yA, wm
+  } else {
+    // Riccati path (riccati_path.cpp): the stage-wise OcpQp and the RiccatiIpmSolver's
+    // per-stage workspace (riccati_ipm.cpp), stage k with n_k = nw (k < N) or nx (k = N),
+    // nb_k bounds and ng_k = nd general rows (k < N).
+    const double stages[3][4] = {
+        // count, n, nb, ng
+        {1, nw, nbu, nd},                          // k = 0 (x_0 fixed: only u bounds)
+        {std::max(N - 1, 0.0), nw, nbu + nbx, nd},  // k = 1..N-1
+        {1, nx, nbxN, 0},                          // k = N
+    };
+    q.eigen(nx * nw, N);  // OcpQp BA
+    q.eigen(nx, N);       // OcpQp b
+    q.vec(N, kMat);
+    q.vec(N, kVec);
+    q.vec(N + 1, kMat, 2);  // H, C
+    q.vec(N + 1, kVec, 5);  // g, lb, ub, lg, ug
+    for (int si = 0; si < 3; ++si) {
+      const double* st = stages[si];
+      const double c = st[0], sn = st[1], nb = st[2], ng = st[3], nc = nb + ng;
+      if (c <= 0) continue;
+      // OcpQp: H, g, lb, ub, C, lg, ug; the dims' idxb (twice: OcpQp and the solver).
+      q.eigen(sn * sn, c);
+      q.eigen(sn, c);
+      q.eigen(nb, 2 * c);
+      q.eigen(ng * sn, c);
+      q.eigen(ng, 2 * c);
+      q.vec(nb, 4, 2 * c);
+      // RiccatiIpmSolver::Stage (riccati_ipm.cpp): 27 vectors of nc, CS (ng x n), M_xu
+      // (nx x nu), gt, m, r, bw (n), P (ldx x nx), p, t, re, bpi (nx), [A B] (ldx x nw)
+      // and [A B]' (ldw x nx) for k < N, L (nu x nu), K' (nx x nu), kff (nu); the
+      // solver's w, wn (n), yb (nb), yg (ng).
+      const double ldx = pad8(std::max(nx, 1.0)), ldw = pad8(std::max(nw, 1.0));
+      const double dyn = si < 2 ? 1.0 : 0.0;  // stages k < N
+      q.eigen(nc, 27 * c);
+      q.eigen(ng * sn, c);
+      q.eigen(nx * nu, c);  // M_xu
+      q.eigen(sn, 6 * c);
+      q.eigen(ldx * nx, c);
+      q.eigen(nx, 4 * c);
+      q.eigen(ldx * nw, dyn * c);
+      q.eigen(ldw * nx, dyn * c);
+      q.eigen(nu * nu, c);
+      q.eigen(nx * nu, c);
+      q.eigen(nu, c);
+      q.eigen(nb, c);
+      q.eigen(ng, c);
+    }
+    q.vec(N + 1, 760);           // the Stage structs (36 VectorXd, 7 MatrixXd, 4 ints)
+    q.vec(N + 1, kVec, 4);       // w_, wn_, yb_, yg_
+    q.vec(N, kVec, 2);           // pi_, pin_
+    q.eigen(nx, 2 * N);          // pi_, pin_
+    q.eigen(nx, 3);              // tnx_, tnx2_, dx0_
+    {
+      const double ldx = pad8(std::max(nx, 1.0)), ldw = pad8(std::max(nw, 1.0));
+      q.eigen(ldx * nw);           // wPBA_
+      q.eigen(ldw * nw);           // wW_
+      q.eigen(nw * nw);            // wM_
+      q.eigen(nx * nu);            // wVt_
+      q.eigen(ldx, 3);             // wtp_, wxp_, wpp_
+      q.eigen(ldw);                // wmp_
+    }
+    q.eigen(nx * (N + 1), 2);    // the path's dxf_, lam_
+    q.eigen(nu);                 // gu_
+    q.eigen(nx, 2);              // tmp_, dx0_
+  }
+  m.qp = q.bytes;
+  return m;
 }
 
 OcpCheck check_ocp(const OcpDefinition& def) {
@@ -277,19 +532,7 @@ OcpCheck check_ocp(const OcpDefinition& def) {
   Errors e{out.errors};
 
   // --- id
-  if (def.id.empty()) {
-    e.add("id", "must not be empty");
-  } else if (def.id.size() > 256) {
-    e.add("id", "longer than 256 characters (" + std::to_string(def.id.size()) + ")");
-  } else {
-    for (std::size_t i = 0; i < def.id.size(); ++i) {
-      const auto c = static_cast<unsigned char>(def.id[i]);
-      if (c < 0x20 || c > 0x7e) {
-        e.add("id", "character " + std::to_string(i) + " is not printable ASCII (code " + std::to_string(c) + ")");
-        break;
-      }
-    }
-  }
+  if (std::string why = id_problem(def.id); !why.empty()) e.add("id", std::move(why));
 
   // --- model: pre-check the parameters against the registry's ranges, then create.
   // A compiled model's name or a model carried in the definition (ModelRegistry).
@@ -310,23 +553,34 @@ OcpCheck check_ocp(const OcpDefinition& def) {
       for (std::size_t i = 0; i < def.model_parameters.size(); ++i) {
         const double v = def.model_parameters[i];
         const std::string f = "model_parameters[" + std::to_string(i) + "]";
-        if (!std::isfinite(v)) {
-          e.add(f, "(" + pi[i].name + ") not finite (" + num(v) + ")");
-          params_ok = false;
-        } else if (pi[i].kind == ParameterKind::STRUCTURAL && v != std::round(v)) {
-          e.add(f, "(" + pi[i].name + ") must be an integer, got " + num(v));
-          params_ok = false;
-        } else if (v < pi[i].lower || v > pi[i].upper) {
-          e.add(f, "(" + pi[i].name + ") " + num(v) + " outside the admissible range [" + num(pi[i].lower) + ", " +
-                       num(pi[i].upper) + "]");
-          params_ok = false;
+        switch (check_parameter(pi[i], v)) {  // the registry's rule (create_model applies it too)
+          case ParameterProblem::NONE: break;
+          case ParameterProblem::NOT_FINITE: e.add(f, "(" + pi[i].name + ") not finite (" + num(v) + ")"); break;
+          case ParameterProblem::NOT_INTEGER: e.add(f, "(" + pi[i].name + ") must be an integer, got " + num(v)); break;
+          case ParameterProblem::OUT_OF_RANGE:
+            e.add(f, "(" + pi[i].name + ") " + num(v) + " outside the admissible range [" + num(pi[i].lower) + ", " +
+                         num(pi[i].upper) + "]");
+            break;
         }
+        if (check_parameter(pi[i], v) != ParameterProblem::NONE) params_ok = false;
       }
     }
     if (params_ok) {
       std::string err;
       out.model = registry.create(*resolved, def.model_parameters, &err);
       if (!out.model) add_registry_error(e, err, "model");
+      // Parameters (and x_init) that admit no consistent configuration of a compiled model.
+      if (out.model && !resolved->compiled.empty()) {
+        const bool x_ok = def.x_init.size() == static_cast<std::size_t>(out.model->nx());
+        bool finite = x_ok;
+        for (double v : def.x_init) finite = finite && std::isfinite(v);
+        const std::string why = configuration_problem(resolved->compiled, def.model_parameters,
+                                                      finite ? def.x_init.data() : nullptr);
+        if (!why.empty()) {
+          add_registry_error(e, why, "model_parameters");
+          out.model.reset();
+        }
+      }
       // A carried model is also checked at the initial guess (x_init or 0, u_init or 0,
       // z = 0): finite residuals, derivatives and outputs; [f_xdot f_z] nonsingular.
       if (const auto* em = dynamic_cast<const ExpressionModel*>(out.model.get())) {
@@ -355,30 +609,33 @@ OcpCheck check_ocp(const OcpDefinition& def) {
   check_int_range(e, "N", def.N, 1, OcpLimits::kMaxN);
   if (!std::isfinite(def.Ts)) e.add("Ts", "not finite (" + num(def.Ts) + ")");
   else if (def.Ts <= 0) e.add("Ts", "must be > 0, got " + num(def.Ts));
-  else if (def.Ts > OcpLimits::kMaxTs) e.add("Ts", "must be <= " + num(OcpLimits::kMaxTs) + ", got " + num(def.Ts));
+  else if (def.Ts < OcpLimits::kMinTs || def.Ts > OcpLimits::kMaxTs)
+    e.add("Ts", "must be in [" + num(OcpLimits::kMinTs) + ", " + num(OcpLimits::kMaxTs) + "] s, got " + num(def.Ts));
 
   // --- integrator
   const auto& ig = def.integrator;
-  const auto scheme = static_cast<int32_t>(ig.scheme);
-  if (scheme < 0 || scheme > static_cast<int32_t>(IntegratorScheme::SINGLE_NEWTON))
-    e.add("integrator.scheme", "invalid value " + std::to_string(scheme) +
-                                   " (standard=0, exact=1, reuse=2, simplified=3, single=4)");
+  const SchemeInfo* scheme = scheme_info(ig.scheme);
+  if (scheme == nullptr)
+    e.add("integrator.scheme", "invalid value " + std::to_string(static_cast<int32_t>(ig.scheme)) + " (known: " +
+                                   enum_values_text<IntegratorScheme>() + ")");
   const bool S_ok = ig.stages >= 1 && ig.stages <= OcpLimits::kMaxStages;
   const bool Ns_ok = ig.steps >= 1 && ig.steps <= OcpLimits::kMaxSteps;
   check_int_range(e, "integrator.stages", ig.stages, 1, OcpLimits::kMaxStages);
-  if (S_ok && ig.scheme == IntegratorScheme::SINGLE_NEWTON && ig.stages == 2)
-    e.add("integrator.stages", "the single Newton scheme supports S = 1, 3 or 4, not 2");
+  if (S_ok && scheme != nullptr && !scheme->supports(ig.stages))
+    e.add("integrator.stages", std::string("the ") + scheme->title + " scheme supports S = " +
+                                   stages_text(*scheme, " or ") + ", not " + std::to_string(ig.stages));
   check_int_range(e, "integrator.steps", ig.steps, 1, OcpLimits::kMaxSteps);
   check_int_range(e, "integrator.newton_iterations", ig.newton_iterations, 1, OcpLimits::kMaxNewtonIterations);
 
   // --- options
   const auto& op = def.options;
-  if (op.mode != SolverMode::RTI && op.mode != SolverMode::SQP)
-    e.add("options.mode", "invalid value " + std::to_string(static_cast<int32_t>(op.mode)) + " (rti=0, sqp=1)");
-  check_int_range(e, "options.max_sqp_iterations", op.max_sqp_iterations, 1, 1000);
+  if (!is_named(op.mode))
+    e.add("options.mode", "invalid value " + std::to_string(static_cast<int32_t>(op.mode)) + " (known: " +
+                              enum_values_text<SolverMode>() + ")");
+  check_int_range(e, "options.max_sqp_iterations", op.max_sqp_iterations, 1, OcpLimits::kMaxSqpIterations);
   if (!std::isfinite(op.sqp_tolerance) || op.sqp_tolerance <= 0)
     e.add("options.sqp_tolerance", "must be finite and > 0, got " + num(op.sqp_tolerance));
-  check_int_range(e, "options.max_qp_iterations", op.max_qp_iterations, 1, 100000);
+  check_int_range(e, "options.max_qp_iterations", op.max_qp_iterations, 1, OcpLimits::kMaxQpIterations);
   if (!std::isfinite(op.hessian_regularization) || op.hessian_regularization < 0)
     e.add("options.hessian_regularization", "must be finite and >= 0, got " + num(op.hessian_regularization));
 
@@ -537,14 +794,14 @@ OcpCheck check_ocp(const OcpDefinition& def) {
       for (std::size_t j = 0; j < k.lower_D.size(); ++j) {
         const double lo = k.lower_D[j];
         if (std::isnan(lo)) fl.add("constraints.lower_D[" + std::to_string(j) + "]", "not a number (nan)");
-        else if (lo >= OcpLimits::kInfinity) fl.add("constraints.lower_D[" + std::to_string(j) + "]", "is " + num(lo) + " (no value can satisfy it)");
+        else if (lo >= kNoBound) fl.add("constraints.lower_D[" + std::to_string(j) + "]", "is " + num(lo) + " (no value can satisfy it)");
         if (sizes && lo > k.upper_D[j])
           fl.add("constraints.lower_D[" + std::to_string(j) + "]", "greater than upper (" + num(lo) + " > " + num(k.upper_D[j]) + ")");
       }
       for (std::size_t j = 0; j < k.upper_D.size(); ++j) {
         const double up = k.upper_D[j];
         if (std::isnan(up)) fu.add("constraints.upper_D[" + std::to_string(j) + "]", "not a number (nan)");
-        else if (up <= -OcpLimits::kInfinity) fu.add("constraints.upper_D[" + std::to_string(j) + "]", "is " + num(up) + " (no value can satisfy it)");
+        else if (up <= -kNoBound) fu.add("constraints.upper_D[" + std::to_string(j) + "]", "is " + num(up) + " (no value can satisfy it)");
       }
     }
   }
@@ -559,8 +816,24 @@ OcpCheck check_ocp(const OcpDefinition& def) {
 
   // --- memory estimate (only when the sizes it uses are themselves valid)
   if (N_ok && S_ok && Ns_ok) {
-    const double bytes = estimate_memory_bytes(N, ig.stages, ig.steps, nx, info.nz, nu, std::max(ny, 0),
-                                               static_cast<int64_t>(k.x.idx.size()), nd);
+    MemorySizes z;
+    z.N = N;
+    z.S = ig.stages;
+    z.Ns = ig.steps;
+    z.nx = nx;
+    z.nz = info.nz;
+    z.nu = nu;
+    z.np = info.np();
+    z.ny = std::max(ny, 0);
+    z.ny_N = std::max(out.dims.ny_N, 0);
+    z.nbx = static_cast<int64_t>(k.x.idx.size());
+    z.nbx_N = static_cast<int64_t>(k.x_N.idx.size());
+    z.nbu = static_cast<int64_t>(k.u.idx.size());
+    z.nd = nd;
+    if (scheme != nullptr) z.scheme = ig.scheme;
+    z.riccati = N >= riccati_crossover_N(static_cast<int>(nx), static_cast<int>(nu));  // ExecutionOptions AUTO
+    const double bytes = estimate_memory(z).total();
+    out.memory_bytes = bytes;
     if (bytes > OcpLimits::kMaxMemoryBytes)
       e.add("N", "the problem is too large: estimated solver memory " + num(std::round(bytes / 1e6)) +
                      " MB (N = " + std::to_string(N) + ", S = " + std::to_string(ig.stages) + ", N_s = " +

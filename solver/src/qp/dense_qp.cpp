@@ -226,7 +226,7 @@ QpStatus DenseQpSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g, const 
       I.fail("%s(%d) is NaN", std::isnan(lb[i]) ? "lb" : "ub", i);
       return fail(QpStatus::NUMERICAL_ERROR);
     }
-    if (lb[i] > ub[i] || lb[i] >= qp_detail::kInfBound || ub[i] <= -qp_detail::kInfBound) {
+    if (lb[i] > ub[i] || lb[i] >= kNoBound || ub[i] <= -kNoBound) {
       I.fail("lb(%d) = %g > ub(%d) = %g (or a side at the wrong infinity)", i, lb[i], i, ub[i]);
       return fail(QpStatus::INFEASIBLE);
     }
@@ -236,7 +236,7 @@ QpStatus DenseQpSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g, const 
       I.fail("%s(%d) is NaN", std::isnan(lbA[i]) ? "lbA" : "ubA", i);
       return fail(QpStatus::NUMERICAL_ERROR);
     }
-    if (lbA[i] > ubA[i] || lbA[i] >= qp_detail::kInfBound || ubA[i] <= -qp_detail::kInfBound) {
+    if (lbA[i] > ubA[i] || lbA[i] >= kNoBound || ubA[i] <= -kNoBound) {
       I.fail("lbA(%d) = %g > ubA(%d) = %g (or a side at the wrong infinity)", i, lbA[i], i, ubA[i]);
       return fail(QpStatus::INFEASIBLE);
     }

@@ -8,14 +8,14 @@
 #include <cstdio>
 #include <vector>
 
+#include "liftmpc/limits.hpp"
 #include "liftmpc/qp.hpp"
 
 namespace liftmpc::qp_detail {
 
-/// A side of a constraint at or beyond this magnitude (or infinite) is absent.
-inline constexpr double kInfBound = 1e20;
-inline bool has_lower(double lb) { return lb > -kInfBound; }
-inline bool has_upper(double ub) { return ub < kInfBound; }
+/// A side of a constraint at or beyond kNoBound (or infinite) is absent.
+inline bool has_lower(double lb) { return lb > -kNoBound; }
+inline bool has_upper(double ub) { return ub < kNoBound; }
 
 /// Problem data that depends only on H and A (the preparation phase).
 struct QpData {

@@ -10,8 +10,8 @@ namespace liftmpc::rti {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 double clean_bound(double v) {
-  if (v >= OcpLimits::kInfinity) return kInf;
-  if (v <= -OcpLimits::kInfinity) return -kInf;
+  if (v >= kNoBound) return kInf;
+  if (v <= -kNoBound) return -kInf;
   return v;
 }
 }  // namespace

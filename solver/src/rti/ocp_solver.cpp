@@ -40,15 +40,6 @@ const char* to_string(QpSolverKind k) {
   return "UNKNOWN";
 }
 
-int riccati_crossover_N(int nx, int nu) {
-  // Measured on the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
-  // docs/qp.md): the dense path is faster at N <= 80, the Riccati path at 160.
-  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati
-  // path's with N (nx + nu)^3 per interior point iteration; one number for now.
-  (void)nx;
-  (void)nu;
-  return 120;
-}
 
 /// Phase timings and the last feedback's numbers.
 struct PhaseStats {
