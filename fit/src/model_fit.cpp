@@ -8,6 +8,7 @@
 
 #include "liftmpc/expression/reference_models.hpp"
 #include "liftmpc/fit/collocation.hpp"
+#include "least_squares.hpp"
 
 namespace liftmpc::fit {
 namespace {
@@ -299,21 +300,7 @@ bool identify_model(const ExpressionModel& model, const std::vector<double>& x_g
       problem.AddResidualBlock(cost, nullptr, starts[static_cast<std::size_t>(j)].data(), theta.data());
   }
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = opt.max_iterations;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-12;
-  so.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  out->brief_report = summary.BriefReport();
-  out->full_report = summary.FullReport();
-  out->iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out->termination = ceres::TerminationTypeToString(summary.termination_type);
-  out->converged = summary.termination_type == ceres::CONVERGENCE;
-  if (!summary.IsSolutionUsable()) return fail("identify: Ceres failed: " + summary.message + "\n" + out->brief_report);
+  if (!detail::solve_least_squares(problem, opt.max_iterations, out, error)) return false;
 
   double cost = 0;
   std::vector<double> res;
@@ -343,22 +330,7 @@ bool identify_model(const ExpressionModel& model, const std::vector<double>& x_g
   out->unknowns = unknowns;
   out->residuals = static_cast<int>(res.size());
 
-  ceres::Covariance::Options copt;
-  copt.algorithm_type = ceres::DENSE_SVD;
-  copt.null_space_rank = 0;
-  copt.num_threads = 1;
-  ceres::Covariance covariance(copt);
-  std::vector<std::pair<const double*, const double*>> blocks = {{theta.data(), theta.data()}};
-  if (!covariance.Compute(blocks, &problem))
-    return fail("identify: covariance could not be computed (Jacobian rank deficient: a parameter is not "
-                "identifiable from these data)");
-  RowMat C(ne, ne);
-  covariance.GetCovarianceBlock(theta.data(), theta.data(), C.data());
-  if (opt.sigma <= 0) C *= variance_factor;
-  out->covariance = C;
-  out->value = theta;
-  out->stddev.resize(static_cast<std::size_t>(ne));
-  for (int e = 0; e < ne; ++e) out->stddev[static_cast<std::size_t>(e)] = std::sqrt(std::max(0.0, C(e, e)));
+  if (!detail::parameter_covariance(problem, theta, opt.sigma <= 0 ? variance_factor : 1.0, out, error)) return false;
   out->parameter_names.clear();
   for (const auto& pi : info.parameters) out->parameter_names.push_back(pi.name);
   out->model_parameters = p0;
