@@ -247,15 +247,7 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   impl->participant = dds::Participant::create(po, error);
   if (!impl->participant) return nullptr;
   // Writers before readers: a definition received at once can be answered.
-  {
-    // A status this service stops serving is unregistered, not disposed: the
-    // serving service's status of the same OCP stays alive (docs/scale-out.md).
-    fdds::DataWriterQos q = impl->participant->writer_qos(TopicId::STATUS);
-    q.writer_data_lifecycle().autodispose_unregistered_instances = false;
-    impl->status_writer = impl->participant->publisher()->create_datawriter(
-        impl->participant->topic(TopicId::STATUS), q, nullptr, fdds::StatusMask::none());
-    if (!impl->status_writer && error) *error = "writer: cannot create a writer on liftmpc/ocp/status";
-  }
+  impl->status_writer = impl->participant->create_writer(TopicId::STATUS, nullptr, fdds::StatusMask::none(), error);
   impl->solution_writer = impl->participant->create_writer(TopicId::SOLUTION, nullptr, fdds::StatusMask::none(), error);
   if (!impl->status_writer || !impl->solution_writer) return nullptr;
   impl->inbox = &inbox;
@@ -304,7 +296,6 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
   st.code = code;
   st.message = message;
   st.dims = dims;
-  st.service = m.opts.service_name;
   dds::to_msg(st, m.status_out);
   if (!m.participant->write(m.status_writer, &m.status_out))
     m.log("warning: could not publish the status of ocp '" + id + "'");
@@ -325,7 +316,6 @@ void DdsEndpoints::publish_solution(const RtiSolution& s) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> l(m.solution_m);
   dds::to_msg(s, m.solution_out);  // capacity reused: no allocation in steady state
-  m.solution_out.service().assign(m.opts.service_name);
   if (!m.participant->write(m.solution_writer, &m.solution_out))
     m.log("warning: could not publish the solution of ocp '" + s.ocp_id + "'");
 }
@@ -344,7 +334,6 @@ void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, i
   o.U().clear();
   o.X().clear();
   dds::to_msg(SolveStatistics{}, o.stats());
-  o.service().assign(m.opts.service_name);
   if (!m.participant->write(m.solution_writer, &o))
     m.log("warning: could not publish the error answer of ocp '" + ocp_id + "'");
 }
@@ -352,16 +341,6 @@ void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, i
 void DdsEndpoints::publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) {
   publish_status(ocp_id, OcpStatusCode::FAILED, why, dims);
 }
-
-void DdsEndpoints::release_status(const std::string& id) {
-  Impl& m = *impl_;
-  std::lock_guard<std::mutex> l(m.status_m);
-  m.status_out.ocp_id(id);
-  const auto h = m.status_writer->lookup_instance(&m.status_out);
-  if (h.isDefined()) m.status_writer->unregister_instance(&m.status_out, h);
-}
-
-dds::Participant& DdsEndpoints::participant() { return *impl_->participant; }
 
 void DdsEndpoints::log(const std::string& line) { impl_->log(line); }
 

@@ -25,10 +25,6 @@
 #include "ocp_runner.hpp"
 #include "ownership.hpp"
 
-namespace liftmpc::dds {
-class Participant;
-}
-
 namespace liftmpc::service {
 
 /// What the endpoints deliver to the service core (called from DDS threads).
@@ -57,8 +53,6 @@ struct EndpointOptions {
   /// Conversion buffers holding more than this many bytes after a sample are
   /// released (and the heap trimmed).
   std::size_t keep_buffer_bytes = 1 << 20;
-  /// This service's name: the `service` field of every status and solution.
-  std::string service_name;
 };
 
 class DdsEndpoints : public SolutionSink {
@@ -86,12 +80,6 @@ class DdsEndpoints : public SolutionSink {
                      const std::string& message) override;
   void publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) override;
   void log(const std::string& line) override;
-
-  /// Unregisters `id` on the status writer (this service no longer serves it:
-  /// a consumer started later sees only the serving service's status).
-  void release_status(const std::string& id);
-  /// The participant (for the group announcement endpoints, group_membership.hpp).
-  dds::Participant& participant();
 
   std::string describe() const;
 
