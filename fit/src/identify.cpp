@@ -341,13 +341,7 @@ bool identify(const Experiment& data, const IdentifyOptions& opt, IdentifyResult
   const double wy = 1.0 / sigma_w, wc = opt.continuity_weight * wy;
 
   // Segments: [k L, (k+1) L - 1], the last one takes the remainder.
-  std::vector<std::pair<int, int>> segs;
-  for (int i0 = 0; i0 < n; i0 += opt.segment_samples) {
-    int i1 = std::min(n - 1, i0 + opt.segment_samples - 1);
-    if (n - 1 - i1 < opt.segment_samples / 2) i1 = n - 1;  // no tiny last segment
-    segs.emplace_back(i0, i1);
-    if (i1 == n - 1) break;
-  }
+  const std::vector<std::pair<int, int>> segs = detail::shooting_segments(n, opt.segment_samples);
   const int M = static_cast<int>(segs.size());
   std::vector<std::array<double, kStartDim>> starts(M);
   for (int j = 0; j < M; ++j) {
@@ -393,42 +387,10 @@ bool identify(const Experiment& data, const IdentifyOptions& opt, IdentifyResult
 
   if (!detail::solve_least_squares(problem, opt.max_iterations, out, error)) return false;
 
-  // Residual statistics.
-  double cost = 0;
-  std::vector<double> res;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &res, nullptr, nullptr);
-  double chi2 = 0, defect = 0;
-  int n_out = 0;
-  {
-    std::size_t off = 0;
-    for (int j = 0; j < M; ++j) {
-      const int no = 6 * (segs[j].second - segs[j].first + 1);
-      for (int r = 0; r < no; ++r) chi2 += res[off + r] * res[off + r];
-      n_out += no;
-      off += no;
-      if (j + 1 < M) {
-        for (int r = 0; r < kStartDim; ++r) defect = std::max(defect, std::abs(res[off + r]) / wc);
-        off += kStartDim;
-      }
-    }
-  }
-  const int unknowns = M * kStartDim + ne, constraints = (M - 1) * kStartDim;
-  const int dof = n_out - (unknowns - constraints);
-  if (dof <= 0) return fail("data: not enough samples for the unknowns (dof " + std::to_string(dof) + ")");
-  const double variance_factor = chi2 / dof;  // (sigma_hat / sigma_w)^2
-  out->sigma_hat = sigma_w * std::sqrt(variance_factor);
-  out->max_continuity_defect = defect;
-  out->cost = cost;
+  if (!detail::finish_fit(problem, theta, segs, 6, kStartDim, sigma_w, wc, opt.sigma > 0, p0, est, out, error)) return false;
   out->samples = n;
-  out->segments = M;
-  out->unknowns = unknowns;
-  out->residuals = static_cast<int>(res.size());
-
-  if (!detail::parameter_covariance(problem, theta, opt.sigma <= 0 ? variance_factor : 1.0, out, error)) return false;
   out->parameter_names.clear();
   for (const auto& pi : info.parameters) out->parameter_names.push_back(pi.name);
-  out->model_parameters = p0;
-  for (int e = 0; e < ne; ++e) out->model_parameters[est[e]] = theta[e];
   out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return true;
 }

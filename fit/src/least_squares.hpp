@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "liftmpc/fit/identify.hpp"
@@ -63,6 +64,66 @@ inline bool parameter_covariance(ceres::Problem& problem, std::vector<double>& t
   out->value = theta;
   out->stddev.resize(static_cast<std::size_t>(ne));
   for (int e = 0; e < ne; ++e) out->stddev[static_cast<std::size_t>(e)] = std::sqrt(std::max(0.0, C(e, e)));
+  return true;
+}
+
+/// Multiple-shooting segments [i0, i1] of `samples` samples each over n samples;
+/// the last one takes the remainder (no segment shorter than half a segment).
+inline std::vector<std::pair<int, int>> shooting_segments(int n, int samples) {
+  std::vector<std::pair<int, int>> segs;
+  for (int i0 = 0; i0 < n; i0 += samples) {
+    int i1 = std::min(n - 1, i0 + samples - 1);
+    if (n - 1 - i1 < samples / 2) i1 = n - 1;
+    segs.emplace_back(i0, i1);
+    if (i1 == n - 1) break;
+  }
+  return segs;
+}
+
+/// After the solve: residual statistics (each segment's residuals are
+/// `outputs_per_sample` per sample, then, except for the last, `start_dim`
+/// continuity rows weighted `wc`), sigma_hat, the covariance (scaled by the
+/// residual variance unless sigma_known), and the parameter vector with the
+/// estimates `theta` at indices `est` of `p0`. Fails on dof <= 0 or a rank-deficient Jacobian.
+inline bool finish_fit(ceres::Problem& problem, std::vector<double>& theta, const std::vector<std::pair<int, int>>& segs,
+                       int outputs_per_sample, int start_dim, double sigma_w, double wc, bool sigma_known,
+                       const std::vector<double>& p0, const std::vector<int>& est, IdentifyResult* out,
+                       std::string* error) {
+  double cost = 0;
+  std::vector<double> res;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &res, nullptr, nullptr);
+  double chi2 = 0, defect = 0;
+  int n_out = 0;
+  std::size_t off = 0;
+  const int M = static_cast<int>(segs.size());
+  for (int j = 0; j < M; ++j) {
+    const int no = outputs_per_sample * (segs[static_cast<std::size_t>(j)].second - segs[static_cast<std::size_t>(j)].first + 1);
+    for (int r = 0; r < no; ++r) chi2 += res[off + static_cast<std::size_t>(r)] * res[off + static_cast<std::size_t>(r)];
+    n_out += no;
+    off += static_cast<std::size_t>(no);
+    if (j + 1 < M) {
+      for (int r = 0; r < start_dim; ++r) defect = std::max(defect, std::abs(res[off + static_cast<std::size_t>(r)]) / wc);
+      off += static_cast<std::size_t>(start_dim);
+    }
+  }
+  const int ne = static_cast<int>(theta.size());
+  const int unknowns = M * start_dim + ne, constraints = (M - 1) * start_dim;
+  const int dof = n_out - (unknowns - constraints);
+  if (dof <= 0) {
+    if (error) *error = "data: not enough samples for the unknowns (dof " + std::to_string(dof) + ")";
+    return false;
+  }
+  const double variance_factor = chi2 / dof;  // (sigma_hat / sigma_w)^2
+  out->sigma_hat = sigma_w * std::sqrt(variance_factor);
+  out->max_continuity_defect = defect;
+  out->cost = cost;
+  out->segments = M;
+  out->unknowns = unknowns;
+  out->residuals = static_cast<int>(res.size());
+  if (!parameter_covariance(problem, theta, sigma_known ? 1.0 : variance_factor, out, error)) return false;
+  out->model_parameters = p0;
+  for (int e = 0; e < ne; ++e)
+    out->model_parameters[static_cast<std::size_t>(est[static_cast<std::size_t>(e)])] = theta[static_cast<std::size_t>(e)];
   return true;
 }
 

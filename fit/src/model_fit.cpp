@@ -247,13 +247,7 @@ bool identify_model(const ExpressionModel& model, const std::vector<double>& x_g
   const double sigma_w = opt.sigma > 0 ? opt.sigma : 1.0;
   const double wy = 1.0 / sigma_w, wc = opt.continuity_weight * wy;
 
-  std::vector<std::pair<int, int>> segs;
-  for (int i0 = 0; i0 < n; i0 += opt.segment_samples) {
-    int i1 = std::min(n - 1, i0 + opt.segment_samples - 1);
-    if (n - 1 - i1 < opt.segment_samples / 2) i1 = n - 1;  // no tiny last segment
-    segs.emplace_back(i0, i1);
-    if (i1 == n - 1) break;
-  }
+  const std::vector<std::pair<int, int>> segs = detail::shooting_segments(n, opt.segment_samples);
   const int M = static_cast<int>(segs.size());
   std::vector<std::vector<double>> starts(static_cast<std::size_t>(M), x_guess);
   for (int j = 0; j < M; ++j)
@@ -302,40 +296,10 @@ bool identify_model(const ExpressionModel& model, const std::vector<double>& x_g
 
   if (!detail::solve_least_squares(problem, opt.max_iterations, out, error)) return false;
 
-  double cost = 0;
-  std::vector<double> res;
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &res, nullptr, nullptr);
-  double chi2 = 0, defect = 0;
-  int n_out = 0;
-  std::size_t off = 0;
-  for (int j = 0; j < M; ++j) {
-    const int no = nm * (segs[static_cast<std::size_t>(j)].second - segs[static_cast<std::size_t>(j)].first + 1);
-    for (int r = 0; r < no; ++r) chi2 += res[off + static_cast<std::size_t>(r)] * res[off + static_cast<std::size_t>(r)];
-    n_out += no;
-    off += static_cast<std::size_t>(no);
-    if (j + 1 < M) {
-      for (int r = 0; r < nx; ++r) defect = std::max(defect, std::abs(res[off + static_cast<std::size_t>(r)]) / wc);
-      off += static_cast<std::size_t>(nx);
-    }
-  }
-  const int unknowns = M * nx + ne, constraints = (M - 1) * nx;
-  const int dof = n_out - (unknowns - constraints);
-  if (dof <= 0) return fail("data: not enough samples for the unknowns (dof " + std::to_string(dof) + ")");
-  const double variance_factor = chi2 / dof;
-  out->sigma_hat = sigma_w * std::sqrt(variance_factor);
-  out->max_continuity_defect = defect;
-  out->cost = cost;
+  if (!detail::finish_fit(problem, theta, segs, nm, nx, sigma_w, wc, opt.sigma > 0, p0, est, out, error)) return false;
   out->samples = n;
-  out->segments = M;
-  out->unknowns = unknowns;
-  out->residuals = static_cast<int>(res.size());
-
-  if (!detail::parameter_covariance(problem, theta, opt.sigma <= 0 ? variance_factor : 1.0, out, error)) return false;
   out->parameter_names.clear();
   for (const auto& pi : info.parameters) out->parameter_names.push_back(pi.name);
-  out->model_parameters = p0;
-  for (int e = 0; e < ne; ++e)
-    out->model_parameters[static_cast<std::size_t>(est[static_cast<std::size_t>(e)])] = theta[static_cast<std::size_t>(e)];
   out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return true;
 }
