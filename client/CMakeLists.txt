@@ -18,6 +18,17 @@ target_include_directories(liftmpc_client PUBLIC
 target_link_libraries(liftmpc_client PUBLIC liftmpc_types Threads::Threads PRIVATE liftmpc_dds)
 set_target_properties(liftmpc_client PROPERTIES EXPORT_NAME client)
 
+# References by name (liftmpc/references.hpp): plain structs + the model registry, no DDS.
+if(TARGET liftmpc_models)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_library(liftmpc_references STATIC src/references.cpp)
+  add_library(liftmpc::references ALIAS liftmpc_references)
+  target_include_directories(liftmpc_references PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(liftmpc_references PUBLIC liftmpc_types PRIVATE liftmpc_models nlohmann_json::nlohmann_json)
+endif()
+
 # --- CLI -------------------------------------------------------------------------
 find_package(CLI11 CONFIG QUIET)
 if(CLI11_FOUND AND TARGET liftmpc_json)
@@ -33,7 +44,7 @@ if(CLI11_FOUND AND TARGET liftmpc_json)
   endforeach()
   if(_have_closed_loop AND EXISTS ${PROJECT_SOURCE_DIR}/solver/include/liftmpc/problems.hpp)
     list(APPEND _cli_src cli/closed_loop.cpp)
-    list(APPEND _cli_libs liftmpc_solver liftmpc_ocp liftmpc_integrators liftmpc_models)
+    list(APPEND _cli_libs liftmpc_references liftmpc_solver liftmpc_ocp liftmpc_integrators liftmpc_models)
   else()
     set(_have_closed_loop OFF)
     message(STATUS "liftmpc-client: closed-loop disabled (needs liftmpc_ocp, liftmpc_integrators, liftmpc_models, liftmpc_solver)")

@@ -10,6 +10,7 @@
 #   solver  liftmpc::solver (OcpSolver), liftmpc::integrators, liftmpc::qp, liftmpc::ocp
 #   dds     liftmpc::dds (wire types, conversion, participant helper)
 #   client  liftmpc::client (consumer API of liftmpc-service, no DDS types in its headers)
+#   references  liftmpc::references (targets by cost-row name, fitted parameters; needs models)
 # Install component `runtime` (the default for install() rules without COMPONENT):
 # the binaries, share/liftmpc (examples, profiles, the SDK consumer examples), the
 # systemd unit and the docs.
@@ -24,6 +25,7 @@ set(_sdk_models liftmpc_jet liftmpc_models)
 set(_sdk_solver liftmpc_integrators liftmpc_qp liftmpc_ocp liftmpc_solver)
 set(_sdk_dds liftmpc_dds)
 set(_sdk_client liftmpc_client)
+set(_sdk_references liftmpc_references)
 # comp -> header folders (installed under include/, *.hpp and *.h)
 set(_hdr_models ${PROJECT_SOURCE_DIR}/models/include)
 set(_hdr_solver ${PROJECT_SOURCE_DIR}/solver/include)
@@ -32,7 +34,7 @@ set(_hdr_client ${PROJECT_SOURCE_DIR}/client/include)
 
 set(LIFTMPC_SDK_COMPONENTS "")
 set(_installed_gen_dirs "")
-foreach(comp types json models solver dds client)
+foreach(comp types json models solver dds client references)
   set(_ok TRUE)
   foreach(t ${_sdk_${comp}})
     if(NOT TARGET ${t})

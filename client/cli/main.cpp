@@ -5,6 +5,9 @@
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
+//     define FILE.json --set px=0.05,...   the same with targets by cost-row name (docs/client.md)
+//     target FILE.json --set NAME=V,... [--params FIT.json] [--out NEW.json] [--names]
+//                                   a consistent definition for a new target / fitted parameters
 //     remove --ocp ID               removes an OCP; prints the status
 //     list [--format table|json]    the OCPs of every running service (liftmpc/diagnostics)
 //     stats [--ocp ID] [--format table|json]   rates, latency percentiles, CPU, memory (one snapshot)
@@ -20,6 +23,7 @@
 #include <chrono>
 #include <csignal>
 #include <ctime>
+#include <fstream>
 #include <map>
 #include <unistd.h>
 #include <cstdlib>
@@ -37,6 +41,7 @@
 #include "diagnostics_view.hpp"
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
 #include "closed_loop.hpp"
+#include "liftmpc/references.hpp"
 #endif
 
 namespace {
@@ -90,6 +95,37 @@ liftmpc::IntegratorScheme parse_scheme(const std::string& s) {
 }
 #endif
 
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+/// Reads `file`, then applies --params FIT.json and --set targets. False (and a
+/// message naming the file / option / field) on any error.
+bool load_with_targets(const std::string& file, const std::string& set_text, const std::string& params_file,
+                       liftmpc::OcpDefinition* def, std::string* error) {
+  std::string text, err;
+  if (!liftmpc::read_text_file(file, &text, &err) || !liftmpc::from_json(text, *def, &err)) {
+    *error = file + ": " + err;
+    return false;
+  }
+  if (!params_file.empty()) {  // FIT.json (liftmpc-fit identify): its model_parameters
+    std::string ftext;
+    std::vector<double> params;
+    if (!liftmpc::read_text_file(params_file, &ftext, &err) ||
+        !liftmpc::client::read_fit_parameters(ftext, *def, &params, &err) ||
+        !liftmpc::client::set_model_parameters(*def, params, &err)) {
+      *error = "--params " + params_file + ": " + err;
+      return false;
+    }
+  }
+  if (!set_text.empty()) {
+    liftmpc::client::Targets sets;
+    if (!liftmpc::client::parse_targets(set_text, &sets, &err) || !liftmpc::client::set_targets(*def, sets, &err)) {
+      *error = err;
+      return false;
+    }
+  }
+  return true;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -123,6 +159,25 @@ int main(int argc, char** argv) {
   auto* define = app.add_subcommand("define", "define an OCP from its JSON form; prints the status");
   std::string def_file;
   define->add_option("FILE", def_file, "OCP definition (JSON, docs/ocp.md)")->required()->check(CLI::ExistingFile);
+  std::string set_text, params_file;
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+  define->add_option("--set", set_text,
+                     "targets by cost-row name, NAME=VALUE,... (delta robot: px, py, pz derive every dependent "
+                     "reference; default: none)");
+  define->add_option("--params", params_file,
+                     "physical model parameters from a FIT.json (liftmpc-fit identify; default: none)")
+      ->check(CLI::ExistingFile);
+  auto* target = app.add_subcommand(
+      "target", "write a consistent definition for new targets (by cost-row name) and/or fitted parameters");
+  std::string target_file, target_out;
+  bool target_names = false;
+  target->add_option("FILE", target_file, "OCP definition (JSON)")->required()->check(CLI::ExistingFile);
+  target->add_option("--set", set_text, "targets NAME=VALUE,... (default: none)");
+  target->add_option("--params", params_file, "physical parameters from a FIT.json (default: none)")
+      ->check(CLI::ExistingFile);
+  target->add_option("--out", target_out, "write the definition here (default: stdout)");
+  target->add_flag("--names", target_names, "print the cost-row names (stage rows, terminal rows) and exit");
+#endif
 
   auto* solve = app.add_subcommand("solve", "send one state estimate; prints the solution as JSON");
   std::string ocp_id, x0_text;
@@ -130,6 +185,13 @@ int main(int argc, char** argv) {
   solve->add_option("--ocp", ocp_id, "OCP id")->required();
   solve->add_option("--x0", x0_text, "initial state, comma separated")->required();
   auto* seq_opt = solve->add_option("--seq", seq, "sequence number (default: the next automatic one)")->default_str("");
+  std::string solve_def;
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+  solve->add_option("--set", set_text,
+                    "new targets by cost-row name, NAME=VALUE,... sent with the estimate (needs --definition; default: none)");
+  solve->add_option("--definition", solve_def, "the OCP's definition (JSON), for the names of --set (default: none)")
+      ->check(CLI::ExistingFile);
+#endif
 
   auto* watch = app.add_subcommand("watch", "print the solutions of an OCP as they arrive (Ctrl-C stops)");
   int watch_count = 0;
@@ -222,21 +284,81 @@ int main(int argc, char** argv) {
     if (define->parsed()) {
       std::string text, err;
       liftmpc::OcpDefinition def;
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+      if (!load_with_targets(def_file, set_text, params_file, &def, &err)) {
+        std::cerr << "liftmpc-client define: " << err << "\n";
+        return 2;
+      }
+#else
       if (!liftmpc::read_text_file(def_file, &text, &err) || !liftmpc::from_json(text, def, &err)) {
         std::cerr << "liftmpc-client define: " << def_file << ": " << err << "\n";
         return 2;
       }
+#endif
       lc::Client c(domain, opts);
       const liftmpc::OcpStatus st = c.define(def, timeout);
       std::cout << liftmpc::to_json(st) << std::endl;
       return st.code == liftmpc::OcpStatusCode::ACCEPTED ? 0 : 1;
     }
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+    if (target->parsed()) {
+      liftmpc::OcpDefinition def;
+      std::string err;
+      if (target_names) {
+        liftmpc::client::CostRowNames names;
+        if (!load_with_targets(target_file, "", "", &def, &err) || !liftmpc::client::cost_row_names(def, &names, &err)) {
+          std::cerr << "liftmpc-client target: " << err << "\n";
+          return 2;
+        }
+        std::cout << "rows:";
+        for (const auto& n : names.y) std::cout << ' ' << n;
+        std::cout << "\nterminal rows:";
+        for (const auto& n : names.y_N) std::cout << ' ' << n;
+        std::cout << std::endl;
+        return 0;
+      }
+      if (set_text.empty() && params_file.empty()) {
+        std::cerr << "liftmpc-client target: nothing to do: give --set NAME=VALUE,... and/or --params FIT.json\n";
+        return 2;
+      }
+      if (!load_with_targets(target_file, set_text, params_file, &def, &err)) {
+        std::cerr << "liftmpc-client target: " << err << "\n";
+        return 2;
+      }
+      const std::string out = liftmpc::to_json(def);
+      if (target_out.empty()) {
+        std::cout << out << std::flush;
+      } else {
+        std::ofstream f(target_out);
+        f << out;
+        if (!f.good()) {
+          std::cerr << "liftmpc-client target: --out " << target_out << ": cannot write\n";
+          return 2;
+        }
+      }
+      return 0;
+    }
+#endif
     if (solve->parsed()) {
       std::vector<double> x0;
       std::string err;
       if (!parse_doubles(x0_text, x0, &err)) {
         std::cerr << "liftmpc-client solve: " << err << "\n";
         return 2;
+      }
+      liftmpc::OcpDefinition solve_with;
+      if (!set_text.empty() || !solve_def.empty()) {
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+        if (set_text.empty() || solve_def.empty()) {
+          std::cerr << "liftmpc-client solve: --set and --definition go together (the names come from the "
+                       "definition)\n";
+          return 2;
+        }
+        if (!load_with_targets(solve_def, set_text, "", &solve_with, &err)) {
+          std::cerr << "liftmpc-client solve: " << err << "\n";
+          return 2;
+        }
+#endif
       }
       lc::Client c(domain, opts);
       liftmpc::StateEstimate est;
@@ -245,6 +367,9 @@ int main(int argc, char** argv) {
       est.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                          std::chrono::system_clock::now().time_since_epoch()).count();
       est.x0 = x0;
+      if (!set_text.empty()) {  // the new references (all stages) and, for the delta robot, p_ref
+        liftmpc::client::copy_references(solve_with, &est);
+      }
       const liftmpc::RtiSolution sol = c.solve(est, timeout);
       std::cout << liftmpc::to_json(sol) << std::endl;
       return sol.status == liftmpc::SolveStatus::SUCCESS ? 0 : 1;

@@ -1,5 +1,5 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
-# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top. Domain ids 60, 61, 66, 67, 68, 69, 73, 74.
+# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75.
 # liftmpc-bench joins once its parser is CLI11 (engineer arch); until then its
 # --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
@@ -48,4 +48,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics.sh $<TARGET_FILE:liftmpc-service>
       $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 73 74 ${CMAKE_CURRENT_BINARY_DIR}/tmp-diagnostics)
   set_tests_properties(cli_diagnostics PROPERTIES TIMEOUT 120)
+endif()
+if(TARGET liftmpc-service AND TARGET liftmpc-client)
+  add_test(NAME cli_references
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/references.sh $<TARGET_FILE:liftmpc-service>
+      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 75 ${CMAKE_CURRENT_BINARY_DIR}/tmp-references)
+  set_tests_properties(cli_references PROPERTIES TIMEOUT 180)
 endif()

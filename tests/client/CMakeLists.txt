@@ -28,6 +28,13 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND T
   add_dependencies(test_client liftmpc-service liftmpc-client)
 endif()
 
+# References by name (liftmpc/references.hpp): no DDS, no service.
+if(TARGET liftmpc_references AND TARGET liftmpc_json)
+  liftmpc_add_test(test_references SOURCES test_references.cpp
+    LIBS liftmpc_references liftmpc_models liftmpc_json)
+  target_compile_definitions(test_references PRIVATE LIFTMPC_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+endif()
+
 # Fresh processes, mixed transports, endpoints on first use (domains 30..36).
 if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND TARGET liftmpc_json)
   # RUN_SERIAL: the 50-process test saturates both cores with two busy loops on

@@ -26,12 +26,12 @@ foreach(f
     include/liftmpc/types.hpp include/liftmpc/version.hpp include/liftmpc/json.hpp
     include/liftmpc/model.hpp include/liftmpc/registry.hpp include/liftmpc/models/delta_robot.hpp
     include/liftmpc/models/mass_spring.hpp include/liftmpc/ocp_solver.hpp include/liftmpc/integrator.hpp
-    include/liftmpc/qp.hpp include/liftmpc/ocp_validate.hpp include/liftmpc/client.hpp
+    include/liftmpc/qp.hpp include/liftmpc/ocp_validate.hpp include/liftmpc/client.hpp include/liftmpc/references.hpp
     include/liftmpc/dds/convert.hpp include/liftmpc/dds/participant.hpp include/liftmpc/msg/liftmpc.h
     include/liftmpc/msg/liftmpcPubSubTypes.h
     lib/libliftmpc_json.a lib/libliftmpc_models.a lib/libliftmpc_solver.a
     lib/libliftmpc_integrators.a lib/libliftmpc_qp.a lib/libliftmpc_ocp.a lib/libliftmpc_dds.a
-    lib/libliftmpc_client.a
+    lib/libliftmpc_client.a lib/libliftmpc_references.a
     lib/cmake/liftmpc/liftmpcConfig.cmake lib/cmake/liftmpc/liftmpcConfigVersion.cmake
     share/liftmpc/examples/delta_robot.json share/liftmpc/examples/sdk/solver/main.cpp
     share/liftmpc/sdk/client/main.cpp share/liftmpc/profiles/shm.xml
@@ -85,3 +85,34 @@ if(NOT rc EQUAL 3 OR NOT out MATCHES "timeout: .*no liftmpc-service matched")
   message(FATAL_ERROR "liftmpc-example: expected a clean timeout (exit 3), got ${rc}:\n${out}\n${err}")
 endif()
 message(STATUS "client consumer: ${out}")
+
+# References consumer (component references: targets by name on a definition file).
+file(WRITE ${PREFIX}/refs-src/CMakeLists.txt "cmake_minimum_required(VERSION 3.20)
+project(refs CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(liftmpc REQUIRED COMPONENTS references json)
+add_executable(refs main.cpp)
+target_link_libraries(refs PRIVATE liftmpc::references liftmpc::json)
+")
+file(WRITE ${PREFIX}/refs-src/main.cpp "#include <liftmpc/json.hpp>
+#include <liftmpc/references.hpp>
+#include <iostream>
+int main(int, char** argv) {
+  std::string text, err;
+  liftmpc::OcpDefinition d;
+  if (!liftmpc::read_text_file(argv[1], &text, &err) || !liftmpc::from_json(text, d, &err) ||
+      !liftmpc::client::set_targets(d, {{\"px\", 0.05}}, &err)) {
+    std::cerr << err << std::endl;
+    return 1;
+  }
+  std::cout << \"p_ref_x \" << d.model_parameters[5] << \" T1 \" << d.cost.yref[9] << std::endl;
+}
+")
+run(${CMAKE_COMMAND} -S ${PREFIX}/refs-src -B ${PREFIX}/refs-build -G ${GENERATOR}
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${inst} -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON)
+run(${CMAKE_COMMAND} --build ${PREFIX}/refs-build)
+run(${PREFIX}/refs-build/refs ${inst}/share/liftmpc/examples/delta_robot.json)
+if(NOT run_out MATCHES "p_ref_x 0.05 T1 0.0[0-9]+")
+  message(FATAL_ERROR "references consumer: unexpected output:\n${run_out}")
+endif()
+message(STATUS "references consumer: ${run_out}")
