@@ -12,6 +12,7 @@ packages=(
   dpkg-dev
   pybind11-dev python3-dev python3-numpy
   openssl
+  cyclonedds-dev cyclonedds-tools
   clang libclang-rt-14-dev
 )
 missing=()

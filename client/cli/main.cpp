@@ -1,7 +1,7 @@
 // liftmpc-client: command-line client of liftmpc-service.
 //
 //   liftmpc-client [--domain D] [--profile XML] [--participant-profile NAME]
-//                  [--transport both|shm|udp|profile] <command>
+//                  [--transport both|shm|udp|profile] [--ros2-names] <command>
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
@@ -155,6 +155,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--timeout-ms", timeout_ms, "timeout of each request [ms]")->check(CLI::PositiveNumber)
       ->capture_default_str();
+  bool ros2_names = false;
+  app.add_flag("--ros2-names", ros2_names,
+               "ROS 2 topic and type names (rt/liftmpc/..., liftmpc::msg::dds_::X_; docs/dds.md, \"Naming\"): for a "
+               "liftmpc-service started with --ros2-names");
 
   auto* define = app.add_subcommand("define", "define an OCP from its JSON form; prints the status");
   std::string def_file;
@@ -279,6 +283,7 @@ int main(int argc, char** argv) {
   opts.profile_file = profile;
   opts.participant_profile = participant_profile;
   opts.transport = lc::parse_transport(transport);
+  opts.ros2_names = ros2_names;
   const auto timeout = lc::Milliseconds(timeout_ms);
   try {
     if (define->parsed()) {

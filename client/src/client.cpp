@@ -211,7 +211,10 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   // --- matching -------------------------------------------------------------------
   // Endpoints are told apart by topic name: callbacks may arrive before
   // create_writer / create_reader have returned their pointers.
-  static bool is_topic(const std::string& name, dds::TopicId t) { return name == dds::topic_name(t); }
+  // A participant uses one naming (ClientOptions::ros2_names): either name is this topic.
+  static bool is_topic(const std::string& name, dds::TopicId t) {
+    return name == dds::topic_name(t) || name == dds::topic_name(t, dds::Naming::ROS2);
+  }
 
   void reset_probe() {  // mu held
     path_confirmed = false;
@@ -399,7 +402,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     if (*slot == nullptr) {
       std::string err;
       *slot = part->create_writer(t, this, fdds::StatusMask::publication_matched(), &err);
-      if (*slot == nullptr) throw Error(std::string("cannot create the DDS writer on ") + dds::topic_name(t) + ": " +
+      if (*slot == nullptr) throw Error(std::string("cannot create the DDS writer on ") + part->topic_name(t) + ": " +
                                         err + "; with DDS Security, the permissions must allow publishing it (" +
                                         where() + ")");
     }
@@ -414,7 +417,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       std::string err;
       const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched();
       *slot = part->create_reader(t, this, mask, &err);
-      if (*slot == nullptr) throw Error(std::string("cannot create the DDS reader on ") + dds::topic_name(t) + ": " +
+      if (*slot == nullptr) throw Error(std::string("cannot create the DDS reader on ") + part->topic_name(t) + ": " +
                                         err + "; with DDS Security, the permissions must allow subscribing to it (" +
                                         where() + ")");
     }
@@ -617,6 +620,7 @@ Client::Client(int domain_id, ClientOptions options) : impl_(std::make_shared<Im
   po.profile_file = options.profile_file;
   po.name = options.participant_name;
   po.participant_profile = options.participant_profile;
+  po.naming = options.ros2_names ? dds::Naming::ROS2 : dds::Naming::LIFTMPC;
   std::string err;
   d.part = dds::Participant::create(po, &err);
   if (!d.part)

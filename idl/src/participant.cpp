@@ -164,29 +164,34 @@ std::vector<int> participant_ids_with_fresh_ports(int domain) {
 
 }  // namespace
 
-const char* topic_name(TopicId t) {
+const char* topic_name(TopicId t, Naming naming) {
+  const bool ros2 = naming == Naming::ROS2;
   switch (t) {
-    case TopicId::DEFINITION: return "liftmpc/ocp/definition";
-    case TopicId::STATUS: return "liftmpc/ocp/status";
-    case TopicId::REMOVAL: return "liftmpc/ocp/removal";
-    case TopicId::ESTIMATE: return "liftmpc/estimate";
-    case TopicId::SOLUTION: return "liftmpc/solution";
-    case TopicId::DIAGNOSTICS: return "liftmpc/diagnostics";
+    case TopicId::DEFINITION: return ros2 ? "rt/liftmpc/ocp/definition" : "liftmpc/ocp/definition";
+    case TopicId::STATUS: return ros2 ? "rt/liftmpc/ocp/status" : "liftmpc/ocp/status";
+    case TopicId::REMOVAL: return ros2 ? "rt/liftmpc/ocp/removal" : "liftmpc/ocp/removal";
+    case TopicId::ESTIMATE: return ros2 ? "rt/liftmpc/estimate" : "liftmpc/estimate";
+    case TopicId::SOLUTION: return ros2 ? "rt/liftmpc/solution" : "liftmpc/solution";
+    case TopicId::DIAGNOSTICS: return ros2 ? "rt/liftmpc/diagnostics" : "liftmpc/diagnostics";
   }
   return "";
 }
 
-const char* type_name(TopicId t) {
+const char* type_name(TopicId t, Naming naming) {
+  const bool ros2 = naming == Naming::ROS2;
   switch (t) {
-    case TopicId::DEFINITION: return "liftmpc::msg::OcpDefinition";
-    case TopicId::STATUS: return "liftmpc::msg::OcpStatus";
-    case TopicId::REMOVAL: return "liftmpc::msg::OcpRemoval";
-    case TopicId::ESTIMATE: return "liftmpc::msg::StateEstimate";
-    case TopicId::SOLUTION: return "liftmpc::msg::RtiSolution";
-    case TopicId::DIAGNOSTICS: return "liftmpc::msg::ServiceDiagnostics";
+    case TopicId::DEFINITION: return ros2 ? "liftmpc::msg::dds_::OcpDefinition_" : "liftmpc::msg::OcpDefinition";
+    case TopicId::STATUS: return ros2 ? "liftmpc::msg::dds_::OcpStatus_" : "liftmpc::msg::OcpStatus";
+    case TopicId::REMOVAL: return ros2 ? "liftmpc::msg::dds_::OcpRemoval_" : "liftmpc::msg::OcpRemoval";
+    case TopicId::ESTIMATE: return ros2 ? "liftmpc::msg::dds_::StateEstimate_" : "liftmpc::msg::StateEstimate";
+    case TopicId::SOLUTION: return ros2 ? "liftmpc::msg::dds_::RtiSolution_" : "liftmpc::msg::RtiSolution";
+    case TopicId::DIAGNOSTICS:
+      return ros2 ? "liftmpc::msg::dds_::ServiceDiagnostics_" : "liftmpc::msg::ServiceDiagnostics";
   }
   return "";
 }
+
+const char* to_string(Naming n) { return n == Naming::ROS2 ? "ros2" : "liftmpc"; }
 
 const char* to_string(Transport t) {
   switch (t) {
@@ -377,12 +382,15 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   }
   for (TopicId t : kAllTopics) {
     fdds::TypeSupport type = make_safe_type(t, options.service_limits);
-    if (!ok(type.register_type(p->participant_, type_name(t)))) {
-      return fail(std::string("type: cannot register ") + type_name(t));
+    // Registered under the naming's type name (the wire's type name); the type
+    // support itself is the same for both namings.
+    if (!ok(type.register_type(p->participant_, p->type_name(t)))) {
+      return fail(std::string("type: cannot register ") + p->type_name(t));
     }
-    p->topics_[static_cast<int>(t)] = p->participant_->create_topic(topic_name(t), type_name(t), fdds::TOPIC_QOS_DEFAULT);
+    p->topics_[static_cast<int>(t)] =
+        p->participant_->create_topic(p->topic_name(t), p->type_name(t), fdds::TOPIC_QOS_DEFAULT);
     if (p->topics_[static_cast<int>(t)] == nullptr) {
-      return fail(std::string("topic: cannot create ") + topic_name(t));
+      return fail(std::string("topic: cannot create ") + p->topic_name(t));
     }
   }
   p->publisher_ = p->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -406,7 +414,7 @@ Participant::~Participant() {
 
 fdds::DataWriterQos Participant::writer_qos(TopicId t) const {
   fdds::DataWriterQos q;
-  if (xml_loaded_ && ok(publisher_->get_datawriter_qos_from_profile(topic_name(t), q))) {
+  if (xml_loaded_ && ok(publisher_->get_datawriter_qos_from_profile(dds::topic_name(t), q))) {
     return q;
   }
   return default_writer_qos(t, options_.history_depth);
@@ -414,7 +422,7 @@ fdds::DataWriterQos Participant::writer_qos(TopicId t) const {
 
 fdds::DataReaderQos Participant::reader_qos(TopicId t) const {
   fdds::DataReaderQos q;
-  if (xml_loaded_ && ok(subscriber_->get_datareader_qos_from_profile(topic_name(t), q))) {
+  if (xml_loaded_ && ok(subscriber_->get_datareader_qos_from_profile(dds::topic_name(t), q))) {
     return q;
   }
   return default_reader_qos(t, options_.history_depth);
@@ -471,6 +479,7 @@ std::string Participant::describe() const {
   s += ", profile " + (options_.profile_file.empty() ? std::string("none") : options_.profile_file);
   if (!participant_profile_.empty()) s += " (participant profile " + participant_profile_ + ")";
   if (secure_) s += ", DDS Security on";
+  if (options_.naming == Naming::ROS2) s += ", ROS 2 names";
   return s;
 }
 

@@ -173,12 +173,14 @@ class Client:
     """A client of liftmpc-service on one DDS domain (0..232). transport: "both"
     (shared memory + UDP on 127.0.0.1, the default), "shm", "udp" (127.0.0.1 only) or
     "profile" (as the Fast DDS XML `profile` says). timeout: default seconds of every
-    blocking call. Thread-safe; callbacks run on a DDS thread (keep them short, do not
+    blocking call. ros2_names: ROS 2 topic and type names (rt/liftmpc/..., for a
+    liftmpc-service started with --ros2-names; docs/dds.md, "Naming"). Thread-safe; callbacks run on a DDS thread (keep them short, do not
     call define / solve / remove from inside one)."""
 
-    def __init__(self, domain=0, transport="both", profile=None, name=None, timeout=5.0):
+    def __init__(self, domain=0, transport="both", profile=None, name=None, timeout=5.0, ros2_names=False):
         self._timeout = float(timeout)
-        self._core = _core.Client(int(domain), transport, os.fspath(profile) if profile else "", name or "")
+        self._core = _core.Client(int(domain), transport, os.fspath(profile) if profile else "", name or "",
+                                  bool(ros2_names))
 
     @property
     def domain(self):

@@ -133,8 +133,10 @@ class PySubscription {
 
 class PyClient {
  public:
-  PyClient(int domain, const std::string& transport, const std::string& profile, const std::string& name) {
+  PyClient(int domain, const std::string& transport, const std::string& profile, const std::string& name,
+           bool ros2_names) {
     lc::ClientOptions o;
+    o.ros2_names = ros2_names;
     try {
       o.transport = lc::parse_transport(transport);
     } catch (const std::invalid_argument& e) {
@@ -238,8 +240,9 @@ PYBIND11_MODULE(_core, m) {
       .def("cancel", &PySubscription::cancel, "stop the callback (waits for a running one)")
       .def_property_readonly("active", &PySubscription::active);
   py::class_<PyClient>(m, "Client")
-      .def(py::init<int, const std::string&, const std::string&, const std::string&>(), py::arg("domain"),
-           py::arg("transport") = "both", py::arg("profile") = "", py::arg("name") = "")
+      .def(py::init<int, const std::string&, const std::string&, const std::string&, bool>(), py::arg("domain"),
+           py::arg("transport") = "both", py::arg("profile") = "", py::arg("name") = "",
+           py::arg("ros2_names") = false)
       .def_property_readonly("domain", &PyClient::domain)
       .def("wait_for_service", &PyClient::wait_for_service, py::arg("timeout"))
       .def("define_json", &PyClient::define_json, py::arg("text"), py::arg("timeout"))

@@ -4,7 +4,7 @@
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
-//                   [--diagnostics-period S] [--log-level L]
+//                   [--diagnostics-period S] [--log-level L] [--ros2-names]
 //
 // Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr through spdlog, each with
 // an ISO 8601 UTC timestamp and a level (--log-level; logging.hpp). Statistics lines every
@@ -134,6 +134,10 @@ int main(int argc, char** argv) {
   app.add_option("--worker-nice", opts.worker_nice,
                  "nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
       ->check(CLI::Range(0, 19));
+  bool ros2_names = false;
+  app.add_flag("--ros2-names", ros2_names,
+               "ROS 2 topic and type names (rt/liftmpc/..., liftmpc::msg::dds_::X_; docs/dds.md, \"Naming\"): only "
+               "clients with the same option match");
   std::string definitions_dir;
   app.add_option("--definitions", definitions_dir,
                  "define the OCPs of every DIR/*.json at start, validated first (default: none)")
@@ -186,6 +190,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024);
   mallopt(M_TRIM_THRESHOLD, 1024 * 1024);
   liftmpc::dds::parse_transport(transport, &opts.participant.transport);
+  if (ros2_names) opts.participant.naming = liftmpc::dds::Naming::ROS2;
 
   // Block the stop signals in every thread (the workers and Fast DDS's threads
   // inherit the mask); the main thread waits for them with sigtimedwait.
@@ -230,6 +235,7 @@ int main(int argc, char** argv) {
       co.profile_file = opts.participant.profile_file;
       co.transport = liftmpc::client::parse_transport(transport);
       co.participant_name = "liftmpc-service-definitions";
+      co.ros2_names = ros2_names;
       definer = std::make_unique<liftmpc::client::Client>(opts.participant.domain_id, co);
       for (const StartupDefinition& sd : startup) {
         const liftmpc::OcpStatus st = definer->define(sd.def, std::chrono::seconds(30));

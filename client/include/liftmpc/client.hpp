@@ -85,6 +85,9 @@ struct ClientOptions {
   std::string participant_profile;
   /// Participant name, visible to DDS tools.
   std::string participant_name = "liftmpc-client";
+  /// ROS 2 topic and type names ("rt/liftmpc/solution", "liftmpc::msg::dds_::RtiSolution_";
+  /// docs/dds.md, "Naming"): only a service started with --ros2-names matches.
+  bool ros2_names = false;
 };
 
 /// Base of every error this library throws.

@@ -10,6 +10,8 @@
 //   liftmpc/solution         liftmpc::msg::RtiSolution     ocp_id   RELIABLE, VOLATILE,        KEEP_LAST depth (8)
 //   liftmpc/diagnostics      liftmpc::msg::ServiceDiagnostics service_name  RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
 // History depths are per instance (= per OCP id); instances are unlimited.
+// Naming::ROS2 (ParticipantOptions::naming): topics "rt/liftmpc/...", types
+// "liftmpc::msg::dds_::<Name>_" (ROS 2's mapping of liftmpc/msg/<Name>); QoS the same.
 //
 // Network: by default the participant uses ONLY loopback transports:
 // use_builtin_transports = false, then shared memory and/or UDPv4 bound to
@@ -22,7 +24,8 @@
 //   participant profile (is_default_profile="true"), else Fast DDS's defaults;
 //   then the transport option above is applied on top (unless CONFIGURED);
 // - endpoints: a <data_writer> / <data_reader> profile whose profile_name is the
-//   topic name (e.g. "liftmpc/estimate", the ROS 2 convention) REPLACES the
+//   topic name (e.g. "liftmpc/estimate", the ROS 2 convention; the liftmpc name
+//   also with Naming::ROS2, so one file serves both namings) REPLACES the
 //   built-in QoS of that endpoint entirely (give every policy you care about:
 //   unset fields take Fast DDS's defaults, not liftmpc's).
 // Loading a file is process-wide (Fast DDS keeps profiles in a global manager).
@@ -82,10 +85,12 @@ inline constexpr std::array<TopicId, kTopicCount> kAllTopics = {TopicId::DEFINIT
                                                                 TopicId::SOLUTION,   TopicId::DIAGNOSTICS};
 
 /// "liftmpc/ocp/definition", "liftmpc/ocp/status", "liftmpc/ocp/removal",
-/// "liftmpc/estimate", "liftmpc/solution", "liftmpc/diagnostics".
-const char* topic_name(TopicId t);
-/// "liftmpc::msg::OcpDefinition", ... (the IDL's module-qualified names).
-const char* type_name(TopicId t);
+/// "liftmpc/estimate", "liftmpc/solution", "liftmpc/diagnostics"; with
+/// Naming::ROS2 the same with the ROS 2 prefix "rt/" ("rt/liftmpc/estimate").
+const char* topic_name(TopicId t, Naming naming = Naming::LIFTMPC);
+/// "liftmpc::msg::OcpDefinition", ... (the IDL's module-qualified names); with
+/// Naming::ROS2 ROS 2's DDS type names "liftmpc::msg::dds_::OcpDefinition_", ...
+const char* type_name(TopicId t, Naming naming = Naming::LIFTMPC);
 
 /// The built-in QoS of each topic (what docs/dds.md lists). Durability and
 /// reliability are always set explicitly (a 2.9 writer defaults to TRANSIENT_LOCAL).
@@ -112,6 +117,9 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   eprosima::fastdds::dds::Topic* topic(TopicId t) const { return topics_[static_cast<int>(t)]; }
   const ParticipantOptions& options() const { return options_; }
+  /// The topic / type names this participant uses (options().naming).
+  const char* topic_name(TopicId t) const { return dds::topic_name(t, options_.naming); }
+  const char* type_name(TopicId t) const { return dds::type_name(t, options_.naming); }
 
   /// QoS used by create_writer / create_reader: the XML endpoint profile named
   /// after the topic when the loaded profile file has one, else the defaults.

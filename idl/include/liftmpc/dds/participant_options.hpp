@@ -20,12 +20,21 @@ const char* to_string(Transport t);  ///< "both", "shm", "udp", "profile"
 /// Parses "both", "shm", "udp", "profile" (CONFIGURED). False on anything else.
 bool parse_transport(std::string_view s, Transport* out);
 
+/// Topic and type names on the wire (docs/dds.md, "Naming"). Participants with
+/// different naming never match: choose one per system.
+enum class Naming : int {
+  LIFTMPC = 0,  ///< "liftmpc/estimate", type "liftmpc::msg::StateEstimate" (default)
+  ROS2 = 1,     ///< "rt/liftmpc/estimate", type "liftmpc::msg::dds_::StateEstimate_" (ROS 2 tools see them)
+};
+const char* to_string(Naming n);  ///< "liftmpc", "ros2"
+
 struct ParticipantOptions {
   int domain_id = 0;                ///< 0..232
   Transport transport = Transport::BOTH;
   std::string profile_file;         ///< Fast DDS XML profile file; empty = none
   std::string participant_profile;  ///< participant profile name in that file; empty = its default
   std::string name = "liftmpc";     ///< participant name (seen by discovery tools)
+  Naming naming = Naming::LIFTMPC;  ///< topic and type names (Naming)
   int history_depth = 8;            ///< KEEP_LAST depth per OCP of estimate and solution (>= 1)
   /// The service's limits for hostile input (safe_type_support.hpp): the
   /// types of the topics it reads (definition, removal, estimate) get the
