@@ -30,7 +30,9 @@
 #include "liftmpc/simulator.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/problems.hpp"
+#include "liftmpc/references.hpp"
 #include "liftmpc/registry.hpp"
+#include "scenario.hpp"
 
 namespace liftmpc::cli {
 namespace {
@@ -200,9 +202,10 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt);
 
 int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   if (!opt.ocp_file.empty()) return run_closed_loop_file(client, opt);
-  if (!opt.x0_text.empty() || !opt.plant_params_text.empty()) {
-    std::cerr << "closed-loop: --x0 and --plant-params need --ocp FILE.json (the benchmark starts at its "
-                 "equilibrium with the benchmark's parameters)\n";
+  if (!opt.x0_text.empty() || !opt.plant_params_text.empty() || !opt.scenario_file.empty() ||
+      !opt.set_text.empty() || !opt.params_file.empty()) {
+    std::cerr << "closed-loop: --x0, --plant-params, --scenario, --set and --params need --ocp FILE.json (the "
+                 "benchmark starts at its equilibrium with the benchmark's parameters and visits its own targets)\n";
     return 2;
   }
   namespace fs = std::filesystem;
@@ -595,6 +598,42 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     std::cerr << where << "Ts: must be > 0 and finite\n";
     return 2;
   }
+  // The OCP's references: --params (fitted physical parameters), --set (from t = 0), then
+  // the scenario's entries on top (liftmpc/references.hpp).
+  if (!opt.params_file.empty()) {
+    std::string ftext;
+    std::vector<double> fitted;
+    if (!read_text_file(opt.params_file, &ftext, &err) || !client::read_fit_parameters(ftext, def, &fitted, &err) ||
+        !client::set_model_parameters(def, fitted, &err)) {
+      std::cerr << "closed-loop: --params " << opt.params_file << ": " << err << "\n";
+      return 2;
+    }
+  }
+  if (!opt.set_text.empty()) {
+    client::Targets sets;
+    if (!client::parse_targets(opt.set_text, &sets, &err) || !client::set_targets(def, sets, &err)) {
+      std::cerr << "closed-loop: " << err << "\n";
+      return 2;
+    }
+  }
+  Scenario scenario;
+  std::vector<std::string> tracked;  // the names the scenario sets, first use order
+  client::CostRowNames row_names;
+  if (!opt.scenario_file.empty()) {
+    std::string stext;
+    if (!read_text_file(opt.scenario_file, &stext, &err) || !load_scenario(stext, def, &scenario, &err)) {
+      std::cerr << "closed-loop: --scenario " << opt.scenario_file << ": " << err << "\n";
+      return 2;
+    }
+    if (!client::cost_row_names(def, &row_names, &err)) {
+      std::cerr << where << err << "\n";
+      return 2;
+    }
+    for (const auto& e : scenario.entries)
+      for (const auto& [n, v] : e.set)
+        if (std::find(tracked.begin(), tracked.end(), n) == tracked.end()) tracked.push_back(n);
+  }
+  const double duration = !opt.duration_given && scenario.duration > 0 ? scenario.duration : opt.duration;
 
   // --- the plant: the same model by name, the file's or --plant-params parameters ----
   std::vector<double> plant_params = def.model_parameters;
@@ -606,7 +645,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   ss.stages = opt.plant_stages;
   ss.steps = opt.plant_steps;
   ss.newton_iterations = opt.plant_newton;
-  auto sim = Simulator::create(def.model, plant_params, def.Ts, ss, &err);
+  auto sim = Simulator::create(def.model, def.model_definition, plant_params, def.Ts, ss, &err);
   if (!sim) {
     std::cerr << "closed-loop: plant" << (opt.plant_params_text.empty() ? "" : " (--plant-params)") << ": " << err
               << "\n";
@@ -678,6 +717,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   for (int i = 0; i < nu; ++i) header.push_back(column_name(info.control_names, static_cast<std::size_t>(i), "u"));
   for (int i = 0; i < ny; ++i) header.push_back(column_name(info.output_names, static_cast<std::size_t>(i), "y"));
   for (const char* h : {"stage_cost", "feedback_us", "preparation_us", "status", "roundtrip_us"}) header.push_back(h);
+  for (const auto& n : tracked) header.push_back("ref_" + column_name({n}, 0, "y"));
   std::ofstream out(csv);
   if (!out) {
     std::cerr << "closed-loop: cannot write " << csv << "\n";
@@ -716,8 +756,56 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
             << ss.stages << " Ns=" << ss.steps << " L=" << ss.newton_iterations << ", parameters "
             << (opt.plant_params_text.empty() ? "as the OCP" : "--plant-params") << std::endl;
 
+  // --- the scenario's rows: where each tracked name is, its value and its reference ------
+  struct TrackedRow {
+    std::string name;
+    bool terminal = false;  // only a terminal row has this name
+    int row = -1;
+  };
+  std::vector<TrackedRow> rows;
+  for (const auto& nm : tracked) {
+    TrackedRow tr;
+    tr.name = nm;
+    for (std::size_t r = 0; r < row_names.y.size() && tr.row < 0; ++r)
+      if (row_names.y[r] == nm) tr.row = static_cast<int>(r);
+    for (std::size_t r = 0; r < row_names.y_N.size() && tr.row < 0; ++r)
+      if (row_names.y_N[r] == nm) tr.row = static_cast<int>(r), tr.terminal = true;
+    rows.push_back(tr);
+  }
+  std::vector<double> y_model(static_cast<std::size_t>(ny), 0.0);
+  const auto row_value = [&](const TrackedRow& tr, const double* xs, const double* us) {
+    const Matrix& Vx = tr.terminal ? def.cost.Vx_N : def.cost.Vx;
+    const int ny_lin_r = tr.terminal ? def.cost.Vx_N.rows : cost.ny_lin;
+    if (tr.row < ny_lin_r) {
+      double v = 0;
+      for (int c = 0; c < Vx.cols && !Vx.empty(); ++c) v += Vx(tr.row, c) * xs[c];
+      if (!tr.terminal)
+        for (int c = 0; c < def.cost.Vu.cols && !def.cost.Vu.empty(); ++c) v += def.cost.Vu(tr.row, c) * us[c];
+      return v;
+    }
+    const auto& outs = tr.terminal ? def.cost.outputs_N : def.cost.outputs;
+    model.outputs(xs, us, p_plant.data(), y_model.data());
+    return y_model[static_cast<std::size_t>(info.output_index(outs[static_cast<std::size_t>(tr.row - ny_lin_r)]))];
+  };
+  const auto row_reference = [&](const TrackedRow& tr, const OcpDefinition& d) {
+    const auto& y = tr.terminal ? d.cost.yref_N : d.cost.yref;
+    return tr.row >= 0 && static_cast<std::size_t>(tr.row) < y.size() ? y[static_cast<std::size_t>(tr.row)] : std::nan("");
+  };
+  if (!scenario.entries.empty()) {
+    std::cout << "[closed-loop] scenario " << opt.scenario_file
+              << (scenario.description.empty() ? "" : " (" + scenario.description + ")") << ": "
+              << scenario.entries.size() << " targets, " << duration << " s" << std::endl;
+  }
+  /// The scenario entry in force at time t (-1: none yet, the definition's references).
+  const auto entry_at = [&](double t) {
+    int k = -1;
+    for (std::size_t i = 0; i < scenario.entries.size(); ++i)
+      if (scenario.entries[i].t <= t + 1e-9 * def.Ts) k = static_cast<int>(i);
+    return k;
+  };
+
   // --- the loop --------------------------------------------------------------------
-  const int n = std::max(1, static_cast<int>(std::lround(opt.duration / def.Ts)));
+  const int n = std::max(1, static_cast<int>(std::lround(duration / def.Ts)));
   std::vector<double> u(static_cast<std::size_t>(nu), 0.0), y(static_cast<std::size_t>(ny), 0.0),
       x_next(static_cast<std::size_t>(nx));
   std::vector<double> fb, pr, rtt;
@@ -732,6 +820,15 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     est.sequence = client.next_sequence(def.id);
     est.stamp_ns = static_cast<int64_t>(std::llround(t * 1e9));
     est.x0 = x;
+    const int entry = entry_at(t);
+    const OcpDefinition& refs = entry >= 0 ? scenario.entries[static_cast<std::size_t>(entry)].references : def;
+    if (entry >= 0) {
+      client::copy_references(refs, &est);  // every estimate carries the references in force
+      std::copy(refs.cost.yref.begin(), refs.cost.yref.begin() + std::min<std::ptrdiff_t>(
+                                                                        static_cast<std::ptrdiff_t>(cost.yref.size()),
+                                                                        static_cast<std::ptrdiff_t>(refs.cost.yref.size())),
+                cost.yref.begin());
+    }
     if (opt.realtime) std::this_thread::sleep_until(t_start + std::chrono::microseconds(std::llround(t * 1e6)));
     const double rt = control_step(client, est, timeout, k, t, sol, u, not_success);
     if (rt < 0) {
@@ -747,7 +844,9 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     for (double v : u) out << ',' << v;
     for (double v : y) out << ',' << v;
     out << ',' << c << ',' << sol.stats.feedback_us << ',' << sol.stats.preparation_us << ','
-        << to_string(sol.status) << ',' << rt << '\n';
+        << to_string(sol.status) << ',' << rt;
+    for (const auto& tr : rows) out << ',' << row_reference(tr, refs);
+    out << '\n';
     fb.push_back(sol.stats.feedback_us);
     pr.push_back(sol.stats.preparation_us);
     rtt.push_back(rt);
@@ -757,6 +856,20 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
       std::cerr << "closed-loop: plant integration failed at t = " << t << " s: " << sim->last_error() << "\n";
       exit_code = 1;
       break;
+    }
+    // End of a scenario segment (the next sample is under another entry, or the last
+    // sample): the tracked rows at the plant's state then.
+    if (entry >= 0 && (k + 1 == n || entry_at((k + 1) * def.Ts) != entry)) {
+      const ScenarioEntry& se = scenario.entries[static_cast<std::size_t>(entry)];
+      std::cout << "[closed-loop] target " << entry + 1 << " (from t = " << se.t << " s) at t = "
+                << fmt("%.2f", (k + 1) * def.Ts) << " s:";
+      for (const auto& [nm, v] : se.set) {
+        for (const auto& tr : rows)
+          if (tr.name == nm)
+            std::cout << "  " << nm << " = " << fmt("%.6g", row_value(tr, x_next.data(), u.data())) << " (target "
+                      << fmt("%.6g", row_reference(tr, se.references)) << ")";
+      }
+      std::cout << std::endl;
     }
     x = x_next;
     if ((opt.progress_every > 0 && (k + 1) % opt.progress_every == 0) || k + 1 == n)

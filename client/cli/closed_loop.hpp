@@ -15,6 +15,10 @@ struct ClosedLoopOptions {
   std::string ocp_id;             ///< --id (empty: the file's id, or delta_robot_closed_loop)
   std::string x0_text;            ///< --x0 v1,v2,... (file mode; default: the file's x_init)
   std::string plant_params_text;  ///< --plant-params p1,p2,... (file mode; default: the file's)
+  std::string scenario_file;      ///< --scenario FILE.json (file mode): time-stamped targets (scenario.hpp)
+  std::string set_text;           ///< --set NAME=V,... (file mode): targets from t = 0
+  std::string params_file;        ///< --params FIT.json (file mode): the OCP's physical parameters
+  bool duration_given = false;    ///< --duration given (else a scenario's duration wins)
   IntegratorScheme scheme = IntegratorScheme::SINGLE_NEWTON;  ///< the OCP's integrator (benchmark only)
   int stages = 4;                 ///< S of the OCP's integrator (benchmark only)
   int steps = 1;                  ///< N_s of the OCP's integrator (benchmark only)

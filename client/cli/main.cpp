@@ -254,8 +254,17 @@ int main(int argc, char** argv) {
   closed->add_option("--plant-steps", cl.plant_steps, "plant (STANDARD) steps per sample")->capture_default_str();
   closed->add_option("--plant-newton", cl.plant_newton, "plant (STANDARD) Newton iterations L")
       ->capture_default_str();
-  closed->add_option("--duration", cl.duration, "simulated time [s] (4 targets x 1 s = 4)")
+  auto* duration_opt = closed->add_option("--duration", cl.duration,
+                                          "simulated time [s] (4 targets x 1 s = 4; --scenario: its duration)")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  closed->add_option("--scenario", cl.scenario_file,
+                     "with --ocp: time-stamped targets by cost-row name (JSON, docs/client.md; default: none)")
+      ->check(CLI::ExistingFile);
+  closed->add_option("--set", cl.set_text,
+                     "with --ocp: targets by cost-row name from t = 0, NAME=VALUE,... (default: none)");
+  closed->add_option("--params", cl.params_file,
+                     "with --ocp: the OCP's physical parameters from a FIT.json (default: the file's)")
+      ->check(CLI::ExistingFile);
   closed->add_option("--out", cl.out_dir, "output directory")->capture_default_str();
   closed->add_option("--progress-every", cl.progress_every, "samples between progress lines (0: per target)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -529,6 +538,7 @@ int main(int argc, char** argv) {
     if (closed->parsed()) {
       cl.scheme = parse_scheme(scheme);
       cl.timeout_ms = timeout_ms;
+      cl.duration_given = duration_opt->count() > 0;
       lc::Client c(domain, opts);
       return liftmpc::cli::run_closed_loop(c, cl);
     }

@@ -1,5 +1,5 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
-# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75.
+# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name, closed-loop scenarios. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75, 76.
 # liftmpc-bench joins once its parser is CLI11 (engineer arch); until then its
 # --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
@@ -54,4 +54,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/references.sh $<TARGET_FILE:liftmpc-service>
       $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 75 ${CMAKE_CURRENT_BINARY_DIR}/tmp-references)
   set_tests_properties(cli_references PROPERTIES TIMEOUT 180)
+endif()
+if(TARGET liftmpc-service AND TARGET liftmpc-client)
+  add_test(NAME cli_closed_loop_scenario
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario.sh $<TARGET_FILE:liftmpc-service>
+      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 76 ${CMAKE_CURRENT_BINARY_DIR}/tmp-scenario)
+  set_tests_properties(cli_closed_loop_scenario PROPERTIES TIMEOUT 300)
 endif()
