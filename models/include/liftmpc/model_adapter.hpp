@@ -12,12 +12,91 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstring>
 #include <memory>
 #include <vector>
 
 #include "liftmpc/model.hpp"
 
+// Without AVX-512 GCC notes that passing 64-byte vectors by value has a different ABI;
+// the helpers below are inline and internal, so the note does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace liftmpc {
+
+namespace adapter_detail {
+// Moving seeds into Jets and derivatives out of them is a transposition: the seeds
+// and results are column-major (one column per direction), a Jet holds 8 directions
+// of one variable. Element by element that was most of the adapter's own time (a
+// scalar load and store per value, with a branch on the direction count); these
+// move 8 x 8 blocks with three rounds of two-register shuffles (GCC vector
+// extensions: AVX-512 vpermt2pd, split into AVX2 / SSE2 on other targets).
+typedef double v8d __attribute__((vector_size(64)));
+typedef long long v8i __attribute__((vector_size(64)));
+
+inline v8d load8(const double* p) {
+  v8d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store8(double* p, v8d v) { std::memcpy(p, &v, sizeof v); }
+
+/// In place: r[j][i] -> r[i][j].
+inline void transpose8(v8d* r) {
+  v8d s[8], t[8];
+  for (int k = 0; k < 8; k += 2) {
+    s[k] = __builtin_shuffle(r[k], r[k + 1], v8i{0, 8, 2, 10, 4, 12, 6, 14});
+    s[k + 1] = __builtin_shuffle(r[k], r[k + 1], v8i{1, 9, 3, 11, 5, 13, 7, 15});
+  }
+  for (int k : {0, 1, 4, 5}) {
+    t[k] = __builtin_shuffle(s[k], s[k + 2], v8i{0, 1, 8, 9, 4, 5, 12, 13});
+    t[k + 2] = __builtin_shuffle(s[k], s[k + 2], v8i{2, 3, 10, 11, 6, 7, 14, 15});
+  }
+  for (int k = 0; k < 4; ++k) {
+    r[k] = __builtin_shuffle(t[k], t[k + 4], v8i{0, 1, 2, 3, 8, 9, 10, 11});
+    r[k + 4] = __builtin_shuffle(t[k], t[k + 4], v8i{4, 5, 6, 7, 12, 13, 14, 15});
+  }
+}
+
+/// dst[i].v[j] = s[i + (c0 + j) n] for i < n, j < cn, and 0 for cn <= j < 8
+/// (s == nullptr: all 0). Jet8 = ceres::Jet<double, 8>.
+template <class Jet8>
+void seed8(Jet8* dst, const double* s, int n, int c0, int cn) {
+  if (s == nullptr) {
+    for (int i = 0; i < n; ++i) dst[i].v.setZero();
+    return;
+  }
+  const double* base = s + static_cast<std::size_t>(c0) * n;
+  int i0 = 0;
+  for (; i0 + 8 <= n; i0 += 8) {
+    v8d r[8];
+    for (int j = 0; j < 8; ++j)
+      r[j] = j < cn ? load8(base + i0 + static_cast<std::size_t>(j) * n) : v8d{};
+    transpose8(r);
+    for (int i = 0; i < 8; ++i) store8(&dst[i0 + i].v[0], r[i]);
+  }
+  for (int i = i0; i < n; ++i) {
+    double* v = &dst[i].v[0];
+    for (int j = 0; j < 8; ++j) v[j] = j < cn ? base[i + static_cast<std::size_t>(j) * n] : 0.0;
+  }
+}
+
+/// d[r + (c0 + j) ld] = out[r].v[j] for r < rows, j < cn.
+template <class Jet8>
+void unseed8(const Jet8* out, int rows, double* d, std::size_t ld, int c0, int cn) {
+  double* base = d + static_cast<std::size_t>(c0) * ld;
+  int r0 = 0;
+  for (; r0 + 8 <= rows; r0 += 8) {
+    v8d q[8];
+    for (int i = 0; i < 8; ++i) q[i] = load8(&out[r0 + i].v[0]);
+    transpose8(q);
+    for (int j = 0; j < cn; ++j) store8(base + r0 + j * ld, q[j]);
+  }
+  for (int r = r0; r < rows; ++r)
+    for (int j = 0; j < cn; ++j) base[r + j * ld] = out[r].v[j];
+}
+}  // namespace adapter_detail
 
 /// Adapts a templated functor to `Model`. Derivatives are computed by
 /// ceres::Jet in chunks of `Stride` directions (Stride divides the cost of a
@@ -65,10 +144,14 @@ class ModelAdapter final : public Model {
       const int cn = std::min(Stride, nc - c0);
       for (int j = 0; j < cn; ++j) in[c0 + j].v[j] = 1.0;
       functor_.residual(in, in + nx_, in + 2 * nx_, in + 2 * nx_ + nz_, p, ws.out.data());
-      for (int j = 0; j < cn; ++j) {
-        in[c0 + j].v[j] = 0.0;
-        double* col = jac + static_cast<std::size_t>(c0 + j) * nk_;
-        for (int r = 0; r < nk_; ++r) col[r] = ws.out[r].v[j];
+      for (int j = 0; j < cn; ++j) in[c0 + j].v[j] = 0.0;
+      if constexpr (Stride == 8) {
+        adapter_detail::unseed8(ws.out.data(), nk_, jac, static_cast<std::size_t>(nk_), c0, cn);
+      } else {
+        for (int j = 0; j < cn; ++j) {
+          double* col = jac + static_cast<std::size_t>(c0 + j) * nk_;
+          for (int r = 0; r < nk_; ++r) col[r] = ws.out[r].v[j];
+        }
       }
     }
     for (int r = 0; r < nk_; ++r) f[r] = ws.out[r].a;
@@ -91,7 +174,7 @@ class ModelAdapter final : public Model {
     for (int i = 0; i < nx_; ++i) in[nx_ + i].a = x[i];
     for (int i = 0; i < nz_; ++i) in[2 * nx_ + i].a = z[i];
     for (int i = 0; i < nu_; ++i) in[2 * nx_ + nz_ + i].a = u[i];
-    auto seed = [](Jet* dst, const double* s, int n, int c0, int cn) {
+    [[maybe_unused]] auto seed = [](Jet* dst, const double* s, int n, int c0, int cn) {
       for (int i = 0; i < n; ++i) {
         auto& v = dst[i].v;
         if (s == nullptr) {
@@ -104,14 +187,25 @@ class ModelAdapter final : public Model {
     };
     for (int c0 = 0; c0 < ndir; c0 += Stride) {
       const int cn = std::min(Stride, ndir - c0);
-      seed(in, dxdot, nx_, c0, cn);
-      seed(in + nx_, dx, nx_, c0, cn);
-      seed(in + 2 * nx_, dz, nz_, c0, cn);
-      seed(in + 2 * nx_ + nz_, du, nu_, c0, cn);
+      if constexpr (Stride == 8) {
+        adapter_detail::seed8(in, dxdot, nx_, c0, cn);
+        adapter_detail::seed8(in + nx_, dx, nx_, c0, cn);
+        adapter_detail::seed8(in + 2 * nx_, dz, nz_, c0, cn);
+        adapter_detail::seed8(in + 2 * nx_ + nz_, du, nu_, c0, cn);
+      } else {
+        seed(in, dxdot, nx_, c0, cn);
+        seed(in + nx_, dx, nx_, c0, cn);
+        seed(in + 2 * nx_, dz, nz_, c0, cn);
+        seed(in + 2 * nx_ + nz_, du, nu_, c0, cn);
+      }
       functor_.residual(in, in + nx_, in + 2 * nx_, in + 2 * nx_ + nz_, p, ws.out.data());
-      for (int j = 0; j < cn; ++j) {
-        double* col = df + static_cast<std::size_t>(c0 + j) * nk_;
-        for (int r = 0; r < nk_; ++r) col[r] = ws.out[r].v[j];
+      if constexpr (Stride == 8) {
+        adapter_detail::unseed8(ws.out.data(), nk_, df, static_cast<std::size_t>(nk_), c0, cn);
+      } else {
+        for (int j = 0; j < cn; ++j) {
+          double* col = df + static_cast<std::size_t>(c0 + j) * nk_;
+          for (int r = 0; r < nk_; ++r) col[r] = ws.out[r].v[j];
+        }
       }
     }
     for (int r = 0; r < nk_; ++r) f[r] = ws.out[r].a;
@@ -152,3 +246,5 @@ class ModelAdapter final : public Model {
 };
 
 }  // namespace liftmpc
+
+#pragma GCC diagnostic pop
