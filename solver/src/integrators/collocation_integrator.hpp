@@ -153,7 +153,7 @@ class LiftedIntegrator : public CollocationIntegrator {
     // Seeds of the directional derivatives of (12b): direction 0 is (0, dx^{j-1}, 0, 0),
     // directions 1..nw are (k^w_r, X^w_r, Z^w_r, [0 I]); the u seeds are constant.
     sk_.setZero(nx_, 1 + nw_);
-    sx_.setZero(nx_, 1 + nw_);
+    sxs_.setZero(static_cast<Eigen::Index>(S_) * nx_ * (1 + nw_));
     sz_.setZero(nz_, 1 + nw_);
     su_.setZero(nu_, 1 + nw_);
     for (int i = 0; i < nu_; ++i) su_(i, 1 + nx_ + i) = 1.0;
@@ -198,7 +198,8 @@ class LiftedIntegrator : public CollocationIntegrator {
 
  private:
   Vec dx_;  ///< x^{j-1}(K~) - x^{j-1}(K bar)
-  Mat sk_, sx_, sz_, su_;  ///< seeds (xdot, x, z, u) x (1 + nw) of residual_directional
+  Mat sk_, sz_, su_;  ///< seeds (xdot, z, u) x (1 + nw) of residual_directional
+  Vec sxs_;           ///< the x seeds, nx x (1 + nw) per stage (S blocks)
   Mat df_;                 ///< nk x (1 + nw) directional derivatives (non-blocked layout)
 };
 

@@ -400,32 +400,84 @@ void CollocationIntegrator::solve_exact(const double* b, int ldb, double* x, int
 }
 
 namespace {
-// sx = xw + sum_s a[s * lda] kw[s * nk + .] over nx rows, one pass (S in registers).
+// Column loops over nx or nk rows (18 / 21 for the delta robot: not whole vectors).
+// Rows go 8 at a time; for n % 8 != 0 the last vector is the one ending at row n,
+// overlapping the one before it. In the in-place updates its inputs are loaded
+// before anything is stored, so the overlapping rows get the same value twice.
+using kern::load;
+using kern::splat;
+using kern::store;
+using kern::v8d;
+
+// out_r = xw + sum_s a(r, s) kw_s over rows [0, nx) for every stage r < S (a: S x S
+// column-major, kw_s = kw + s nk, out_r = out + r ob): each source vector is loaded
+// once for all S stages. nx >= 8.
 template <int S>
-inline void stage_seed_s(int nx, int nk, const double* a, int lda, const double* __restrict kw,
-                         const double* __restrict xw, double* __restrict sx) {
-  double c[S];
-  for (int s = 0; s < S; ++s) c[s] = a[s * lda];
-  for (int i = 0; i < nx; ++i) {
-    double v = xw[i];
-    for (int s = 0; s < S; ++s) v += c[s] * kw[s * nk + i];
-    sx[i] = v;
-  }
+void stage_seeds_s(int nx, const double* a, const double* __restrict kw, std::ptrdiff_t nk,
+                   const double* __restrict xw, double* __restrict out, std::ptrdiff_t ob) {
+  v8d c[S][S];
+  for (int r = 0; r < S; ++r)
+    for (int q = 0; q < S; ++q) c[r][q] = splat(a[r + q * S]);
+  auto rows8 = [&](int i) {
+    v8d k[S];
+    for (int q = 0; q < S; ++q) k[q] = load(kw + q * nk + i);
+    const v8d x = load(xw + i);
+    for (int r = 0; r < S; ++r) {
+      v8d v = x;
+      for (int q = 0; q < S; ++q) v += c[r][q] * k[q];
+      store(out + r * ob + i, v);
+    }
+  };
+  int i = 0;
+  for (; i + 8 <= nx; i += 8) rows8(i);
+  if (i < nx) rows8(nx - 8);  // out of place: the overlap is harmless
 }
-inline void stage_seed(int S, int nx, int nk, const double* a, int lda, const double* kw,
-                       const double* xw, double* sx) {
-  switch (S) {
-    case 1: stage_seed_s<1>(nx, nk, a, lda, kw, xw, sx); return;
-    case 2: stage_seed_s<2>(nx, nk, a, lda, kw, xw, sx); return;
-    case 3: stage_seed_s<3>(nx, nk, a, lda, kw, xw, sx); return;
-    case 4: stage_seed_s<4>(nx, nk, a, lda, kw, xw, sx); return;
-    default:
-      for (int i = 0; i < nx; ++i) {
-        double v = xw[i];
-        for (int s = 0; s < S; ++s) v += a[s * lda] * kw[s * nk + i];
-        sx[i] = v;
-      }
+void stage_seeds(int S, int nx, const double* a, const double* kw, std::ptrdiff_t nk,
+                 const double* xw, double* out, std::ptrdiff_t ob) {
+  if (nx >= 8) switch (S) {
+      case 1: stage_seeds_s<1>(nx, a, kw, nk, xw, out, ob); return;
+      case 2: stage_seeds_s<2>(nx, a, kw, nk, xw, out, ob); return;
+      case 3: stage_seeds_s<3>(nx, a, kw, nk, xw, out, ob); return;
+      case 4: stage_seeds_s<4>(nx, a, kw, nk, xw, out, ob); return;
+      default: break;
+    }
+  for (int r = 0; r < S; ++r)
+    for (int i = 0; i < nx; ++i) {
+      double v = xw[i];
+      for (int q = 0; q < S; ++q) v += a[r + q * S] * kw[q * nk + i];
+      out[r * ob + i] = v;
+    }
+}
+// kw -= y (set: kw = -y) over rows [0, n).
+inline void update_column(int n, double* __restrict kw, const double* __restrict y, bool set) {
+  if (n < 8) {
+    if (set)
+      for (int i = 0; i < n; ++i) kw[i] = -y[i];
+    else
+      for (int i = 0; i < n; ++i) kw[i] -= y[i];
+    return;
   }
+  const v8d kt = load(kw + n - 8), yt = load(y + n - 8);
+  int i = 0;
+  for (; i + 8 <= n; i += 8) store(kw + i, set ? -load(y + i) : load(kw + i) - load(y + i));
+  if (i < n) store(kw + n - 8, set ? -yt : kt - yt);
+}
+// xw += sum_r hb_r kw_r over rows [0, nx) (kw_r = kw + r nk), r < S.
+inline void accumulate_column(int S, int nx, const double* hb, const double* __restrict kw,
+                              std::ptrdiff_t nk, double* __restrict xw) {
+  if (nx < 8) {
+    for (int r = 0; r < S; ++r)
+      for (int i = 0; i < nx; ++i) xw[i] += hb[r] * kw[r * nk + i];
+    return;
+  }
+  auto rows8 = [&](int i, v8d x) {
+    for (int r = 0; r < S; ++r) x += splat(hb[r]) * load(kw + r * nk + i);
+    store(xw + i, x);
+  };
+  const v8d xt = load(xw + nx - 8);
+  int i = 0;
+  for (; i + 8 <= nx; i += 8) rows8(i, load(xw + i));
+  if (i < nx) rows8(nx - 8, xt);
 }
 }  // namespace
 
@@ -449,6 +501,16 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
     double* Kj = mem.K.data() + j * n_;
     const bool blk = blocked_ && !exact;
     const int njac = exact ? S_ : (j == 0 ? jacobian_stages_step1() : 0);
+    if (!exact) {
+      // X^w seeds of direction 1 + c for every stage r: X^w_{j-1}(:, c) + h sum_s a_rs k^w_s(:, c);
+      // direction 0 is dx^{j-1}.
+      const std::ptrdiff_t ldK = mem.Kw.rows(), bs = static_cast<std::ptrdiff_t>(nx_) * (1 + nw_);
+      const double* Kw0 = mem.Kw.data() + static_cast<std::ptrdiff_t>(j) * n_;
+      for (int c = 0; c < nw_; ++c)
+        stage_seeds(S_, nx_, hA_.data(), Kw0 + c * ldK, nk_, Xw_.data() + c * nx_,
+                    sxs_.data() + (1 + c) * nx_, bs);
+      for (int r = 0; r < S_; ++r) std::memcpy(sxs_.data() + r * bs, dx_.data(), sizeof(double) * nx_);
+    }
     for (int r = 0; r < S_; ++r) {
       stage_state(xprev_.data(), Kj, r);
       if (r < njac) eval_stage(Kj, r, u, p, true);
@@ -470,30 +532,24 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       // Seeds of direction 1 + c: k^w_r and Z^w_r (column c of K^w_j, stage r) and
       // X^w_{j-1}(:, c) + h sum_s a_rs k^w_s(:, c); plain loops over the columns.
       {
+        // k^w_r and Z^w_r: copies of stage r's rows of K^w (the X^w seeds of all
+        // stages are formed once per step, before the stage loop: sxs_).
         const std::ptrdiff_t ldK = mem.Kw.rows();
         const double* Kw0 = mem.Kw.data() + static_cast<std::ptrdiff_t>(j) * n_;
-        const double* ha = hA_.data();  // column-major S x S
         double* __restrict skp = sk_.data() + nx_;
         double* __restrict szp = nz_ > 0 ? sz_.data() + nz_ : nullptr;
-        double* __restrict sxp = sx_.data() + nx_;
-        const double* __restrict xw = Xw_.data();
         for (int c = 0; c < nw_; ++c) {
-          const double* kw = Kw0 + c * ldK;
-          const double* kwr = kw + r * nk_;
-          double* sk = skp + c * nx_;
-          double* sx = sxp + c * nx_;
-          const double* xwc = xw + c * nx_;
-          for (int i = 0; i < nx_; ++i) sk[i] = kwr[i];
-          for (int i = 0; i < nz_; ++i) szp[c * nz_ + i] = kwr[nx_ + i];
-          stage_seed(S_, nx_, nk_, ha + r, S_, kw, xwc, sx);
+          const double* kwr = Kw0 + c * ldK + r * nk_;
+          std::memcpy(skp + c * nx_, kwr, sizeof(double) * nx_);
+          if (nz_ > 0) std::memcpy(szp + c * nz_, kwr + nx_, sizeof(double) * nz_);
         }
-        for (int i = 0; i < nx_; ++i) sx_.data()[i] = dx_[i];
       }
+      double* sxr = sxs_.data() + static_cast<std::ptrdiff_t>(r) * nx_ * (1 + nw_);
       const double* kr = Kj + r * nk_;
       double* fr = f_.data() + r * nk_;
       double* df = blk ? R.data() : df_.data();
       model_.residual_directional(kr, xs_.data(), kr + nx_, u, p, 1 + nw_, sk_.data(),
-                                  sx_.data(), nz_ > 0 ? sz_.data() : nullptr,
+                                  sxr, nz_ > 0 ? sz_.data() : nullptr,
                                   nu_ > 0 ? su_.data() : nullptr, fr, df, *ws_);
       if (!blk) R = df_;
       R.col(0) += f_.segment(r * nk_, nk_);
@@ -519,24 +575,19 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       double* Kw0 = mem.Kw.data() + static_cast<std::ptrdiff_t>(j) * n_;
       double* __restrict dx = dx_.data();
       double* __restrict xw = Xw_.data();
+      const std::ptrdiff_t ldy = sol_stage(blk, 0).outerStride();
       for (int r = 0; r < S_; ++r) {
-        const StageMap Y = sol_stage(blk, r);
-        const std::ptrdiff_t ldy = Y.outerStride();
-        const double* __restrict y = Y.data();
+        const double* __restrict y = sol_stage(blk, r).data();
         const double hb = hb_[r];
         double* __restrict kr = Kj + r * nk_;
         for (int i = 0; i < nk_; ++i) kr[i] -= y[i];
         for (int i = 0; i < nx_; ++i) dx[i] -= hb * y[i];
-        for (int c = 0; c < nw_; ++c) {
-          double* __restrict kw = Kw0 + c * ldK + r * nk_;
-          const double* __restrict yc = y + (1 + c) * ldy;
-          if (exact)
-            for (int i = 0; i < nk_; ++i) kw[i] = -yc[i];
-          else
-            for (int i = 0; i < nk_; ++i) kw[i] -= yc[i];
-          double* __restrict xwc = xw + c * nx_;
-          for (int i = 0; i < nx_; ++i) xwc[i] += hb * kw[i];
-        }
+      }
+      for (int c = 0; c < nw_; ++c) {
+        double* kw = Kw0 + c * ldK;
+        for (int r = 0; r < S_; ++r)
+          update_column(nk_, kw + r * nk_, sol_stage(blk, r).data() + (1 + c) * ldy, exact);
+        accumulate_column(S_, nx_, hb_.data(), kw, nk_, xw + c * nx_);
       }
     }
   }
