@@ -31,9 +31,9 @@ endif()
 
 # --- CLI -------------------------------------------------------------------------
 find_package(CLI11 CONFIG QUIET)
-if(CLI11_FOUND AND TARGET liftmpc_json)
+if(CLI11_FOUND AND TARGET liftmpc_json AND TARGET liftmpc_logging)
   set(_cli_src cli/main.cpp cli/diagnostics_view.cpp)
-  set(_cli_libs liftmpc_client liftmpc_json CLI11::CLI11)
+  set(_cli_libs liftmpc_client liftmpc_json liftmpc_logging CLI11::CLI11)
   # closed-loop needs the benchmark problems, the models, the integrators and the
   # solver's Simulator (the plant).
   set(_have_closed_loop ON)
@@ -56,7 +56,7 @@ if(CLI11_FOUND AND TARGET liftmpc_json)
   endif()
   install(TARGETS liftmpc-client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 else()
-  message(STATUS "liftmpc-client: CLI disabled (needs CLI11 and liftmpc_json)")
+  message(STATUS "liftmpc-client: CLI disabled (needs CLI11, liftmpc_json and liftmpc_logging)")
 endif()
 
 # Install rules and the package config (liftmpc::client and the other SDK

@@ -3,6 +3,14 @@
 if(NOT LIFTMPC_BUILD_DDS)
   return()
 endif()
+find_package(spdlog CONFIG REQUIRED)  # Debian: libspdlog-dev (scripts/setup.sh)
+# Logging (src/logging.hpp: levels, UTC timestamps, Fast DDS's log routed in), shared by
+# liftmpc-service and liftmpc-client (--log-level, docs/observability.md).
+if(TARGET liftmpc_dds)
+  add_library(liftmpc_logging STATIC src/logging.cpp)
+  target_include_directories(liftmpc_logging PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(liftmpc_logging PUBLIC spdlog::spdlog PRIVATE fastrtps)
+endif()
 if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_solver)
   message(STATUS "liftmpc-service: needs liftmpc_dds and liftmpc_solver; skipped")
   return()
@@ -17,9 +25,8 @@ target_include_directories(liftmpc_service_core INTERFACE ${CMAKE_CURRENT_SOURCE
 target_link_libraries(liftmpc_service_core PUBLIC liftmpc_dds liftmpc_solver Threads::Threads)
 
 find_package(CLI11 CONFIG REQUIRED)
-find_package(spdlog CONFIG REQUIRED)  # Debian: libspdlog-dev (scripts/setup.sh)
-add_executable(liftmpc-service src/main.cpp src/logging.cpp)
+add_executable(liftmpc-service src/main.cpp)
 # --definitions DIR: JSON files, the service's validation, a client that defines them.
-target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11 spdlog::spdlog liftmpc_client liftmpc_json
+target_link_libraries(liftmpc-service PRIVATE liftmpc_service_core CLI11::CLI11 liftmpc_logging liftmpc_client liftmpc_json
                       liftmpc_ocp)
 install(TARGETS liftmpc-service RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

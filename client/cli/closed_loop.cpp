@@ -32,6 +32,7 @@
 #include "liftmpc/problems.hpp"
 #include "liftmpc/references.hpp"
 #include "liftmpc/registry.hpp"
+#include "log_line.hpp"
 #include "scenario.hpp"
 
 namespace liftmpc::cli {
@@ -176,13 +177,14 @@ std::string plot(const std::string& dir, double torque_bound, double u_bound, co
 // error solution carries no u0), and reports the first five non-SUCCESS
 // answers. Returns the round trip in us, or a negative number when the client
 // failed (the message is printed; the loop ends).
-double control_step(client::Client& client, const StateEstimate& est, client::Milliseconds timeout, int k, double t,
-                    RtiSolution& sol, std::vector<double>& u, int& not_success) {
+double control_step(spdlog::logger& log, client::Client& client, const StateEstimate& est,
+                    client::Milliseconds timeout, int k, double t, RtiSolution& sol, std::vector<double>& u,
+                    int& not_success) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
     sol = client.solve(est, timeout);
   } catch (const client::Error& e) {
-    std::cerr << "closed-loop: sample " << k << " (t = " << t << " s): " << e.what() << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: sample " << k << " (t = " << t << " s): " << e.what() << "\n";
     return -1.0;
   }
   const double rt = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
@@ -191,7 +193,7 @@ double control_step(client::Client& client, const StateEstimate& est, client::Mi
   if (u_ok) std::copy(sol.u0.begin(), sol.u0.end(), u.begin());
   else std::fill(u.begin(), u.end(), 0.0);
   if (sol.status != SolveStatus::SUCCESS && not_success++ < 5)
-    std::cerr << "closed-loop: sample " << k << ": " << to_string(sol.status) << ": " << sol.message
+    LogLine(log, spdlog::level::warn) << "closed-loop: sample " << k << ": " << to_string(sol.status) << ": " << sol.message
               << (u_ok ? " (applying its u0)" : " (applying u = 0)") << "\n";
   return rt;
 }
@@ -201,10 +203,11 @@ double control_step(client::Client& client, const StateEstimate& est, client::Mi
 int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt);
 
 int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
+  spdlog::logger& log = *opt.log;
   if (!opt.ocp_file.empty()) return run_closed_loop_file(client, opt);
   if (!opt.x0_text.empty() || !opt.plant_params_text.empty() || !opt.scenario_file.empty() ||
       !opt.set_text.empty() || !opt.params_file.empty()) {
-    std::cerr << "closed-loop: --x0, --plant-params, --scenario, --set and --params need --ocp FILE.json (the "
+    LogLine(log, spdlog::level::err) << "closed-loop: --x0, --plant-params, --scenario, --set and --params need --ocp FILE.json (the "
                  "benchmark starts at its equilibrium with the benchmark's parameters and visits its own targets)\n";
     return 2;
   }
@@ -212,20 +215,20 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   using clock = std::chrono::steady_clock;
   const auto timeout = client::Milliseconds(opt.timeout_ms);
   if (!(opt.duration > 0) || !(opt.target_duration > 0)) {
-    std::cerr << "closed-loop: --duration and the target duration must be > 0\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: --duration and the target duration must be > 0\n";
     return 2;
   }
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);
   if (ec) {
-    std::cerr << "closed-loop: --out: cannot create '" << opt.out_dir << "': " << ec.message() << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: --out: cannot create '" << opt.out_dir << "': " << ec.message() << "\n";
     return 2;
   }
 
   // --- the OCP and the per-target references -----------------------------------
   const auto target_points = problems::delta_robot_targets();
   if (target_points.empty()) {
-    std::cerr << "closed-loop: problems::delta_robot_targets() is empty\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: problems::delta_robot_targets() is empty\n";
     return 2;
   }
   OcpDefinition def = problems::delta_robot(opt.scheme, opt.stages, opt.steps, target_points[0]);
@@ -233,7 +236,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
 
   const auto info = model_info(def.model);
   if (!info) {
-    std::cerr << "closed-loop: unknown model '" << def.model << "'\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: unknown model '" << def.model << "'\n";
     return 2;
   }
   const int nx = info->nx, nu = info->nu;
@@ -269,7 +272,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   std::string err;
   auto plant_model = create_model(def.model, targets[0].params, &err);
   if (!plant_model) {
-    std::cerr << "closed-loop: plant model: " << err << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: plant model: " << err << "\n";
     return 2;
   }
   IntegratorSettings ps;
@@ -279,13 +282,13 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   ps.newton_iterations = opt.plant_newton;
   auto plant = Integrator::create(*plant_model, ps, def.Ts, &err);
   if (!plant) {
-    std::cerr << "closed-loop: plant integrator: " << err << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: plant integrator: " << err << "\n";
     return 2;
   }
   IntervalMemory mem = plant->make_memory();
   std::vector<double> x = problems::delta_robot_equilibrium_state();
   if (static_cast<int>(x.size()) != nx) {
-    std::cerr << "closed-loop: equilibrium state has " << x.size() << " values, expected " << nx << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: equilibrium state has " << x.size() << " values, expected " << nx << "\n";
     return 2;
   }
   std::vector<double> phi(nx), dphi(static_cast<std::size_t>(nx) * (nx + nu));
@@ -299,11 +302,11 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   try {
     st = client.define(def, timeout);
   } catch (const client::Error& e) {
-    std::cerr << "closed-loop: " << e.what() << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: " << e.what() << "\n";
     return 1;
   }
   if (st.code != OcpStatusCode::ACCEPTED) {
-    std::cerr << "closed-loop: OCP " << to_string(st.code) << ": " << st.message << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: OCP " << to_string(st.code) << ": " << st.message << "\n";
     return 1;
   }
   std::cout << "[closed-loop] accepted: nx=" << st.dims.nx << " nz=" << st.dims.nz
@@ -337,7 +340,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     est.yref_N = tg.yref_N;
     est.parameters = tg.params;
     if (opt.realtime) std::this_thread::sleep_until(t_start + std::chrono::microseconds(std::llround(t * 1e6)));
-    const double rt = control_step(client, est, timeout, k, t, sol, u, not_success);
+    const double rt = control_step(log, client, est, timeout, k, t, sol, u, not_success);
     if (rt < 0) {
       exit_code = 1;
       break;
@@ -372,7 +375,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     // plant step
     const IntegratorResult ir = plant->integrate(x.data(), u.data(), tg.params.data(), mem, phi.data(), dphi.data());
     if (!ir.ok()) {
-      std::cerr << "closed-loop: plant integration failed at t = " << t << " s: " << ir.message << "\n";
+      LogLine(log, spdlog::level::err) << "closed-loop: plant integration failed at t = " << t << " s: " << ir.message << "\n";
       exit_code = 1;
       break;
     }
@@ -409,7 +412,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   // --- outputs ---------------------------------------------------------------------
   const std::string csv = (fs::path(opt.out_dir) / "closed_loop.csv").string();
   if (!write_csv(csv, rows)) {
-    std::cerr << "closed-loop: cannot write " << csv << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: cannot write " << csv << "\n";
     return 2;
   }
   std::string png_msg = "skipped (--no-plot)";
@@ -449,7 +452,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     try {
       client.remove(def.id, timeout);
     } catch (const client::Error& e) {
-      std::cerr << "closed-loop: remove: " << e.what() << "\n";
+      LogLine(log, spdlog::level::warn) << "closed-loop: remove: " << e.what() << "\n";
     }
   }
   return exit_code;
@@ -578,24 +581,25 @@ std::string plot_generic(const std::string& dir, const std::vector<std::string>&
 }  // namespace
 
 int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
+  spdlog::logger& log = *opt.log;
   namespace fs = std::filesystem;
   using clock = std::chrono::steady_clock;
   const auto timeout = client::Milliseconds(opt.timeout_ms);
   const std::string where = "closed-loop: --ocp " + opt.ocp_file + ": ";
   if (!(opt.duration > 0)) {
-    std::cerr << "closed-loop: --duration must be > 0\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: --duration must be > 0\n";
     return 2;
   }
   std::string text, err;
   OcpDefinition def;
   if (!read_text_file(opt.ocp_file, &text, &err) || !from_json(text, def, &err)) {
-    std::cerr << where << err << "\n";
+    LogLine(log, spdlog::level::err) << where << err << "\n";
     return 2;
   }
   if (!opt.ocp_id.empty()) def.id = opt.ocp_id;
   if (def.id.empty()) def.id = "closed_loop";
   if (!(def.Ts > 0) || !std::isfinite(def.Ts)) {
-    std::cerr << where << "Ts: must be > 0 and finite\n";
+    LogLine(log, spdlog::level::err) << where << "Ts: must be > 0 and finite\n";
     return 2;
   }
   // The OCP's references: --params (fitted physical parameters), --set (from t = 0), then
@@ -605,14 +609,14 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     std::vector<double> fitted;
     if (!read_text_file(opt.params_file, &ftext, &err) || !client::read_fit_parameters(ftext, def, &fitted, &err) ||
         !client::set_model_parameters(def, fitted, &err)) {
-      std::cerr << "closed-loop: --params " << opt.params_file << ": " << err << "\n";
+      LogLine(log, spdlog::level::err) << "closed-loop: --params " << opt.params_file << ": " << err << "\n";
       return 2;
     }
   }
   if (!opt.set_text.empty()) {
     client::Targets sets;
     if (!client::parse_targets(opt.set_text, &sets, &err) || !client::set_targets(def, sets, &err)) {
-      std::cerr << "closed-loop: " << err << "\n";
+      LogLine(log, spdlog::level::err) << "closed-loop: " << err << "\n";
       return 2;
     }
   }
@@ -622,11 +626,11 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   if (!opt.scenario_file.empty()) {
     std::string stext;
     if (!read_text_file(opt.scenario_file, &stext, &err) || !load_scenario(stext, def, &scenario, &err)) {
-      std::cerr << "closed-loop: --scenario " << opt.scenario_file << ": " << err << "\n";
+      LogLine(log, spdlog::level::err) << "closed-loop: --scenario " << opt.scenario_file << ": " << err << "\n";
       return 2;
     }
     if (!client::cost_row_names(def, &row_names, &err)) {
-      std::cerr << where << err << "\n";
+      LogLine(log, spdlog::level::err) << where << err << "\n";
       return 2;
     }
     for (const auto& e : scenario.entries)
@@ -638,7 +642,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   // --- the plant: the same model by name, the file's or --plant-params parameters ----
   std::vector<double> plant_params = def.model_parameters;
   if (!opt.plant_params_text.empty() && !parse_list("--plant-params", opt.plant_params_text, plant_params, &err)) {
-    std::cerr << "closed-loop: " << err << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: " << err << "\n";
     return 2;
   }
   SimulatorSettings ss;
@@ -647,7 +651,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   ss.newton_iterations = opt.plant_newton;
   auto sim = Simulator::create(def.model, def.model_definition, plant_params, def.Ts, ss, &err);
   if (!sim) {
-    std::cerr << "closed-loop: plant" << (opt.plant_params_text.empty() ? "" : " (--plant-params)") << ": " << err
+    LogLine(log, spdlog::level::err) << "closed-loop: plant" << (opt.plant_params_text.empty() ? "" : " (--plant-params)") << ": " << err
               << "\n";
     return 2;
   }
@@ -659,18 +663,18 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   std::vector<double> x;
   if (!opt.x0_text.empty()) {
     if (!parse_list("--x0", opt.x0_text, x, &err)) {
-      std::cerr << "closed-loop: " << err << "\n";
+      LogLine(log, spdlog::level::err) << "closed-loop: " << err << "\n";
       return 2;
     }
   } else {
     x = def.x_init;
   }
   if (x.empty()) {
-    std::cerr << where << "x_init: empty; give the initial state with --x0 v1,...,v" << nx << "\n";
+    LogLine(log, spdlog::level::err) << where << "x_init: empty; give the initial state with --x0 v1,...,v" << nx << "\n";
     return 2;
   }
   if (static_cast<int>(x.size()) != nx) {
-    std::cerr << "closed-loop: " << (opt.x0_text.empty() ? "x_init" : "--x0") << ": " << x.size()
+    LogLine(log, spdlog::level::err) << "closed-loop: " << (opt.x0_text.empty() ? "x_init" : "--x0") << ": " << x.size()
               << " values, the model '" << def.model << "' has nx = " << nx << "\n";
     return 2;
   }
@@ -684,7 +688,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   for (const std::string& o : def.cost.outputs) {
     const int j = info.output_index(o);
     if (j < 0) {
-      std::cerr << where << "cost.outputs: '" << o << "' is not an output of model '" << def.model << "'\n";
+      LogLine(log, spdlog::level::err) << where << "cost.outputs: '" << o << "' is not an output of model '" << def.model << "'\n";
       return 2;
     }
     cost.out_idx.push_back(j);
@@ -695,7 +699,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
                        (def.cost.Vx.rows == 0 || def.cost.Vu.rows == 0 || def.cost.Vx.rows == def.cost.Vu.rows) &&
                        cost.W.rows == ny_cost && cost.W.cols == ny_cost;
   if (!cost_ok) {
-    std::cerr << where << "cost: Vx / Vu / W do not fit nx = " << nx << ", nu = " << nu << ", ny = " << ny_cost
+    LogLine(log, spdlog::level::err) << where << "cost: Vx / Vu / W do not fit nx = " << nx << ", nu = " << nu << ", ny = " << ny_cost
               << " (the service would reject it too)\n";
     return 2;
   }
@@ -708,7 +712,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);
   if (ec) {
-    std::cerr << "closed-loop: --out: cannot create '" << opt.out_dir << "': " << ec.message() << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: --out: cannot create '" << opt.out_dir << "': " << ec.message() << "\n";
     return 2;
   }
   const std::string csv = (fs::path(opt.out_dir) / "closed_loop.csv").string();
@@ -720,7 +724,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   for (const auto& n : tracked) header.push_back("ref_" + column_name({n}, 0, "y"));
   std::ofstream out(csv);
   if (!out) {
-    std::cerr << "closed-loop: cannot write " << csv << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: cannot write " << csv << "\n";
     return 2;
   }
   for (std::size_t i = 0; i < header.size(); ++i) out << (i ? "," : "") << header[i];
@@ -736,15 +740,15 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   try {
     st = client.define(def, timeout);
   } catch (const client::Error& e) {
-    std::cerr << "closed-loop: " << e.what() << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: " << e.what() << "\n";
     return 1;
   }
   if (st.code != OcpStatusCode::ACCEPTED) {
-    std::cerr << "closed-loop: OCP " << to_string(st.code) << ": " << st.message << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: OCP " << to_string(st.code) << ": " << st.message << "\n";
     return 1;
   }
   if (st.dims.nx != nx || st.dims.nu != nu) {
-    std::cerr << "closed-loop: the service's OCP has nx=" << st.dims.nx << " nu=" << st.dims.nu
+    LogLine(log, spdlog::level::err) << "closed-loop: the service's OCP has nx=" << st.dims.nx << " nu=" << st.dims.nu
               << " but the plant has nx=" << nx << " nu=" << nu << " (--plant-params changes a structural "
               << "parameter?)\n";
     if (!opt.keep_ocp) {
@@ -830,7 +834,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
                 cost.yref.begin());
     }
     if (opt.realtime) std::this_thread::sleep_until(t_start + std::chrono::microseconds(std::llround(t * 1e6)));
-    const double rt = control_step(client, est, timeout, k, t, sol, u, not_success);
+    const double rt = control_step(log, client, est, timeout, k, t, sol, u, not_success);
     if (rt < 0) {
       exit_code = 1;
       break;
@@ -853,7 +857,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     ++samples;
 
     if (!sim->step(x.data(), u.data(), p_plant.data(), x_next.data())) {
-      std::cerr << "closed-loop: plant integration failed at t = " << t << " s: " << sim->last_error() << "\n";
+      LogLine(log, spdlog::level::err) << "closed-loop: plant integration failed at t = " << t << " s: " << sim->last_error() << "\n";
       exit_code = 1;
       break;
     }
@@ -879,7 +883,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
   }
   out.flush();
   if (!out) {
-    std::cerr << "closed-loop: cannot write " << csv << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: cannot write " << csv << "\n";
     return 2;
   }
   out.close();
@@ -905,7 +909,7 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     try {
       client.remove(def.id, timeout);
     } catch (const client::Error& e) {
-      std::cerr << "closed-loop: remove: " << e.what() << "\n";
+      LogLine(log, spdlog::level::warn) << "closed-loop: remove: " << e.what() << "\n";
     }
   }
   return exit_code;

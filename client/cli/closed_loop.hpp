@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "liftmpc/client.hpp"
 
 namespace liftmpc::cli {
@@ -33,6 +35,7 @@ struct ClosedLoopOptions {
   int timeout_ms = 5000;          ///< per define / solve
   int progress_every = 25;        ///< samples between progress lines (0 = per target only)
   bool keep_ocp = false;          ///< do not remove the OCP at the end
+  spdlog::logger* log = nullptr;  ///< errors and warnings (log_line.hpp); must be set
 };
 
 /// Runs the loop; prints progress and the summary to stdout. Returns the exit code:

@@ -1,7 +1,7 @@
 // liftmpc-client: command-line client of liftmpc-service.
 //
 //   liftmpc-client [--domain D] [--profile XML] [--participant-profile NAME]
-//                  [--transport both|shm|udp|profile] [--ros2-names] <command>
+//                  [--transport both|shm|udp|profile] [--ros2-names] [--log-level L] <command>
 //     define FILE.json              define an OCP (JSON form); prints the status
 //     solve --ocp ID --x0 v1,v2,... [--seq N]   one RTI step; prints the solution (JSON)
 //     watch --ocp ID [--count N] [--seconds S] [--format json|table|csv]   prints solutions as they arrive
@@ -39,6 +39,8 @@
 #include "liftmpc/json.hpp"
 #include "liftmpc/version.hpp"
 #include "diagnostics_view.hpp"
+#include "log_line.hpp"
+#include "logging.hpp"  // liftmpc_logging (service/src/logging.hpp): the service's logger
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
 #include "closed_loop.hpp"
 #include "liftmpc/references.hpp"
@@ -154,6 +156,18 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"both", "shm", "udp", "profile"}))
       ->capture_default_str();
   app.add_option("--timeout-ms", timeout_ms, "timeout of each request [ms]")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level,
+                 std::string("least severe level logged on stderr: ") + liftmpc::service::kLogLevelNames +
+                     " (info: also watch's progress lines; debug: also Fast DDS warnings and infos); results stay "
+                     "on stdout")
+      ->check([](const std::string& v) {
+        spdlog::level::level_enum l;
+        return liftmpc::service::parse_log_level(v, &l)
+                   ? std::string()
+                   : "unknown level '" + v + "' (expected " + liftmpc::service::kLogLevelNames + ")";
+      })
       ->capture_default_str();
   bool ros2_names = false;
   app.add_flag("--ros2-names", ros2_names,
@@ -288,6 +302,21 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;      // usage errors: exit code 2 (CLI11's own codes vary)
   }
 
+  spdlog::level::level_enum level = spdlog::level::info;
+  liftmpc::service::parse_log_level(log_level, &level);
+  const std::shared_ptr<spdlog::logger> logger = liftmpc::service::make_logger("liftmpc-client", level);
+  spdlog::logger& log = *logger;
+  liftmpc::service::install_fastdds_consumer(logger);
+  struct FastDdsLogStop {  // flushes and stops Fast DDS's log thread on every return below
+    ~FastDdsLogStop() { liftmpc::service::shutdown_fastdds_log(); }
+  } fastdds_log_stop;
+  using liftmpc::cli::LogLine;
+  log.debug("options: domain {}, transport {}, profile '{}', timeout {} ms, {} names", domain, transport, profile,
+            timeout_ms, ros2_names ? "ROS 2" : "liftmpc");
+#ifdef LIFTMPC_CLIENT_CLOSED_LOOP
+  cl.log = logger.get();
+#endif
+
   lc::ClientOptions opts;
   opts.profile_file = profile;
   opts.participant_profile = participant_profile;
@@ -300,12 +329,12 @@ int main(int argc, char** argv) {
       liftmpc::OcpDefinition def;
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
       if (!load_with_targets(def_file, set_text, params_file, &def, &err)) {
-        std::cerr << "liftmpc-client define: " << err << "\n";
+        LogLine(log, spdlog::level::err) << "define: " << err << "\n";
         return 2;
       }
 #else
       if (!liftmpc::read_text_file(def_file, &text, &err) || !liftmpc::from_json(text, def, &err)) {
-        std::cerr << "liftmpc-client define: " << def_file << ": " << err << "\n";
+        LogLine(log, spdlog::level::err) << "define: " << def_file << ": " << err << "\n";
         return 2;
       }
 #endif
@@ -321,7 +350,7 @@ int main(int argc, char** argv) {
       if (target_names) {
         liftmpc::client::CostRowNames names;
         if (!load_with_targets(target_file, "", "", &def, &err) || !liftmpc::client::cost_row_names(def, &names, &err)) {
-          std::cerr << "liftmpc-client target: " << err << "\n";
+          LogLine(log, spdlog::level::err) << "target: " << err << "\n";
           return 2;
         }
         std::cout << "rows:";
@@ -332,11 +361,11 @@ int main(int argc, char** argv) {
         return 0;
       }
       if (set_text.empty() && params_file.empty()) {
-        std::cerr << "liftmpc-client target: nothing to do: give --set NAME=VALUE,... and/or --params FIT.json\n";
+        LogLine(log, spdlog::level::err) << "target: nothing to do: give --set NAME=VALUE,... and/or --params FIT.json\n";
         return 2;
       }
       if (!load_with_targets(target_file, set_text, params_file, &def, &err)) {
-        std::cerr << "liftmpc-client target: " << err << "\n";
+        LogLine(log, spdlog::level::err) << "target: " << err << "\n";
         return 2;
       }
       const std::string out = liftmpc::to_json(def);
@@ -346,7 +375,7 @@ int main(int argc, char** argv) {
         std::ofstream f(target_out);
         f << out;
         if (!f.good()) {
-          std::cerr << "liftmpc-client target: --out " << target_out << ": cannot write\n";
+          LogLine(log, spdlog::level::err) << "target: --out " << target_out << ": cannot write\n";
           return 2;
         }
       }
@@ -357,19 +386,19 @@ int main(int argc, char** argv) {
       std::vector<double> x0;
       std::string err;
       if (!parse_doubles(x0_text, x0, &err)) {
-        std::cerr << "liftmpc-client solve: " << err << "\n";
+        LogLine(log, spdlog::level::err) << "solve: " << err << "\n";
         return 2;
       }
       liftmpc::OcpDefinition solve_with;
       if (!set_text.empty() || !solve_def.empty()) {
 #ifdef LIFTMPC_CLIENT_CLOSED_LOOP
         if (set_text.empty() || solve_def.empty()) {
-          std::cerr << "liftmpc-client solve: --set and --definition go together (the names come from the "
+          LogLine(log, spdlog::level::err) << "solve: --set and --definition go together (the names come from the "
                        "definition)\n";
           return 2;
         }
         if (!load_with_targets(solve_def, set_text, "", &solve_with, &err)) {
-          std::cerr << "liftmpc-client solve: " << err << "\n";
+          LogLine(log, spdlog::level::err) << "solve: " << err << "\n";
           return 2;
         }
 #endif
@@ -421,7 +450,7 @@ int main(int argc, char** argv) {
         }
         ++received;
       });
-      std::cerr << "[watch] domain " << domain << ", OCP " << (ocp_id.empty() ? "(all)" : ocp_id)
+      LogLine(log, spdlog::level::info) << "[watch] domain " << domain << ", OCP " << (ocp_id.empty() ? "(all)" : ocp_id)
                 << ": waiting for solutions (Ctrl-C stops)" << std::endl;
       // First the service (at most --timeout-ms; discovery on a loaded host can take
       // seconds), then --seconds of watching.
@@ -431,7 +460,7 @@ int main(int argc, char** argv) {
       while (!(matched = c.service_matched()) && !g_stop.load() && std::chrono::steady_clock::now() < wait_end)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       if (!matched && !g_stop.load())
-        std::cerr << "[watch] warning: no liftmpc-service matched on domain " << domain << " (transport "
+        LogLine(log, spdlog::level::warn) << "[watch] no liftmpc-service matched on domain " << domain << " (transport "
                   << transport << ") within " << timeout_ms
                   << " ms: is it running, on the same domain and transport? (still watching)" << std::endl;
       const auto t0 = std::chrono::steady_clock::now();
@@ -443,10 +472,10 @@ int main(int argc, char** argv) {
       }
       sub.cancel();
       const int n = received.load();
-      std::cerr << "[watch] " << n << " solutions in " << elapsed() << " s" << std::endl;
+      LogLine(log, spdlog::level::info) << "[watch] " << n << " solutions in " << elapsed() << " s" << std::endl;
       if (n == 0 && !matched && !c.service_matched()) return 1;  // warned above
       if (n == 0) {
-        std::cerr << "[watch] warning: no solution"
+        LogLine(log, spdlog::level::warn) << "[watch] no solution"
                   << (ocp_id.empty() ? std::string(" of any OCP") : " for OCP '" + ocp_id + "'")
                   << " arrived. watch shows the answers to estimates that some client sends: is the OCP "
                      "defined (liftmpc-client define) and driven (solve, closed-loop, a controller)?"
@@ -460,7 +489,7 @@ int main(int argc, char** argv) {
       const liftmpc::OcpStatus st = c.remove(ocp_id, timeout);
       std::cout << liftmpc::to_json(st) << std::endl;
       if (st.code == liftmpc::OcpStatusCode::REMOVED && !st.message.empty())
-        std::cerr << "liftmpc-client remove: warning: " << st.message << std::endl;
+        LogLine(log, spdlog::level::warn) << "remove: " << st.message << std::endl;
       return st.code == liftmpc::OcpStatusCode::REMOVED ? 0 : 1;
     }
     if (list->parsed() || stats->parsed()) {
@@ -468,14 +497,14 @@ int main(int argc, char** argv) {
       const std::vector<liftmpc::ServiceDiagnostics> services = c.diagnostics(timeout);
       const char* what = list->parsed() ? "list" : "stats";
       if (services.empty()) {
-        std::cerr << "liftmpc-client " << what << ": warning: no liftmpc-service published diagnostics on domain "
+        LogLine(log, spdlog::level::warn) << what << ": no liftmpc-service published diagnostics on domain "
                   << domain << " (transport " << transport << ") within " << timeout_ms
                   << " ms: is one running (with --diagnostics-period > 0), on the same domain and transport?"
                   << std::endl;
         return 1;
       }
       if (stats->parsed() && !ocp_id.empty() && !liftmpc::cli::has_ocp(services, ocp_id)) {
-        std::cerr << "liftmpc-client stats: warning: no running service has an OCP '" << ocp_id << "' ("
+        LogLine(log, spdlog::level::warn) << "stats: no running service has an OCP '" << ocp_id << "' ("
                   << services.size() << " service(s) seen; liftmpc-client list shows their OCPs)" << std::endl;
         return 1;
       }
@@ -525,7 +554,7 @@ int main(int argc, char** argv) {
                     << liftmpc::cli::format_stats(services, ocp_id) << (clear ? "" : "\n") << std::flush;
           ++views;
         } else if (!warned && elapsed() * 1000 > timeout_ms) {
-          std::cerr << "liftmpc-client top: warning: no diagnostics within " << timeout_ms
+          LogLine(log, spdlog::level::warn) << "top: no diagnostics within " << timeout_ms
                     << " ms on domain " << domain << " (still waiting)" << std::endl;
           warned = true;
         }
@@ -544,13 +573,13 @@ int main(int argc, char** argv) {
     }
 #endif
   } catch (const lc::TimeoutError& e) {
-    std::cerr << "liftmpc-client: timeout: " << e.what() << "\n";
+    LogLine(log, spdlog::level::err) << "timeout: " << e.what() << "\n";
     return 1;
   } catch (const CLI::Error& e) {
-    std::cerr << "liftmpc-client: " << e.what() << "\n";
+    LogLine(log, spdlog::level::err) << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "liftmpc-client: " << e.what() << "\n";
+    LogLine(log, spdlog::level::err) << e.what() << "\n";
     return 1;
   }
   return 2;

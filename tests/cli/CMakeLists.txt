@@ -1,5 +1,5 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
-# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name, closed-loop scenarios. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75, 76.
+# subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name, closed-loop scenarios, the client's --log-level. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75, 76, 78.
 # liftmpc-bench joins once its parser is CLI11 (engineer arch); until then its
 # --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
@@ -60,4 +60,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario.sh $<TARGET_FILE:liftmpc-service>
       $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 76 ${CMAKE_CURRENT_BINARY_DIR}/tmp-scenario)
   set_tests_properties(cli_closed_loop_scenario PROPERTIES TIMEOUT 300)
+endif()
+if(TARGET liftmpc-client)
+  add_test(NAME cli_client_log_levels
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_log_levels.sh $<TARGET_FILE:liftmpc-client>
+      ${PROJECT_SOURCE_DIR}/examples 78 ${CMAKE_CURRENT_BINARY_DIR}/tmp-client-log-levels)
+  set_tests_properties(cli_client_log_levels PROPERTIES TIMEOUT 60)
 endif()

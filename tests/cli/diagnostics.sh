@@ -50,7 +50,7 @@ PY
 
 out=$("${c[@]}" stats --ocp nosuch 2>&1); rc=$?
 [ $rc -eq 1 ] || fail "stats --ocp nosuch: exit code $rc (expected 1)"
-grep -q "warning: no running service has an OCP 'nosuch'" <<<"$out" || fail "stats --ocp nosuch: '$out'"
+grep -q "warning \[liftmpc-client\] stats: no running service has an OCP 'nosuch'" <<<"$out" || fail "stats --ocp nosuch: '$out'"
 
 timeout 30 "${c[@]}" top --count 2 --no-clear >"$tmp/top.txt" 2>&1; rc=$?
 cat "$tmp/top.txt"
@@ -61,7 +61,7 @@ grep -q $'\033' "$tmp/top.txt" && fail "top --no-clear wrote escape sequences"
 
 out=$("$client" --domain "$empty" --transport udp --timeout-ms 1500 list 2>&1); rc=$?
 [ $rc -eq 1 ] || fail "list without a service: exit code $rc (expected 1)"
-grep -q "warning: no liftmpc-service published diagnostics on domain $empty" <<<"$out" || fail "list without a service: '$out'"
+grep -q "warning \[liftmpc-client\] list: no liftmpc-service published diagnostics on domain $empty" <<<"$out" || fail "list without a service: '$out'"
 
 kill -INT $pid
 wait $pid; rc=$?

@@ -21,12 +21,12 @@ fails=0
 out=$("$client" --domain "$d1" --transport udp watch --ocp nosuch --seconds 2 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 1 ] || { echo "FAIL: watch of an unknown OCP: exit code $rc (expected 1)" >&2; fails=1; }
-grep -q "warning: no solution for OCP 'nosuch'" <<<"$out" || { echo "FAIL: no warning for OCP nosuch" >&2; fails=1; }
+grep -q "warning \[liftmpc-client\] \[watch\] no solution for OCP 'nosuch'" <<<"$out" || { echo "FAIL: no warning for OCP nosuch" >&2; fails=1; }
 grep -q "0 solutions" <<<"$out" || { echo "FAIL: no count" >&2; fails=1; }
 out=$("$client" --domain "$d2" --transport udp --timeout-ms 500 watch --ocp nosuch --seconds 1 2>&1); rc=$?
 echo "$out"
 [ $rc -eq 1 ] || { echo "FAIL: watch without a service: exit code $rc (expected 1)" >&2; fails=1; }
-grep -q "no liftmpc-service matched on domain $d2" <<<"$out" || { echo "FAIL: no warning about the missing service" >&2; fails=1; }
+grep -q "warning \[liftmpc-client\] \[watch\] no liftmpc-service matched on domain $d2" <<<"$out" || { echo "FAIL: no warning about the missing service" >&2; fails=1; }
 kill -INT $pid
 wait $pid; rc=$?
 trap - EXIT
