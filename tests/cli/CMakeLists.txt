@@ -52,7 +52,8 @@ endif()
 if(TARGET liftmpc-service AND TARGET liftmpc-client)
   add_test(NAME cli_references
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/references.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 75 ${CMAKE_CURRENT_BINARY_DIR}/tmp-references)
+      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 75 ${CMAKE_CURRENT_BINARY_DIR}/tmp-references
+      $<$<TARGET_EXISTS:liftmpc-fit>:$<TARGET_FILE:liftmpc-fit>>)
   set_tests_properties(cli_references PROPERTIES TIMEOUT 180)
 endif()
 if(TARGET liftmpc-service AND TARGET liftmpc-client)

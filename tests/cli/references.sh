@@ -13,9 +13,11 @@
 #      fit of another model is refused;
 #   4. errors (unknown name, bad value, out-of-reach target: exit 2, nothing written);
 #      chain4 and the carried unicycle by their names; solve --set.
-#   references.sh SERVICE CLIENT EXAMPLES DOMAIN TMPDIR
+#   3b. a real liftmpc-fit output (simulate + identify of examples/fit/true_params.json):
+#      its parameters, p_ref kept, every reference and x_init consistent with them;
+#   references.sh SERVICE CLIENT EXAMPLES DOMAIN TMPDIR [LIFTMPC_FIT]
 set -uo pipefail
-service=$1 client=$2 examples=$3 domain=$4 tmp=$5
+service=$1 client=$2 examples=$3 domain=$4 tmp=$5 fit=${6:-}
 py=/usr/bin/python3
 rm -rf "$tmp"; mkdir -p "$tmp"
 fails=0
@@ -32,41 +34,52 @@ grep -qx "terminal rows: px py pz dtheta1 dtheta2 dtheta3 vx vy vz" <<<"$out" ||
 "$client" target "$robot" --set px=0.05,py=-0.03,pz=-0.6 --out "$tmp/t.json" || fail "target --set"
 # Independent check of the derived references, the hand edit a user would make without
 # the helper (px/py/pz rows and p_ref only), and x0 = the consistent reference state.
+# The delta robot's reference state for parameters P (l, l_arm, m, J, g, p_ref), computed
+# here independently of liftmpc: closed-form inverse kinematics, then the static forces.
+cat >"$tmp/delta_ref.py" <<'PY'
+import math
+def reference_state(P):
+    l, la, m, g = P[0], P[1], P[2], P[4]
+    p = list(P[5:8])
+    ca, sa = [1.0, -0.5, -0.5], [0.0, math.sqrt(3) / 2, -math.sqrt(3) / 2]
+    # Inverse kinematics per arm: A cos(th) + B sin(th) = C, the branch nearest to 0.
+    th = []
+    for k in range(3):
+        A = ca[k] * p[0] + sa[k] * p[1]; B = p[2]
+        C = (sum(v * v for v in p) + la * la - l * l) / (2 * la)
+        phi = math.atan2(B, A); a = math.acos(C / math.hypot(A, B))
+        c = [math.remainder(phi + a, 2 * math.pi), math.remainder(phi - a, 2 * math.pi)]
+        th.append(min(c, key=abs))
+    # Static forces: sum_k 2 d_k z_k = (0, 0, -m g); T_k = dc_k/dth_k z_k.
+    d = [[p[i] - e for i, e in enumerate((la * ca[k] * math.cos(th[k]), la * sa[k] * math.cos(th[k]), la * math.sin(th[k])))] for k in range(3)]
+    for k in range(3):
+        assert abs(sum(v * v for v in d[k]) - l * l) < 1e-12, ("IK", k)
+    M = [[2 * d[k][i] for k in range(3)] for i in range(3)]
+    det = lambda M: (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0])
+                     + M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]))
+    rhs = [0.0, 0.0, -m * g]
+    z = []
+    for k in range(3):
+        Mk = [row[:] for row in M]
+        for i in range(3): Mk[i][k] = rhs[i]
+        z.append(det(Mk) / det(M))
+    T = []
+    for k in range(3):
+        rap = (-la * ca[k] * math.sin(th[k]), -la * sa[k] * math.sin(th[k]), la * math.cos(th[k]))
+        T.append(-2 * sum(d[k][i] * rap[i] for i in range(3)) * z[k])
+    return th + p + [0.0] * 6 + T + [0.0] * 3
+PY
 "$py" - "$robot" "$tmp/t.json" "$tmp/hand.json" <<'PY' || fail "t.json content"
-import json, math, sys
+import json, sys
+sys.path.insert(0, sys.argv[2].rsplit("/", 1)[0])
+from delta_ref import reference_state
 d0 = json.load(open(sys.argv[1])); t = json.load(open(sys.argv[2]))
 P = t["model_parameters"]
 assert P[5:8] == [0.05, -0.03, -0.6], P
 assert P[:5] == d0["model_parameters"][:5]
-l, la, m, g = P[0], P[1], P[2], P[4]
 p = P[5:8]
-ca, sa = [1.0, -0.5, -0.5], [0.0, math.sqrt(3) / 2, -math.sqrt(3) / 2]
-# Inverse kinematics per arm: A cos(th) + B sin(th) = C, the branch nearest to 0.
-th = []
-for k in range(3):
-    A = ca[k] * p[0] + sa[k] * p[1]; B = p[2]
-    C = (sum(v * v for v in p) + la * la - l * l) / (2 * la)
-    phi = math.atan2(B, A); a = math.acos(C / math.hypot(A, B))
-    c = [math.remainder(phi + a, 2 * math.pi), math.remainder(phi - a, 2 * math.pi)]
-    th.append(min(c, key=abs))
-# Static forces: sum_k 2 d_k z_k = (0, 0, -m g); T_k = dc_k/dth_k z_k.
-d = [[p[i] - e for i, e in enumerate((la * ca[k] * math.cos(th[k]), la * sa[k] * math.cos(th[k]), la * math.sin(th[k])))] for k in range(3)]
-for k in range(3):
-    assert abs(sum(v * v for v in d[k]) - l * l) < 1e-12, ("IK", k)
-M = [[2 * d[k][i] for k in range(3)] for i in range(3)]
-det = lambda M: (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0])
-                 + M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]))
-rhs = [0.0, 0.0, -m * g]
-z = []
-for k in range(3):
-    Mk = [row[:] for row in M]
-    for i in range(3): Mk[i][k] = rhs[i]
-    z.append(det(Mk) / det(M))
-T = []
-for k in range(3):
-    rap = (-la * ca[k] * math.sin(th[k]), -la * sa[k] * math.sin(th[k]), la * math.cos(th[k]))
-    T.append(-2 * sum(d[k][i] * rap[i] for i in range(3)) * z[k])
-x = th + p + [0.0] * 6 + T + [0.0] * 3
+x = reference_state(P)
+T = x[12:15]
 rows = "px py pz dtheta1 dtheta2 dtheta3 vx vy vz T1 T2 T3 I1 I2 I3".split()
 names = ["theta1","theta2","theta3","px","py","pz","dtheta1","dtheta2","dtheta3","vx","vy","vz","T1","T2","T3","I1","I2","I3"]
 y, yN = t["cost"]["yref"], t["cost"]["yref_N"]
@@ -120,6 +133,32 @@ for r in (9, 10, 11):  # the T1..T3 rows
 assert b["cost"]["yref"][:3] == a["cost"]["yref"][:3]
 PY
 done
+if [ -n "$fit" ]; then
+  "$fit" simulate --params "$examples/fit/true_params.json" --out "$tmp/data.csv" --noise 1e-4 >"$tmp/simulate.log" 2>&1 ||
+    fail "liftmpc-fit simulate: $(tail -3 "$tmp/simulate.log")"
+  "$fit" identify --data "$tmp/data.csv" --out "$tmp/fit_real.json" >"$tmp/identify.log" 2>&1 ||
+    fail "liftmpc-fit identify: $(tail -3 "$tmp/identify.log")"
+  "$client" target "$tmp/t.json" --params "$tmp/fit_real.json" --out "$tmp/fit_real_t.json" ||
+    fail "target --params (liftmpc-fit output)"
+  "$py" - "$tmp/t.json" "$tmp/fit_real.json" "$tmp/fit_real_t.json" <<'PY' || fail "liftmpc-fit output -> definition"
+import json, sys
+sys.path.insert(0, sys.argv[1].rsplit("/", 1)[0])
+from delta_ref import reference_state
+t, f, b = (json.load(open(a)) for a in sys.argv[1:4])
+P = b["model_parameters"]
+assert P[:5] == f["model_parameters"][:5], (P, f["model_parameters"])
+assert abs(P[0] - 0.62) < 1e-3 and abs(P[2] - 0.06) < 1e-3, P  # the fit found the truth
+assert P[5:8] == t["model_parameters"][5:8], P
+x = reference_state(P)
+names = ["theta1","theta2","theta3","px","py","pz","dtheta1","dtheta2","dtheta3","vx","vy","vz","T1","T2","T3","I1","I2","I3"]
+rows = "px py pz dtheta1 dtheta2 dtheta3 vx vy vz T1 T2 T3 I1 I2 I3".split()
+for r, n in enumerate(rows):
+    assert abs(b["cost"]["yref"][r] - x[names.index(n)]) < 1e-10, (n, b["cost"]["yref"][r], x[names.index(n)])
+xi = reference_state(P[:5] + b["x_init"][3:6])  # at rest at x_init's own position
+assert all(abs(u - v) < 1e-10 for u, v in zip(b["x_init"], xi)), (b["x_init"], xi)
+print("liftmpc-fit output: l %.5f l_arm %.5f m %.5f J %.5f -> T* %s" % (P[0], P[1], P[2], P[3], x[12:15]))
+PY
+fi
 printf '{"model": "chain", "model_parameters": [4, 0.03, 1, 0.033, 9.81]}\n' >"$tmp/fit_chain.json"
 out=$("$client" target "$tmp/t.json" --params "$tmp/fit_chain.json" 2>&1); rc=$?
 [ $rc -eq 2 ] || fail "fit of another model: exit code $rc"
