@@ -427,6 +427,28 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     std::lock_guard<std::mutex> g(ep_mu);
     return def_w;
   }
+  /// After REMOVED (the service took the removal): unregister this client's
+  /// estimate and removal instances of the id, so that the service's readers
+  /// forget it (Fast DDS keeps a reader instance while a writer has it
+  /// registered; docs/dds.md "Removed ids"). A later estimate registers it again.
+  void forget_instances(const std::string& ocp_id) {
+    fdds::DataWriter *ew = nullptr, *rw = nullptr;
+    {
+      std::lock_guard<std::mutex> g(ep_mu);
+      ew = est_w;
+      rw = rem_w;
+    }
+    if (ew != nullptr) {
+      msg::StateEstimate key;
+      key.ocp_id(ocp_id);
+      (void)ew->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    }
+    if (rw != nullptr) {
+      msg::OcpRemoval key;
+      key.ocp_id(ocp_id);
+      (void)rw->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
+    }
+  }
 
   // --- requests -------------------------------------------------------------------
   template <class Msg>
@@ -725,6 +747,7 @@ OcpStatus Client::remove(const std::string& ocp_id, Milliseconds timeout) {
     std::lock_guard<std::mutex> g(impl_->def_mu);
     (void)def_w->unregister_instance(&key, eprosima::fastrtps::rtps::c_InstanceHandle_Unknown);
   }
+  if (st.code == OcpStatusCode::REMOVED) impl_->forget_instances(ocp_id);
   return st;
 }
 

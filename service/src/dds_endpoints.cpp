@@ -1,11 +1,15 @@
 #include "dds_endpoints.hpp"
 
-#include <chrono>
-#include <exception>
 #include <array>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <iostream>
 #include <iterator>
 #include <map>
+#include <thread>
+#include <unordered_map>
 
 #include <malloc.h>
 
@@ -76,6 +80,127 @@ struct DdsEndpoints::Impl {
   std::mutex diagnostics_m;
   msg::ServiceDiagnostics diagnostics_out;
   std::mutex log_m;
+
+  // Retirement of the writer instances of ids without an OCP (header comment).
+  // retiring: id -> when it last had no OCP and whether its last status was
+  // REMOVED; retire_order: ids in the order of their first entry (each id at
+  // most once; an entry refreshed meanwhile is put back with its newer time).
+  struct Retiring {
+    double since_us = 0;
+    bool status_removed = false;
+  };
+  mutable std::mutex retire_m;
+  std::condition_variable retire_cv;
+  bool retire_stop = false;
+  std::unordered_map<std::string, Retiring> retiring;
+  std::deque<std::pair<double, std::string>> retire_order;
+  std::thread retire_thread;
+
+  // After a status of `id` was published (under status_m) / after an
+  // UNKNOWN_OCP answer (under solution_m).
+  void note_status(const std::string& id, OcpStatusCode code) {
+    std::lock_guard<std::mutex> l(retire_m);
+    if (code != OcpStatusCode::REMOVED) {
+      retiring.erase(id);  // the id has (or is getting) an OCP again: keep its instances
+      return;
+    }
+    schedule_retirement(id, true);
+  }
+  void note_unknown(const std::string& id) {
+    std::lock_guard<std::mutex> l(retire_m);
+    schedule_retirement(id, false);
+  }
+  void schedule_retirement(const std::string& id, bool removed) {  // retire_m held
+    const double now = now_us();
+    auto [it, fresh] = retiring.try_emplace(id);
+    it->second.since_us = now;
+    if (removed) it->second.status_removed = true;
+    if (fresh) {
+      retire_order.emplace_back(now, id);
+      if (retire_order.size() == 1) retire_cv.notify_one();
+    }
+  }
+
+  void retire_loop() {
+    std::unique_lock<std::mutex> l(retire_m);
+    while (!retire_stop) {
+      if (retire_order.empty()) {
+        retire_cv.wait(l);
+        continue;
+      }
+      const double due = retire_order.front().first + opts.retire_after_us;
+      const double now = now_us();
+      if (due > now) {
+        retire_cv.wait_for(l, std::chrono::microseconds(static_cast<long long>(due - now) + 1000));
+        continue;
+      }
+      std::string id = std::move(retire_order.front().second);
+      retire_order.pop_front();
+      auto it = retiring.find(id);
+      if (it == retiring.end()) continue;  // cancelled (defined again)
+      if (it->second.since_us + opts.retire_after_us > now) {
+        retire_order.emplace_back(it->second.since_us, std::move(id));  // refreshed meanwhile
+        continue;
+      }
+      const double since = it->second.since_us;
+      l.unlock();
+      {
+        // The writers' locks first (publish_* take them before retire_m), then
+        // the decision again: a status or answer written meanwhile wins.
+        std::lock_guard<std::mutex> gs(solution_m);
+        std::lock_guard<std::mutex> gt(status_m);
+        bool go = false, status_too = false;
+        {
+          std::lock_guard<std::mutex> g(retire_m);
+          auto again = retiring.find(id);
+          if (again != retiring.end() && again->second.since_us == since) {
+            go = true;
+            status_too = again->second.status_removed;
+            retiring.erase(again);
+          } else if (again != retiring.end()) {
+            retire_order.emplace_back(again->second.since_us, id);
+          }
+        }
+        if (go) unregister_instances(id, status_too);
+      }
+      l.lock();
+      if (retire_order.empty()) {  // a burst of removals retired: give the pages back
+        l.unlock();
+        malloc_trim(0);
+        l.lock();
+      }
+    }
+  }
+
+  // Under solution_m and status_m. The instance may not be registered (no
+  // solution was ever written): Fast DDS answers PRECONDITION_NOT_MET, fine.
+  void unregister_instances(const std::string& id, bool status_too) {
+    try {
+      {
+        msg::RtiSolution key;
+        key.ocp_id(id);
+        (void)solution_writer->unregister_instance(&key, fdds::HANDLE_NIL);
+      }
+      if (status_too) {
+        msg::OcpStatus key;
+        key.ocp_id(id);
+        (void)status_writer->unregister_instance(&key, fdds::HANDLE_NIL);
+      }
+    } catch (const std::exception& ex) {
+      log(std::string("error: unregistering the instances of '") + id + "': " + ex.what());
+    } catch (...) {
+      log("error: unregistering the instances of '" + id + "': unknown exception");
+    }
+  }
+
+  void stop_retirement() {
+    {
+      std::lock_guard<std::mutex> l(retire_m);
+      retire_stop = true;
+    }
+    retire_cv.notify_all();
+    if (retire_thread.joinable()) retire_thread.join();
+  }
 
   struct Listener : fdds::DataReaderListener {
     Impl* s;
@@ -162,6 +287,27 @@ struct DdsEndpoints::Impl {
     return r;
   }
 
+  // Service writers: the topic's QoS, with a heartbeat every 250 ms instead of
+  // Fast DDS's 3 s unless a profile set another period: readers acknowledge
+  // within a fraction of a second (and a lost sample is repaired sooner).
+  // Needed by the retirement: Fast DDS 2.9 loses track of a VOLATILE writer's
+  // acknowledgements when an unregistration is acknowledged together with an
+  // earlier, still unacknowledged sample of its instance (that sample, and
+  // with it the instance, then stay in the writer's history: measured 8-9 KB
+  // per removed id with the 3 s heartbeat and a 0.3 s retirement delay;
+  // 0.2-0.5 KB with 250 ms). The retirement delay (>= 1 s = 4 heartbeats)
+  // leaves every earlier sample of the id time to be acknowledged.
+  fdds::DataWriter* make_writer(TopicId t, std::string* error) {
+    fdds::DataWriterQos q = participant->writer_qos(t);
+    auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
+    if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod) hb = kWriterHeartbeat;
+    fdds::DataWriter* w = participant->publisher()->create_datawriter(participant->topic(t), q, nullptr,
+                                                                       fdds::StatusMask::none());
+    if (!w && error) *error = std::string("writer: cannot create a writer on ") + dds::topic_name(t);
+    return w;
+  }
+  static inline const eprosima::fastrtps::Duration_t kWriterHeartbeat{0, 250000000};
+
   void on_estimates(fdds::DataReader* r) {
     try {
       std::lock_guard<std::mutex> l(estimate_m);
@@ -247,8 +393,8 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   impl->participant = dds::Participant::create(po, error);
   if (!impl->participant) return nullptr;
   // Writers before readers: a definition received at once can be answered.
-  impl->status_writer = impl->participant->create_writer(TopicId::STATUS, nullptr, fdds::StatusMask::none(), error);
-  impl->solution_writer = impl->participant->create_writer(TopicId::SOLUTION, nullptr, fdds::StatusMask::none(), error);
+  impl->status_writer = impl->make_writer(TopicId::STATUS, error);
+  impl->solution_writer = impl->make_writer(TopicId::SOLUTION, error);
   if (!impl->status_writer || !impl->solution_writer) return nullptr;
   impl->inbox = &inbox;
   // Diagnostics are optional: without the writer (e.g. DDS Security permissions
@@ -268,11 +414,13 @@ bool DdsEndpoints::start(std::string* error) {
   m.estimate_reader = m.make_reader(TopicId::ESTIMATE, &m.estimate_listener, error);
   m.removal_reader = m.make_reader(TopicId::REMOVAL, &m.removal_listener, error);
   m.definition_reader = m.make_reader(TopicId::DEFINITION, &m.definition_listener, error);
+  if (!m.retire_thread.joinable()) m.retire_thread = std::thread([&m] { m.retire_loop(); });
   return m.estimate_reader && m.removal_reader && m.definition_reader;
 }
 
 void DdsEndpoints::stop() {
   if (!impl_->participant) return;
+  impl_->stop_retirement();
   {
     // A clean stop disposes this service's diagnostics instance: clients drop it
     // at once (a crashed service's goes stale instead; client.hpp).
@@ -299,6 +447,7 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
   dds::to_msg(st, m.status_out);
   if (!m.participant->write(m.status_writer, &m.status_out))
     m.log("warning: could not publish the status of ocp '" + id + "'");
+  m.note_status(id, code);
 }
 
 bool DdsEndpoints::has_diagnostics() const { return impl_->diagnostics_writer != nullptr; }
@@ -336,6 +485,7 @@ void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, i
   dds::to_msg(SolveStatistics{}, o.stats());
   if (!m.participant->write(m.solution_writer, &o))
     m.log("warning: could not publish the error answer of ocp '" + ocp_id + "'");
+  if (status == SolveStatus::UNKNOWN_OCP) m.note_unknown(ocp_id);
 }
 
 void DdsEndpoints::publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) {
@@ -345,5 +495,10 @@ void DdsEndpoints::publish_failure(const std::string& ocp_id, const std::string&
 void DdsEndpoints::log(const std::string& line) { impl_->log(line); }
 
 std::string DdsEndpoints::describe() const { return impl_->participant->describe(); }
+
+std::size_t DdsEndpoints::retiring_ids() const {
+  std::lock_guard<std::mutex> l(impl_->retire_m);
+  return impl_->retiring.size();
+}
 
 }  // namespace liftmpc::service

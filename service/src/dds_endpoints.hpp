@@ -9,6 +9,17 @@
 // for normal traffic, the conversion buffers are released and the heap is
 // trimmed, so an oversized sample does not keep its memory.
 //
+// Retired ids: Fast DDS keeps state per instance in every keyed writer (the
+// instance entry with a copy of its first serialized sample, and for the
+// TRANSIENT_LOCAL status writer the last sample itself) until the instance is
+// unregistered and that is acknowledged by every reader. Once an id has no OCP
+// (its REMOVED status, or an UNKNOWN_OCP answer: probes, hostile ids) and no
+// other status of it was published for `retire_after_us`, the retirement
+// thread unregisters (and so disposes) its solution instance, and its status
+// instance when the last status was REMOVED. The delay lets clients take the
+// REMOVED status before the disposal replaces it in a KEEP_LAST 1 reader, and
+// lets a worker finish the answers of a removed OCP's queue.
+//
 // Thread safety: Fast DDS calls the listeners from its threads (one per
 // reader at a time); the publish_* members may be called from any thread
 // (one mutex per outgoing topic guards its conversion buffer).
@@ -53,6 +64,9 @@ struct EndpointOptions {
   /// Conversion buffers holding more than this many bytes after a sample are
   /// released (and the heap trimmed).
   std::size_t keep_buffer_bytes = 1 << 20;
+  /// Writer instances of an id without an OCP are unregistered this long after
+  /// its last REMOVED status / UNKNOWN_OCP answer (see the header comment).
+  double retire_after_us = 10e6;
 };
 
 class DdsEndpoints : public SolutionSink {
@@ -82,6 +96,8 @@ class DdsEndpoints : public SolutionSink {
   void log(const std::string& line) override;
 
   std::string describe() const;
+  /// Ids waiting for their writer instances to be unregistered (tests, diagnostics).
+  std::size_t retiring_ids() const;
 
   struct Impl;
 

@@ -146,6 +146,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-wait-ms", opts.max_wait_ms,
                  "queued estimates older than this are answered NOT_READY (overload; 0 = no limit)")
       ->check(CLI::Range(0.0, 1e7));
+  app.add_option("--retire-ms", opts.retire_after_ms,
+                 "the DDS writer instances of an id without an OCP are unregistered this long after its "
+                 "REMOVED status or UNKNOWN_OCP answer (Fast DDS keeps per-instance memory until then; "
+                 ">= 1000: four heartbeats of the service's writers)")
+      ->check(CLI::Range(1000.0, 1e8));
   double budget_mb = -1;
   app.add_option("--memory-budget-mb", budget_mb,
                  "total estimated solver memory of all OCPs in MB; definitions beyond it are REJECTED "

@@ -267,6 +267,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
       options.threads > 0 ? options.threads : std::max(2, static_cast<int>(std::thread::hardware_concurrency()));
   EndpointOptions eo;
   eo.participant = options.participant;
+  eo.retire_after_us = options.retire_after_ms * 1e3;
   impl->dds = DdsEndpoints::create(eo, *impl, error);
   if (!impl->dds) return nullptr;
   impl->pool = std::make_unique<WorkerPool>(n_threads, options.worker_nice);

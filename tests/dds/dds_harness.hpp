@@ -294,6 +294,20 @@ class TestClient : public fdds::DataReaderListener {
     dds::to_removal_msg(id, m);
     if (!part_->write(rem_w_, &m)) throw std::runtime_error("remove: write failed");
   }
+  /// What liftmpc::client does after a REMOVED status: unregister this
+  /// participant's definition (without disposing), removal and estimate
+  /// instances of the id, so that the service's readers can forget it.
+  void forget(const std::string& id) {
+    msg::OcpDefinition d;
+    d.id(id);
+    (void)def_w_->unregister_instance(&d, fdds::HANDLE_NIL);
+    msg::OcpRemoval r;
+    r.ocp_id(id);
+    (void)rem_w_->unregister_instance(&r, fdds::HANDLE_NIL);
+    msg::StateEstimate e;
+    e.ocp_id(id);
+    (void)est_w_->unregister_instance(&e, fdds::HANDLE_NIL);
+  }
   void send(const StateEstimate& e) {
     msg::StateEstimate m;
     dds::to_msg(e, m);

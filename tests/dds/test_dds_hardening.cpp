@@ -247,15 +247,18 @@ TEST_F(Hardening, OversizedEstimatesAreDroppedOrAnsweredAndTheMemoryIsGivenBack)
   ASSERT_TRUE(service_.alive());
 }
 
-TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssBounded) {
-  start_service(13);
+TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssFlat) {
+  // --retire-ms 1000: the writer instances of removed ids are unregistered 1 s
+  // after their REMOVED status (default 10 s), so that the test can wait for it.
+  start_service(13, {"--retire-ms", "1000"});
   TestClient c(13);
   ASSERT_TRUE(c.wait_service());
   ASSERT_TRUE(c.ping());
   OcpDefinition d = robot("x", 1);
   d.N = 5;
   auto cycle = [&](int from, int to) {
-    // Batches of 20 ids: define, solve once, remove.
+    // Batches of 20 ids: define, solve once, remove, and (as liftmpc::client
+    // does after REMOVED) unregister the client's instances of the id.
     for (int b = from; b < to; b += 20) {
       for (int i = b; i < b + 20; ++i) {
         d.id = "ocp-" + std::to_string(i);
@@ -274,24 +277,72 @@ TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssBounded) {
         OcpStatus st;
         ASSERT_TRUE(c.wait_status(id, &st, 30s, 1)) << id;
         ASSERT_EQ(st.code, OcpStatusCode::REMOVED);
+        c.forget(id);
       }
     }
   };
-  cycle(0, 400);  // warm-up: pools and maps reach their working size
+  // RSS once the last batch's instances were retired (1 s) and that was acknowledged.
+  auto settled_rss = [&] {
+    std::this_thread::sleep_for(2500ms);
+    return rss_kb(service_.pid());
+  };
+  constexpr int kWarmUp = 400, kBatch = 400, kBatches = 4;
+  cycle(0, kWarmUp);  // warm-up: pools, maps and the heap reach their working size
   ASSERT_FALSE(HasFatalFailure());
-  std::this_thread::sleep_for(200ms);
-  const long base = rss_kb(service_.pid());
-  cycle(400, 2400);
-  ASSERT_FALSE(HasFatalFailure());
-  std::this_thread::sleep_for(200ms);
-  const long after = rss_kb(service_.pid());
-  const double per_id = (after - base) * 1024.0 / 2000.0;
-  std::cerr << "service RSS " << base << " kB -> " << after << " kB over 2000 define/solve/remove cycles ("
+  std::vector<long> rss{settled_rss()};
+  for (int k = 0; k < kBatches; ++k) {
+    cycle(kWarmUp + k * kBatch, kWarmUp + (k + 1) * kBatch);
+    ASSERT_FALSE(HasFatalFailure());
+    rss.push_back(settled_rss());
+  }
+  std::string trace;
+  for (long r : rss) trace += " " + std::to_string(r);
+  const double per_id = (rss.back() - rss.front()) * 1024.0 / (kBatch * kBatches);
+  std::cerr << "service RSS (kB) after the warm-up and after each batch of " << kBatch << " ids:" << trace << " ("
             << per_id << " bytes per id)\n";
-  // The service's own tables forget removed ids (tests/service OcpTable); what
-  // remains (~4 KB per id measured) is Fast DDS's per-instance state of the
-  // readers and writers (docs/dds.md). Bound: the 6 KB per id (measured 4.3-5.1 KB).
-  EXPECT_LT(per_id, 6.0 * 1024) << "the service keeps more memory per removed id than before";
+  // Before the retirement of writer instances (and with clients that kept
+  // theirs registered) every id left 4-7 KB behind (Fast DDS's per-instance
+  // state; docs/dds.md "Removed ids"): 6.4-11 MB over these 1600 ids. Flat
+  // now: the bound (1 KB per id, 1.6 MB in all) leaves room for the heap's noise only.
+  EXPECT_LT(per_id, 1024.0) << "the service keeps memory per removed id:" << trace;
+}
+
+TEST_F(Hardening, RemovedIdsAreForgottenByLateJoinersButARedefinedOneIsNot) {
+  // The retirement of writer instances (docs/dds.md "Removed ids"): the REMOVED
+  // status reaches the client that removed the id; once retired, a client that
+  // joins later sees no status of the removed id (the TRANSIENT_LOCAL status
+  // writer forgot it), while an id removed and defined again within the delay
+  // keeps its ACCEPTED status for late joiners, and both keep being served.
+  start_service(17, {"--retire-ms", "1000"});
+  TestClient c(17);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  OcpDefinition gone = robot("gone", 1), back = robot("back", 1);
+  gone.N = back.N = 5;
+  ASSERT_EQ(define_and_wait(c, gone).code, OcpStatusCode::ACCEPTED);
+  ASSERT_EQ(define_and_wait(c, back).code, OcpStatusCode::ACCEPTED);
+  ASSERT_EQ(c.solve(robot_estimate("gone", 1)).status, SolveStatus::SUCCESS);
+  for (const char* id : {"gone", "back"}) {
+    const std::size_t before = c.status_count(id);
+    c.remove(id);
+    OcpStatus st;
+    ASSERT_TRUE(c.wait_status(id, &st, 30s, before)) << id;
+    EXPECT_EQ(st.code, OcpStatusCode::REMOVED) << id;
+  }
+  ASSERT_EQ(define_and_wait(c, back).code, OcpStatusCode::ACCEPTED);  // within the 1 s
+  std::this_thread::sleep_for(2500ms);  // both retirements are due: only 'gone' may go
+  EXPECT_EQ(c.solve(robot_estimate("back", 1)).status, SolveStatus::SUCCESS);
+  EXPECT_EQ(c.solve(robot_estimate("gone", 2)).status, SolveStatus::UNKNOWN_OCP);
+
+  TestClient late(17);
+  ASSERT_TRUE(late.wait_service());
+  ASSERT_TRUE(late.ping());
+  OcpStatus st;
+  ASSERT_TRUE(late.wait_status("back", &st, 10s)) << "a late joiner must see the status of a live OCP";
+  EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED);
+  std::this_thread::sleep_for(500ms);  // the transient-local replay has arrived by now
+  EXPECT_EQ(late.status_count("gone"), 0u) << "the removed id's status was replayed to a late joiner";
+  EXPECT_EQ(late.solve(robot_estimate("back", 3)).status, SolveStatus::SUCCESS);
 }
 
 TEST_F(Hardening, DefinitionBeyondTheMemoryBudgetIsRejectedNamingTheBudget) {

@@ -64,6 +64,10 @@ struct ServiceOptions {
   int worker_nice = 5;                  ///< nice value added to the worker threads (0 = unchanged)
   /// Queued estimates older than this are answered NOT_READY (overload); <= 0 = no limit.
   double max_wait_ms = 2000;
+  /// The DDS writer instances (solution, status) of an id without an OCP are
+  /// unregistered this long after its REMOVED status or UNKNOWN_OCP answer
+  /// (Fast DDS keeps per-instance state until then; docs/dds.md "Removed ids").
+  double retire_after_ms = 10000;
   /// Total estimated solver memory of all OCPs (bytes); < 0 = default_memory_budget()
   /// (half the machine's or cgroup's memory); 0 = unlimited.
   double memory_budget_bytes = -1;
