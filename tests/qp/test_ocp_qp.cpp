@@ -103,3 +103,48 @@ void generated_vs_active_set(bool degenerate, double tol) {
 
 TEST(RiccatiIpm, GeneratedQpsMatchTheActiveSetSolutionTo1e8) { generated_vs_active_set(false, 1e-8); }
 TEST(RiccatiIpm, DegenerateGeneratedQpsAreSolvedTo1e4OrReported) { generated_vs_active_set(true, 1e-4); }
+
+// Warm start (RiccatiIpmOptions::warm_start, as the RTI path uses it): a run of
+// neighbouring QPs (the gradient moves a little from one to the next, as between
+// RTI samples), each solved from the previous solution's multipliers, matches
+// the active-set solution to 1e-8 like the cold start. (On these generic QPs the
+// warm start saves nothing: 9-16 iterations against 9.7 cold for floors 1e-1..1e-4,
+// with the cold restarts of the abandoned warm starts counted; on the delta
+// robot's RTI QPs it saves 2 of 8, docs/qp.md.)
+TEST(RiccatiIpm, WarmStartOnNeighbouringQpsMatchesTheActiveSetSolution) {
+  std::mt19937 rng(4244);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  int warm_it = 0, cold_it = 0, solved = 0;
+  for (int n : {3, 8, 20, 33}) {
+    for (double cond : {1.0, 1e2}) {
+      const TestQp p0 = test::random_qp(n, n / 2 + 1, cond, 0.3, rng, true, false);
+      OcpQp q = as_stage_qp(p0);
+      RiccatiIpmOptions wo;
+      wo.warm_start = true;
+      wo.warm_floor = 1e-3;
+      RiccatiIpmSolver warm(q.dims, wo), cold(q.dims);
+      TestQp p = p0;
+      for (int step = 0; step < 6; ++step) {
+        for (int i = 0; i < n; ++i) p.g[i] = p0.g[i] + 1e-3 * step * nd(rng);
+        q.g[0] = p.g;
+        QpOptions qo;
+        qo.max_iterations = 10 * (n + p.A.rows()) + 100;
+        DenseQpSolver ds(n, static_cast<int>(p.A.rows()), qo);
+        ASSERT_EQ(ds.set_hessian(p.H), QpStatus::OPTIMAL);
+        ds.set_constraints(p.A);
+        const Dense a{ds.solve(p.g, p.lb, p.ub, p.lbA, p.ubA), ds.z()};
+        ASSERT_EQ(a.status, QpStatus::OPTIMAL) << "n=" << n << " step " << step << ": " << ds.last_message();
+        QpInfo wi, ci;
+        ASSERT_EQ(warm.solve(q, Eigen::VectorXd(0), &wi), QpStatus::OPTIMAL) << warm.last_message();
+        ASSERT_EQ(cold.solve(q, Eigen::VectorXd(0), &ci), QpStatus::OPTIMAL) << cold.last_message();
+        const double scale = 1 + a.z.lpNorm<Eigen::Infinity>();
+        EXPECT_LE((warm.w()[0] - a.z).lpNorm<Eigen::Infinity>(), 1e-8 * scale) << "n=" << n << " step " << step;
+        EXPECT_LE((cold.w()[0] - a.z).lpNorm<Eigen::Infinity>(), 1e-8 * scale) << "n=" << n << " step " << step;
+        if (step > 0) warm_it += wi.iterations, cold_it += ci.iterations, ++solved;
+      }
+    }
+  }
+  std::printf("neighbouring QPs: %d, mean IPM iterations warm %.2f, cold %.2f\n", solved,
+              static_cast<double>(warm_it) / solved, static_cast<double>(cold_it) / solved);
+  EXPECT_GT(solved, 0);
+}

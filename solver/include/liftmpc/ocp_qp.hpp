@@ -55,6 +55,15 @@ struct RiccatiIpmOptions {
   /// Stop when the stationarity and primal residuals (relative to the data's
   /// magnitude) are below this and the mean complementarity below 1e-4 times it.
   double tolerance = 1e-10;
+  /// Warm start (for RTI, where one QP follows another with the same structure):
+  /// when the previous solve ended OPTIMAL, the slacks start at the initial
+  /// point's own distances to the bounds and the multipliers at the previous
+  /// solution's (same stage), both raised to at least warm_floor; otherwise,
+  /// and when false, the cold start (slacks >= 1, multipliers 1). A warm start
+  /// that has not converged after 25 iterations is abandoned for a cold start
+  /// (QpInfo::iterations counts both).
+  bool warm_start = false;
+  double warm_floor = 1e-2;
 };
 
 class RiccatiIpmSolver {
@@ -90,6 +99,8 @@ class RiccatiIpmSolver {
   Eigen::VectorXd tnx_, tnx2_, dx0_;
   char message_[160] = {0};
 
+  QpStatus solve_from(const OcpQp& qp, const Eigen::Ref<const Eigen::VectorXd>& x0, QpInfo* info, bool warm,
+                      int max_it);  // one interior point run, warm or cold start
   bool factorize();                 // barrier Hessians -> Riccati factors
   void sweep(const Eigen::Ref<const Eigen::VectorXd>& x0);  // barrier gradients -> wn_, pin_
   void barrier_gradient(double tau_scale, bool corrector, double sigma_mu);
@@ -98,6 +109,7 @@ class RiccatiIpmSolver {
   void restore_best();
   const OcpQp* qp_ = nullptr;
   double gscale_ = 0;
+  bool have_warm_ = false;  // the last solve ended OPTIMAL: its multipliers are a warm start
   int ldx_ = 8, ldw_ = 8;  // padded leading dimensions (multiples of 8) of nx and nx + nu
   // Per-solve scratch shared by the stages (small per-stage data stays in cache
   // for long horizons): P_{k+1} [A B] (ldx x nw), [A B]' P [A B] (ldw x nw),

@@ -397,8 +397,29 @@ double RiccatiIpmSolver::stationarity(const OcpQp& qp) {
 }
 
 QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorXd>& x0, QpInfo* info) {
+  const int max_it = std::max(1, std::min(opt_.max_iterations, 200));
+  if (opt_.warm_start && have_warm_) {
+    // A warm start that does not converge within 25 iterations (a cold start
+    // needs ~8-15) is abandoned for the cold start: never a worse answer.
+    have_warm_ = false;
+    QpInfo wi;
+    const QpStatus st = solve_from(qp, x0, &wi, true, std::min(max_it, 25));
+    if (st == QpStatus::OPTIMAL) {
+      if (info) *info = wi;
+      return st;
+    }
+    const QpStatus cs = solve_from(qp, x0, info, false, max_it);
+    if (info) info->iterations += wi.iterations;
+    return cs;
+  }
+  return solve_from(qp, x0, info, false, max_it);
+}
+
+QpStatus RiccatiIpmSolver::solve_from(const OcpQp& qp, const Eigen::Ref<const VectorXd>& x0, QpInfo* info,
+                                      bool warm, int max_it) {
   qp_ = &qp;
   message_[0] = 0;
+  have_warm_ = false;
   const int N = dims_.N, nx = dims_.nx;
   QpInfo local;
   QpInfo& inf = info ? *info : local;
@@ -477,9 +498,19 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorX
     for (int i = 0; i < s.nb; ++i) s.v[i] = w[idx[i]];
     if (s.ng > 0) s.v.tail(s.ng).noalias() = qp.C[k] * w;
   };
+  const double fl = std::max(opt_.warm_floor, 1e-12);
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
     values(k, w_[k]);
+    if (warm) {
+      for (int i = 0; i < s.nc; ++i) {
+        s.sl[i] = s.hl[i] != 0 ? std::max(fl, s.v[i] - s.lo[i]) : 1.0;
+        s.su[i] = s.hu[i] != 0 ? std::max(fl, s.up[i] - s.v[i]) : 1.0;
+        s.ll[i] = s.hl[i] != 0 ? std::max(fl, s.ll[i]) : 0.0;
+        s.lu[i] = s.hu[i] != 0 ? std::max(fl, s.lu[i]) : 0.0;
+      }
+      continue;
+    }
     for (int i = 0; i < s.nc; ++i) {
       s.sl[i] = s.hl[i] != 0 ? std::max(1.0, s.v[i] - s.lo[i]) : 1.0;
       s.su[i] = s.hu[i] != 0 ? std::max(1.0, s.up[i] - s.v[i]) : 1.0;
@@ -490,7 +521,6 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorX
 
   QpStatus status = QpStatus::MAX_ITERATIONS;
   double rp = 0, rd = 0, mu = 0;
-  const int max_it = std::max(1, std::min(opt_.max_iterations, 200));
   int it = 0;
   for (;; ++it) {
     // Residuals at the current point: r_p, complementarity, dynamics, r_d.
@@ -622,6 +652,7 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorX
     status = QpStatus::OPTIMAL;
   }
   if (status == QpStatus::MAX_ITERATIONS && rp > std::sqrt(tol_p)) status = QpStatus::INFEASIBLE;
+  have_warm_ = status == QpStatus::OPTIMAL;
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
     for (int i = 0; i < s.nb; ++i) yb_[k][i] = s.lu[i] - s.ll[i];

@@ -4,9 +4,11 @@
 // interior point's factorization depends on its iterates, so it runs in the
 // feedback); the feedback embeds x0 and the bounds and solves.
 //
-// Warm start: none. An interior point method gains little from a previous
-// solution (the point must be re-centred, and starting near the boundary makes
-// it slower); the RTI warm start is the shifted linearization point itself.
+// Warm start: the interior point starts from the previous sample's multipliers
+// (same stage, at least 1e-3) with the slacks at the initial point's distances to
+// the bounds (at least 1e-3), RiccatiIpmOptions::warm_start; the cold start
+// (slacks >= 1, multipliers 1) after a failed solve. With the tolerance at 1e-12
+// the delta robot's QPs take 6 iterations instead of 8 (docs/qp.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -46,6 +48,8 @@ class RiccatiPath final : public QpPath {
     RiccatiIpmOptions o;
     o.max_iterations = std::min(l.options.max_qp_iterations, 200);
     o.tolerance = 1e-12;
+    o.warm_start = true;
+    o.warm_floor = 1e-3;
     ipm_.set_options(o);
     const int N = l.N, nx = l.nx;
     // General rows: the D rows of each stage (stage-constant matrix).
