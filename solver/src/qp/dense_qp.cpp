@@ -143,12 +143,15 @@ QpStatus DenseQpSolver::set_hessian_impl(const Eigen::Ref<const Eigen::MatrixXd>
   d.L.triangularView<Eigen::StrictlyUpper>().setZero();
   // J0 = L^{-T}: X = L^{-1} column by column (forward substitution as axpy
   // updates on the contiguous columns of L), then transposed in place.
+  // The reciprocal pivots once: a division per (j, k) was ~45 % of this function
+  // (a 13-cycle divide on the substitution's critical path, 1830 of them for n = 60).
   d.J0.setZero();
+  for (int k = 0; k < n; ++k) d.rdiag[k] = 1.0 / d.L(k, k);
   for (int j = 0; j < n; ++j) {
     double* x = d.J0.col(j).data();
     x[j] = 1.0;
     for (int k = j; k < n; ++k) {
-      const double xk = x[k] / d.L(k, k);
+      const double xk = x[k] * d.rdiag[k];
       x[k] = xk;
       if (xk == 0.0) continue;
       const double* l = d.L.col(k).data();

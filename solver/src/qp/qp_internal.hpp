@@ -26,6 +26,7 @@ struct QpData {
   Eigen::MatrixXd A;   ///< m x n
   Eigen::MatrixXd At;  ///< n x m, A' (column k = row k of A, contiguous)
   Eigen::VectorXd anorm;  ///< 2-norms of the rows of A
+  Eigen::VectorXd rdiag;  ///< n: 1 / L_kk (scratch of J0's substitution)
   bool hessian_ok = false;
   bool constraints_ok = false;
 
@@ -38,6 +39,7 @@ struct QpData {
     A.setZero(m, n);
     At.setZero(n, m);
     anorm.setZero(m);
+    rdiag.setZero(n);
   }
 };
 
