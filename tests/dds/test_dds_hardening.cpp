@@ -345,6 +345,41 @@ TEST_F(Hardening, RemovedIdsAreForgottenByLateJoinersButARedefinedOneIsNot) {
   EXPECT_EQ(late.solve(robot_estimate("back", 3)).status, SolveStatus::SUCCESS);
 }
 
+TEST_F(Hardening, ShmOnlyServiceRecoversFromThreeSigkillsInARow) {
+  // Issue 10 part 7 on shared memory alone: before the shared-memory health
+  // check of 10 s (docs/dds.md "Participants"), a restarted shm-only service
+  // stayed deaf to its client in 4 of 7 restarts (liftmpc-bench restart).
+  start_service(18, {"--transport", "shm"});
+  TestClient c(18, liftmpc::dds::Transport::SHM);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  OcpDefinition def = robot("phoenix", 1);
+  def.N = 5;
+  ASSERT_EQ(define_and_wait(c, def).code, OcpStatusCode::ACCEPTED);
+  uint64_t seq = 1;
+  ASSERT_EQ(c.solve(robot_estimate(def.id, seq)).status, SolveStatus::SUCCESS);
+  for (int round = 1; round <= 3; ++round) {
+    const std::size_t statuses = c.status_count(def.id);
+    service_.kill9();
+    std::this_thread::sleep_for(200ms);
+    const auto t0 = std::chrono::steady_clock::now();
+    start_service(18, {"--transport", "shm"});
+    OcpStatus st;
+    ASSERT_TRUE(c.wait_status(def.id, &st, 30s, statuses)) << "round " << round << ": no status from the new service";
+    EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+    bool answered = false;
+    while (!answered && std::chrono::steady_clock::now() - t0 < 30s) {
+      c.send(robot_estimate(def.id, ++seq));
+      answered = c.wait_solution(def.id, seq, nullptr, 200ms);
+    }
+    ASSERT_TRUE(answered) << "round " << round << ": the restarted shm-only service never answered";
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::cerr << "round " << round << ": first answer " << ms << " ms after the restart\n";
+    // Goal 1 s (liftmpc-bench restart: median 0.2-0.3 s); 5 s leaves room for a loaded machine.
+    EXPECT_LT(ms, 5000.0) << "round " << round;
+  }
+}
+
 TEST_F(Hardening, DefinitionBeyondTheMemoryBudgetIsRejectedNamingTheBudget) {
   start_service(14, {"--memory-budget-mb", "40"});
   TestClient c(14);
