@@ -168,8 +168,11 @@ struct BenchClient : fdds::DataReaderListener {
   fdds::DataWriter* est_w = nullptr;
   fdds::DataReader* sol_r = nullptr;
   fdds::DataReader* status_r = nullptr;
+  fdds::DataReader* diag_r = nullptr;
   liftmpc::msg::RtiSolution sol;
   liftmpc::msg::OcpStatus status;
+  liftmpc::msg::ServiceDiagnostics diag_msg;
+  liftmpc::OcpDiagnostics diag;  // the service's own view of bench_robot (latest sample)
   std::mutex m;
   std::condition_variable cv;
   uint64_t last_seq = 0;
@@ -193,6 +196,7 @@ struct BenchClient : fdds::DataReaderListener {
     if (with_definition) {
       def_w = p->create_writer(ldds::TopicId::DEFINITION);
       status_r = p->create_reader(ldds::TopicId::STATUS, this);
+      diag_r = p->create_reader(ldds::TopicId::DIAGNOSTICS, this);
     }
     return est_w && sol_r;
   }
@@ -208,6 +212,15 @@ struct BenchClient : fdds::DataReaderListener {
         last_u_size = sol.U().size();
         last_x_size = sol.X().size();
         last_solve_status = sol.status();
+      }
+    } else if (r == diag_r) {
+      while (ldds::ok(r->take_next_sample(&diag_msg, &info))) {
+        if (!info.valid_data) continue;
+        liftmpc::ServiceDiagnostics d;
+        ldds::from_msg(diag_msg, d);
+        std::lock_guard<std::mutex> l(m);
+        for (const auto& o : d.ocps)
+          if (o.ocp == "bench_robot") diag = o;
       }
     } else {
       while (ldds::ok(r->take_next_sample(&status, &info))) {
@@ -363,6 +376,11 @@ int liftmpc_bench_dds(int argc, char** argv) {
   double overhead[2] = {0, 0};
   std::vector<std::string> overhead_names;
   std::vector<double> overhead_values, overhead_total;
+  struct Inside {
+    std::string transport;
+    liftmpc::OcpDiagnostics d;
+  };
+  std::vector<Inside> inside;
   int dom = domain;
   for (const std::string& tname : tlist) {
     ldds::Transport t;
@@ -423,6 +441,14 @@ int liftmpc_bench_dds(int argc, char** argv) {
       run(sc, seq_s, &rs, &lost_s, n);
       run(ec, seq_e, &re, &lost_e, n);
     }
+    {
+      // The service's own view (liftmpc/diagnostics, last 1024 samples): the
+      // feedback and "estimate taken -> solution written" medians.
+      std::unique_lock<std::mutex> l(sc.m);
+      const uint64_t before = sc.diag.samples;
+      sc.cv.wait_for(l, 3s, [&] { return sc.diag.samples > before; });
+      inside.push_back({tname, sc.diag});
+    }
     stop_child(svc);
     stop_child(echo);
     const Row a{"liftmpc-service (" + tname + ")", summarize(rs), lost_s};
@@ -446,6 +472,12 @@ int liftmpc_bench_dds(int argc, char** argv) {
     std::printf("  %s: service - echo = %.1f us at the median; minus the paced in-process feedback = %.1f us\n",
                 overhead_names[i].c_str(), overhead_total[i], overhead_values[i]);
   }
+  for (const Inside& in : inside) {
+    std::printf("  %s, inside the service (its diagnostics): feedback p50 %.1f / p99 %.1f us, estimate taken -> "
+                "solution written p50 %.1f / p99 %.1f us (%llu samples)\n",
+                in.transport.c_str(), in.d.feedback_p50_us, in.d.feedback_p99_us, in.d.roundtrip_p50_us,
+                in.d.roundtrip_p99_us, static_cast<unsigned long long>(in.d.samples));
+  }
   if (!json_path.empty()) {
     std::ostringstream js;
     js << "{\n  \"benchmark\": \"dds\",\n  \"machine\": \"" << liftmpc::bench::machine_description()
@@ -457,6 +489,13 @@ int liftmpc_bench_dds(int argc, char** argv) {
       js << "    {\"transport\": \"" << overhead_names[i] << "\", \"service_minus_echo_median_us\": " << overhead_total[i]
          << ", \"service_minus_echo_minus_paced_feedback_median_us\": " << overhead_values[i] << "}"
          << (i + 1 < overhead_names.size() ? ",\n" : "\n");
+    }
+    js << "  ],\n  \"inside_service\": [\n";
+    for (std::size_t i = 0; i < inside.size(); ++i) {
+      const auto& d = inside[i].d;
+      js << "    {\"transport\": \"" << inside[i].transport << "\", \"feedback_p50_us\": " << d.feedback_p50_us
+         << ", \"feedback_p99_us\": " << d.feedback_p99_us << ", \"taken_to_written_p50_us\": " << d.roundtrip_p50_us
+         << ", \"taken_to_written_p99_us\": " << d.roundtrip_p99_us << "}" << (i + 1 < inside.size() ? ",\n" : "\n");
     }
     js << "  ]\n}\n";
     if (json_path == "-") {
