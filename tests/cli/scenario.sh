@@ -3,7 +3,8 @@
 #   1. the carried unicycle (examples/unicycle.json, model defined in the file) driven through
 #      examples/scenarios/unicycle.json: the ref_ columns switch at t = 6 s, the outputs
 #      x_pos / y_pos reach each target (within 5 cm) before the next one starts, and are far
-#      from the second target when it starts (so the switch is what moved it);
+#      from the second target when it starts (so the switch is what moved it); the PNG draws
+#      the references with the outputs;
 #   2. the delta robot through examples/scenarios/delta_robot.json: p within 1 mm of each
 #      target at the end of its second (p_ref, angles, holding torques derived per entry);
 #   3. --set alone (targets from t = 0);
@@ -22,8 +23,12 @@ pid=$!
 trap 'kill -INT $pid 2>/dev/null; wait $pid 2>/dev/null' EXIT
 
 out=$("${cl[@]}" closed-loop --ocp "$examples/unicycle.json" --scenario "$examples/scenarios/unicycle.json" \
-  --no-plot --progress-every 0 --out "$tmp/u" 2>&1) || fail "unicycle scenario: $out"
+  --progress-every 0 --out "$tmp/u" 2>&1) || fail "unicycle scenario: $out"
 echo "$out"
+# The plot: the references dashed in the outputs panel, next to the outputs they set.
+grep -q "title 'y_pos', .*title 'ref_x_pos', .*title 'ref_y_pos'" "$tmp/u/closed_loop.gp" ||
+  fail "the plot script does not draw ref_x_pos / ref_y_pos with the outputs"
+[ -s "$tmp/u/closed_loop.png" ] || fail "no closed_loop.png"
 grep -q "^\[closed-loop\] target 1 (from t = 0 s) at t = 6.00 s:  x_pos = " <<<"$out" || fail "no end-of-target line for target 1"
 grep -q "^\[closed-loop\] target 2 (from t = 6 s) at t = 12.00 s:  x_pos = " <<<"$out" || fail "no end-of-target line for target 2"
 "$py" - "$tmp/u/closed_loop.csv" <<'PY' || fail "unicycle tracking"

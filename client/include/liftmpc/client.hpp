@@ -29,6 +29,9 @@
 // delivered to subscriptions): a fresh client's first solve is always answered.
 // Ids starting with "liftmpc/probe/" are reserved.
 //
+// Targets by cost-row name and fitted parameters on a definition (plain structs,
+// no DDS): liftmpc/references.hpp (target liftmpc::references).
+//
 // Errors: timeouts throw TimeoutError (a liftmpc::client::Error, itself a
 // std::runtime_error) with a message that says what was waited for, how long,
 // and on which domain. A REJECTED definition is not an error: define()
