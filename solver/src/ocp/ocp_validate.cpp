@@ -256,12 +256,13 @@ int cost_ny_N(const CostDefinition& cost, const ModelInfo& info) {
 
 int riccati_crossover_N(int nx, int nu) {
   // Measured on the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
-  // docs/qp.md): the dense path is faster at N <= 80, the Riccati path at 160.
+  // docs/qp.md, CPU time per step): with the Riccati path's warm start the two
+  // paths tie at N = 80 and the Riccati path is 22 % faster at 100 (was 120).
   // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati
   // path's with N (nx + nu)^3 per interior point iteration; one number for now.
   (void)nx;
   (void)nu;
-  return 120;
+  return 100;
 }
 
 namespace {
