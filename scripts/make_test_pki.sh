@@ -11,7 +11,8 @@
 #   scripts/make_test_pki.sh OUTDIR [DOMAIN_MIN DOMAIN_MAX]   (domains default 0..230)
 #
 # Identities and what their grants allow (everything else is denied):
-#   service    subscribes definition, removal, estimate; publishes status, solution
+#   service    subscribes definition, removal, estimate; publishes status, solution;
+#              group/member both ways and reads status (docs/scale-out.md)
 #   client     publishes definition, removal, estimate; subscribes status, solution
 #   estimator  publishes estimate; subscribes solution (solve and subscribe only)
 #
@@ -97,7 +98,7 @@ grant() {  # grant WHO "publish topics" "subscribe topics"
   echo '<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"'
   echo '     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_permissions.xsd">'
   echo '  <permissions>'
-  grant service "liftmpc/ocp/status liftmpc/solution" "liftmpc/ocp/definition liftmpc/ocp/removal liftmpc/estimate"
+  grant service "liftmpc/ocp/status liftmpc/solution liftmpc/group/member" "liftmpc/ocp/definition liftmpc/ocp/removal liftmpc/estimate liftmpc/group/member liftmpc/ocp/status"
   grant client "liftmpc/ocp/definition liftmpc/ocp/removal liftmpc/estimate" "liftmpc/ocp/status liftmpc/solution"
   grant estimator "liftmpc/estimate" "liftmpc/solution"
   echo '  </permissions>'

@@ -17,7 +17,7 @@ if(NOT TARGET liftmpc_dds OR NOT TARGET liftmpc_solver)
 endif()
 add_library(liftmpc_service_core STATIC src/service.cpp src/dds_endpoints.cpp src/ocp_runner.cpp
             src/worker_pool.cpp src/memory_budget.cpp src/statistics.cpp src/ownership.cpp
-            src/diagnostics.cpp)
+            src/diagnostics.cpp src/group_membership.cpp)
 add_library(liftmpc::service_core ALIAS liftmpc_service_core)
 target_include_directories(liftmpc_service_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The parts' headers (service/src/*.hpp) for the unit tests of tests/service.

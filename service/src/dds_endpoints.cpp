@@ -297,8 +297,9 @@ struct DdsEndpoints::Impl {
   // per removed id with the 3 s heartbeat and a 0.3 s retirement delay;
   // 0.2-0.5 KB with 250 ms). The retirement delay (>= 1 s = 4 heartbeats)
   // leaves every earlier sample of the id time to be acknowledged.
-  fdds::DataWriter* make_writer(TopicId t, std::string* error) {
+  fdds::DataWriter* make_writer(TopicId t, std::string* error, bool autodispose = true) {
     fdds::DataWriterQos q = participant->writer_qos(t);
+    if (!autodispose) q.writer_data_lifecycle().autodispose_unregistered_instances = false;
     auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
     if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod) hb = kWriterHeartbeat;
     fdds::DataWriter* w = participant->publisher()->create_datawriter(participant->topic(t), q, nullptr,
@@ -393,7 +394,9 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   impl->participant = dds::Participant::create(po, error);
   if (!impl->participant) return nullptr;
   // Writers before readers: a definition received at once can be answered.
-  impl->status_writer = impl->make_writer(TopicId::STATUS, error);
+  // A status this service stops serving is unregistered, not disposed: the
+  // serving service's status of the same OCP stays alive (docs/scale-out.md).
+  impl->status_writer = impl->make_writer(TopicId::STATUS, error, /*autodispose=*/false);
   impl->solution_writer = impl->make_writer(TopicId::SOLUTION, error);
   if (!impl->status_writer || !impl->solution_writer) return nullptr;
   impl->inbox = &inbox;
@@ -444,6 +447,7 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
   st.code = code;
   st.message = message;
   st.dims = dims;
+  st.service = m.opts.service_name;
   dds::to_msg(st, m.status_out);
   if (!m.participant->write(m.status_writer, &m.status_out))
     m.log("warning: could not publish the status of ocp '" + id + "'");
@@ -465,6 +469,7 @@ void DdsEndpoints::publish_solution(const RtiSolution& s) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> l(m.solution_m);
   dds::to_msg(s, m.solution_out);  // capacity reused: no allocation in steady state
+  m.solution_out.service().assign(m.opts.service_name);
   if (!m.participant->write(m.solution_writer, &m.solution_out))
     m.log("warning: could not publish the solution of ocp '" + s.ocp_id + "'");
 }
@@ -483,6 +488,7 @@ void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, i
   o.U().clear();
   o.X().clear();
   dds::to_msg(SolveStatistics{}, o.stats());
+  o.service().assign(m.opts.service_name);
   if (!m.participant->write(m.solution_writer, &o))
     m.log("warning: could not publish the error answer of ocp '" + ocp_id + "'");
   if (status == SolveStatus::UNKNOWN_OCP) m.note_unknown(ocp_id);
@@ -491,6 +497,16 @@ void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, i
 void DdsEndpoints::publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) {
   publish_status(ocp_id, OcpStatusCode::FAILED, why, dims);
 }
+
+void DdsEndpoints::release_status(const std::string& id) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> l(m.status_m);
+  m.status_out.ocp_id(id);
+  const auto h = m.status_writer->lookup_instance(&m.status_out);
+  if (h.isDefined()) m.status_writer->unregister_instance(&m.status_out, h);
+}
+
+dds::Participant& DdsEndpoints::participant() { return *impl_->participant; }
 
 void DdsEndpoints::log(const std::string& line) { impl_->log(line); }
 

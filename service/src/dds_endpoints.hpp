@@ -36,6 +36,10 @@
 #include "ocp_runner.hpp"
 #include "ownership.hpp"
 
+namespace liftmpc::dds {
+class Participant;
+}
+
 namespace liftmpc::service {
 
 /// What the endpoints deliver to the service core (called from DDS threads).
@@ -67,6 +71,8 @@ struct EndpointOptions {
   /// Writer instances of an id without an OCP are unregistered this long after
   /// its last REMOVED status / UNKNOWN_OCP answer (see the header comment).
   double retire_after_us = 10e6;
+  /// This service's name: the `service` field of every status and solution.
+  std::string service_name;
 };
 
 class DdsEndpoints : public SolutionSink {
@@ -94,6 +100,12 @@ class DdsEndpoints : public SolutionSink {
                      const std::string& message) override;
   void publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) override;
   void log(const std::string& line) override;
+
+  /// Unregisters `id` on the status writer (this service no longer serves it:
+  /// a consumer started later sees only the serving service's status).
+  void release_status(const std::string& id);
+  /// The participant (for the group announcement endpoints, group_membership.hpp).
+  dds::Participant& participant();
 
   std::string describe() const;
   /// Ids waiting for their writer instances to be unregistered (tests, diagnostics).

@@ -5,6 +5,7 @@
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
 //                   [--diagnostics-period S] [--log-level L] [--ros2-names]
+//                   [--name NAME] [--group-lease-ms L] [--group-settle-ms S]
 //
 // Stops cleanly on SIGINT / SIGTERM. Log lines go to stderr through spdlog, each with
 // an ISO 8601 UTC timestamp and a level (--log-level; logging.hpp). Statistics lines every
@@ -151,6 +152,16 @@ int main(int argc, char** argv) {
                  "REMOVED status or UNKNOWN_OCP answer (Fast DDS keeps per-instance memory until then; "
                  ">= 1000: four heartbeats of the service's writers)")
       ->check(CLI::Range(1000.0, 1e8));
+  app.add_option("--name", opts.name,
+                 "this service's name in the group of services of the domain (unique; default: <host>-<pid>; "
+                 "docs/scale-out.md)");
+  app.add_option("--group-lease-ms", opts.group_lease_ms,
+                 "liveliness lease of the group announcement: a killed service's OCPs are taken over this long "
+                 "after its last assertion")
+      ->check(CLI::Range(10.0, 3.6e6));
+  app.add_option("--group-settle-ms", opts.group_settle_ms,
+                 "listen this long after start before serving (learn the group first)")
+      ->check(CLI::Range(0.0, 600000.0));
   double budget_mb = -1;
   app.add_option("--memory-budget-mb", budget_mb,
                  "total estimated solver memory of all OCPs in MB; definitions beyond it are REJECTED "

@@ -2,16 +2,23 @@
 // implements the flow of definitions, removals and estimates.
 #include "liftmpc/service/service.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <iostream>
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
 
 #include "dds_endpoints.hpp"
 #include "diagnostics.hpp"
+#include "group.hpp"
+#include "group_membership.hpp"
 #include "liftmpc/ocp_validate.hpp"
+#include "liftmpc/version.hpp"
 #include "memory_budget.hpp"
 #include "ocp_runner.hpp"
 #include "ocp_table.hpp"
@@ -43,6 +50,12 @@ double service_buffer_bytes(const OcpDimensions& d, std::size_t queue) {
   return 8.0 * ((static_cast<double>(queue) + 2) * est + 2 * sol) + 64.0 * 1024;
 }
 
+std::string default_group_name() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0 || host[0] == 0) std::snprintf(host, sizeof host, "host");
+  return std::string(host) + "-" + std::to_string(getpid());
+}
+
 }  // namespace
 
 struct Service::Impl : Inbox {
@@ -59,10 +72,157 @@ struct Service::Impl : Inbox {
   OwnershipTable owners;
   std::unique_ptr<WorkerPool> pool;
   std::unique_ptr<SetupQueue> setup;
+
+  // Group placement (docs/scale-out.md). group_m guards held/roles/settled and
+  // orders every placement decision; it is taken before the table's locks.
+  std::unique_ptr<GroupView> view;
+  struct Held {
+    std::shared_ptr<OcpDefinition> def;
+    std::string wire_errors;
+  };
+  std::mutex group_m;
+  std::unordered_map<std::string, Held> held;   // every definition received (latest per id)
+  std::unordered_map<std::string, Role> roles;  // the role acted on, per held id
+  bool settled = false;
+  std::mutex group_thread_m;
+  std::condition_variable group_cv;
+  bool group_dirty = false, group_quit = false;
+  std::vector<std::string> to_assert;  // ids another service claimed (group_thread_m)
+  std::thread group_thread;
+  std::unique_ptr<GroupMembership> membership;  // uses dds's participant
   std::unique_ptr<DdsEndpoints> dds;  // last member but one: destroyed after the diagnostics
   std::unique_ptr<DiagnosticsPublisher> diagnostics;  // stopped first (it reads the table, writes to dds)
 
   ~Impl() override { shutdown(); }
+
+  // ------------------------------------------------------------ group
+  Role role_of(const OcpDefinition& d) const {
+    return settled ? view->role(d.id, d.service, false) : Role::NONE;
+  }
+  // For an id without a held definition (estimates/removals of unknown ids).
+  Role role_of_unknown(const std::string& id) const {
+    return settled ? view->role(id, {}, false) : Role::NONE;
+  }
+
+  void request_recompute() {
+    {
+      std::lock_guard<std::mutex> l(group_thread_m);
+      group_dirty = true;
+    }
+    group_cv.notify_all();
+  }
+
+  // The group thread: the settle delay, then one recompute per membership change.
+  void group_loop() {
+    {
+      std::unique_lock<std::mutex> l(group_thread_m);
+      group_cv.wait_for(l, std::chrono::duration<double, std::milli>(opts.group_settle_ms),
+                        [&] { return group_quit; });
+      if (group_quit) return;
+    }
+    {
+      std::lock_guard<std::mutex> g(group_m);
+      settled = true;
+    }
+    for (;;) {
+      recompute();
+      std::vector<std::string> claims;
+      {
+        std::unique_lock<std::mutex> l(group_thread_m);
+        const bool woken = group_cv.wait_for(l, std::chrono::duration<double, std::milli>(opts.group_lease_ms / 3),
+                                             [&] { return group_dirty || group_quit || !to_assert.empty(); });
+        if (group_quit) return;
+        if (!woken) {
+          l.unlock();
+          membership->announce();
+          continue;  // recompute() at the top is cheap when nothing changed
+        }
+        if (!to_assert.empty()) {
+          // Coalesce for 50 ms: at most ~20 re-assertions per second and id
+          // while two services disagree (bounded by the liveliness lease).
+          group_cv.wait_for(l, std::chrono::milliseconds(50), [&] { return group_quit; });
+          if (group_quit) return;
+          claims.swap(to_assert);
+        }
+        group_dirty = false;
+      }
+      reassert(claims);
+    }
+  }
+
+  // Another service published a status for `id`: re-assert ours if we serve it.
+  void on_foreign_status(const std::string& id) {
+    {
+      std::lock_guard<std::mutex> g(group_m);
+      auto it = roles.find(id);
+      if (it == roles.end() || it->second != Role::PRIMARY) return;
+    }
+    {
+      std::lock_guard<std::mutex> l(group_thread_m);
+      if (std::find(to_assert.begin(), to_assert.end(), id) == to_assert.end()) to_assert.push_back(id);
+    }
+    group_cv.notify_all();
+  }
+
+  void reassert(std::vector<std::string>& ids) {
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::lock_guard<std::mutex> g(group_m);
+    for (const std::string& id : ids) {
+      auto it = roles.find(id);
+      if (it == roles.end() || it->second != Role::PRIMARY) continue;
+      if (auto r = table.find(id)) {
+        dds->publish_status(id, OcpStatusCode::ACCEPTED, "", r->dims());
+        log("re-asserted ocp '" + id + "' (another service had claimed it)");
+      } else {
+        std::string rejection;
+        if (table.why_missing(id, &rejection) == OcpTable<OcpRunner>::Missing::REJECTED)
+          dds->publish_status(id, OcpStatusCode::REJECTED, rejection, OcpDimensions{});
+      }
+    }
+  }
+
+  void recompute() {
+    try {
+      const bool changed = view->set_members(membership->live());
+      if (changed) {
+        std::string names;
+        for (const std::string& m : view->members()) names += (names.empty() ? "" : ", ") + m;
+        log("group: " + std::to_string(view->members().size()) + " live service(s): " + names);
+      }
+      std::vector<std::shared_ptr<OcpRunner>> dropped;  // destroyed outside the locks
+      std::lock_guard<std::mutex> g(group_m);
+      for (auto& [id, h] : held) {
+        std::string primary;
+        const Role r = settled ? view->role(id, h.def->service, false, &primary) : Role::NONE;
+        Role& old = roles[id];
+        if (r == old) continue;
+        const Role was = old;
+        old = r;
+        if (r == Role::NONE) {
+          dropped.push_back(table.remove(id, nullptr));
+          dds->release_status(id);
+          log("handed over ocp '" + id + "' to " +
+              (primary.empty() ? "nobody (service '" + h.def->service + "' is not live)" : "'" + primary + "'"));
+        } else if (was == Role::NONE) {
+          log("taking over ocp '" + id + "' (" + to_string(r) + ")");
+          start_build(h);
+        }
+      }
+    } catch (const std::exception& ex) {
+      log(std::string("error: group recompute: ") + ex.what());
+    } catch (...) {
+      log("error: group recompute: unknown exception");
+    }
+  }
+
+  // Under group_m.
+  void start_build(const Held& h) {
+    const uint64_t gen = table.begin_setup(h.def->id);
+    auto def = h.def;
+    auto wire_errors = h.wire_errors;
+    setup->post([this, def, gen, wire_errors] { build(*def, gen, wire_errors); });
+  }
 
   void log(const std::string& line) override {
     try {
@@ -80,6 +240,13 @@ struct Service::Impl : Inbox {
   void on_estimate(const StateEstimate& est, double arrival_us) override {
     std::shared_ptr<OcpRunner> r = table.find(est.ocp_id);
     if (!r) {
+      {
+        // Only the id's primary answers (another service serves it, or will).
+        std::lock_guard<std::mutex> g(group_m);
+        auto it = roles.find(est.ocp_id);
+        const Role role = it != roles.end() ? it->second : role_of_unknown(est.ocp_id);
+        if (role != Role::PRIMARY) return;
+      }
       std::string rejection;
       switch (table.why_missing(est.ocp_id, &rejection)) {
         case OcpTable<OcpRunner>::Missing::REJECTED:
@@ -101,9 +268,16 @@ struct Service::Impl : Inbox {
 
   // ------------------------------------------------------------ definitions
   void on_definition(std::shared_ptr<OcpDefinition> def, std::string wire_errors, const ParticipantId& from) override {
+    std::vector<std::shared_ptr<OcpRunner>> dropped;  // destroyed outside the locks
+    // Every service of the group receives every definition and keeps the same
+    // ownership record; the id's primary answers (docs/scale-out.md).
+    std::lock_guard<std::mutex> g(group_m);
     std::lock_guard<std::mutex> own(own_m);
     const OwnershipDecision od = owners.claim(def->id, from);
     if (!od.allowed) {
+      auto rit = roles.find(def->id);
+      const Role role = rit != roles.end() ? rit->second : role_of(*def);
+      if (role != Role::PRIMARY) return;
       const bool active = table.find(def->id) != nullptr;
       log("rejected ocp '" + def->id + "': " + od.reason);
       dds->publish_status(def->id, OcpStatusCode::REJECTED,
@@ -111,8 +285,28 @@ struct Service::Impl : Inbox {
                           OcpDimensions{});
       return;
     }
-    const uint64_t gen = table.begin_setup(def->id);
-    setup->post([this, def, gen, wire_errors] { build(*def, gen, wire_errors); });
+    const std::string id = def->id;
+    Held& h = held[id];
+    h.def = std::move(def);
+    h.wire_errors = std::move(wire_errors);
+    std::string primary;
+    const Role r = settled ? view->role(id, h.def->service, false, &primary) : Role::NONE;
+    Role& old = roles[id];
+    const Role was = old;
+    old = r;
+    if (r != Role::NONE) {
+      start_build(h);
+    } else {
+      if (was != Role::NONE) {  // the new definition names another service
+        dropped.push_back(table.remove(id, nullptr));
+        dds->release_status(id);
+      }
+      log("holding ocp '" + id + "' (" +
+          (!settled ? std::string("joining the group")
+                    : primary.empty() ? "service '" + h.def->service + "' is not live"
+                                      : "served by '" + primary + "'") +
+          ")");
+    }
   }
 
   // Runs on the set-up thread.
@@ -151,24 +345,30 @@ struct Service::Impl : Inbox {
     const double setup_ms = (now_us() - t0) * 1e-3;
     using D = OcpTable<OcpRunner>::Decision;
     bool accepted = false, replaced = false;
+    std::unique_lock<std::mutex> g(group_m);  // placement decisions are ordered by group_m
     std::unique_lock<std::mutex> own(own_m);
+    auto rit = roles.find(def.id);
+    const bool primary = rit != roles.end() && rit->second == Role::PRIMARY;
     std::shared_ptr<OcpRunner> old =
         table.finish_setup(def.id, gen, runner, err, [&](const D& d) {
           // Under the table's control lock: statuses of one id keep their order.
+          // Only the primary publishes (a standby installs quietly).
           if (d.kind == D::STALE) return;
           if (d.kind == D::ACCEPTED) {
             accepted = true;
             replaced = d.had_old;
             pool->reserve(2 * d.size + 16);
-            dds->publish_status(def.id, OcpStatusCode::ACCEPTED, "", runner->dims());
+            if (primary) dds->publish_status(def.id, OcpStatusCode::ACCEPTED, "", runner->dims());
           } else {
-            dds->publish_status(def.id, OcpStatusCode::REJECTED,
-                                d.had_old ? err + " (the previously accepted definition stays active)" : err,
-                                OcpDimensions{});
+            if (primary)
+              dds->publish_status(def.id, OcpStatusCode::REJECTED,
+                                  d.had_old ? err + " (the previously accepted definition stays active)" : err,
+                                  OcpDimensions{});
             if (!d.had_old) owners.forget(def.id);  // nothing of the id runs: it has no owner
           }
         });
     own.unlock();
+    g.unlock();
     if (!accepted && runner) {
       log("definition of ocp '" + def.id + "' superseded by a newer definition or removal; dropped");
     } else if (accepted) {
@@ -190,23 +390,37 @@ struct Service::Impl : Inbox {
   bool on_removal(const std::string& id, const char* why, const ParticipantId& from) override {
     using D = OcpTable<OcpRunner>::Decision;
     bool existed = false;
+    std::shared_ptr<OcpRunner> old;
+    std::unique_lock<std::mutex> g(group_m);
     std::unique_lock<std::mutex> own(own_m);
+    // Every service of the group receives the removal and forgets the definition;
+    // the id's primary answers it.
+    auto rit = roles.find(id);
+    const Role role = rit != roles.end() ? rit->second : role_of_unknown(id);
     const OwnershipDecision od = owners.check_remove(id, from);
     if (!od.allowed) {
+      if (role != Role::PRIMARY) return false;
       const bool active = table.find(id) != nullptr;
       log("rejected the removal of ocp '" + id + "' (" + why + "): " + od.reason);
       dds->publish_status(id, OcpStatusCode::REJECTED, active ? od.reason + " (the OCP stays active)" : od.reason,
                           OcpDimensions{});
       return false;
     }
-    std::shared_ptr<OcpRunner> old = table.remove(id, [&](const D& d) {
+    const bool was_held = held.erase(id) > 0;
+    if (rit != roles.end()) roles.erase(rit);
+    old = table.remove(id, [&](const D& d) {
       existed = d.had_old;
+      if (role != Role::PRIMARY) return;
       dds->publish_status(id, OcpStatusCode::REMOVED, d.had_old ? "" : "ocp_id: '" + id + "' was not defined",
                           OcpDimensions{});
     });
     owners.forget(id);
     own.unlock();
-    log(std::string(existed ? "removed" : "removal of unknown") + " ocp '" + id + "' (" + why + ")");
+    g.unlock();
+    if (role == Role::PRIMARY || existed)
+      log(std::string(existed ? "removed" : "removal of unknown") + " ocp '" + id + "' (" + why + ")");
+    else if (was_held)
+      log("forgot held ocp '" + id + "' (" + why + ")");
     old.reset();  // the solver is destroyed outside the locks
     return true;
   }
@@ -236,9 +450,17 @@ struct Service::Impl : Inbox {
     // thread and the workers, then the table (solvers), then the participant.
     diagnostics.reset();
     if (dds) dds->stop();
+    {
+      std::lock_guard<std::mutex> l(group_thread_m);
+      group_quit = true;
+    }
+    group_cv.notify_all();
+    if (group_thread.joinable()) group_thread.join();
+    if (membership) membership->stop();  // the others take over at once
     if (setup) setup->stop();
     if (pool) pool->stop();
     for (const auto& r : table.snapshot()) table.remove(r->id(), nullptr);
+    membership.reset();
     dds.reset();
   }
 };
@@ -265,14 +487,30 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
       MemoryBudget::create(options.memory_budget_bytes < 0 ? default_budget_bytes() : options.memory_budget_bytes);
   const int n_threads =
       options.threads > 0 ? options.threads : std::max(2, static_cast<int>(std::thread::hardware_concurrency()));
+  if (impl->opts.name.empty()) impl->opts.name = default_group_name();
+  if (impl->opts.name.size() > 255) return fail("name: at most 255 characters");
+  if (!(options.group_settle_ms >= 0 && options.group_settle_ms <= 600000))
+    return fail("group_settle_ms: " + std::to_string(options.group_settle_ms) + " is outside 0..600000");
+  impl->view = std::make_unique<GroupView>(impl->opts.name);
   EndpointOptions eo;
   eo.participant = options.participant;
   eo.retire_after_us = options.retire_after_ms * 1e3;
+  eo.service_name = impl->opts.name;
   impl->dds = DdsEndpoints::create(eo, *impl, error);
   if (!impl->dds) return nullptr;
   impl->pool = std::make_unique<WorkerPool>(n_threads, options.worker_nice);
   Impl* p = impl.get();
   impl->setup = std::make_unique<SetupQueue>([p](const std::string& l) { p->log(l); });
+  {
+    MembershipOptions mo;
+    mo.name = impl->opts.name;
+    mo.lease_ms = options.group_lease_ms;
+    mo.info = std::string("liftmpc-service ") + liftmpc::kVersion + ", " + std::to_string(n_threads) + " workers";
+    impl->membership = GroupMembership::create(
+        impl->dds->participant(), mo, [p] { p->request_recompute(); }, [p](const std::string& l) { p->log(l); },
+        [p](const std::string& id) { p->on_foreign_status(id); }, error);
+    if (!impl->membership) return nullptr;
+  }
   if (!impl->dds->start(error)) return nullptr;  // ~Impl cleans up
   if (options.diagnostics_period_s > 0 && impl->dds->has_diagnostics()) {
     DiagnosticsPublisher::Sources src;
@@ -287,6 +525,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
         options.diagnostics_period_s,
         options.service_name.empty() ? default_service_name() : options.service_name, std::move(src));
   }
+  impl->group_thread = std::thread([p] { p->group_loop(); });
   return std::unique_ptr<Service>(new Service(std::move(impl)));
 }
 
@@ -304,13 +543,19 @@ std::string Service::statistics_report(const std::vector<OcpStatistics>* previou
 
 std::size_t Service::ocp_count() const { return impl_->table.size(); }
 
+const std::string& Service::name() const { return impl_->opts.name; }
+
+std::vector<std::string> Service::group_members() const { return impl_->view->members(); }
+
 int Service::threads() const { return impl_->pool->threads(); }
 
 double Service::memory_budget() const { return impl_->budget->total(); }
 double Service::memory_used() const { return impl_->budget->used(); }
 
 std::string Service::describe() const {
-  std::string s = impl_->dds->describe() + ", " + std::to_string(threads()) + " worker threads";
+  std::string s = "service '" + impl_->opts.name + "', " + impl_->dds->describe() + ", " +
+                  std::to_string(threads()) + " worker threads, group lease " +
+                  std::to_string(static_cast<long long>(impl_->opts.group_lease_ms)) + " ms";
   const double total = impl_->budget->total();
   s += total > 0 ? ", memory budget " + std::to_string(static_cast<long long>(total / 1048576.0 + 0.5)) + " MB"
                  : ", no memory budget";

@@ -33,3 +33,10 @@ if(TARGET liftmpc-service AND TARGET liftmpc_solver AND TARGET liftmpc_client)
   target_compile_definitions(test_dds_diagnostics PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
   add_dependencies(test_dds_diagnostics liftmpc-service)
 endif()
+
+# A group of service processes on one domain (docs/scale-out.md; domains 80..94).
+if(TARGET liftmpc-service AND TARGET liftmpc_service_core)
+  liftmpc_add_test(test_dds_group SOURCES test_dds_group.cpp LIBS liftmpc_dds liftmpc_solver liftmpc_service_core)
+  target_compile_definitions(test_dds_group PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+  add_dependencies(test_dds_group liftmpc-service)
+endif()

@@ -255,6 +255,12 @@ struct OcpDefinition {
   SolverOptions options;
   std::vector<double> x_init;           ///< nx: initial guess for every x_k; empty = first x0
   std::vector<double> u_init;           ///< nu: initial guess for every u_k; empty = 0
+  /// Placement in a group of services (docs/scale-out.md): the name of the service
+  /// that must run this OCP; empty = the group decides (rendezvous hashing).
+  std::string service;
+  /// 1 = a hot standby: a second service receives the same estimates and keeps its
+  /// solver warm; consumers see one stream (EXCLUSIVE ownership). 0 = none.
+  int32_t hot_standby = 0;
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -270,6 +276,8 @@ struct OcpDefinition {
     LIFTMPC_FIELD(options);
     LIFTMPC_FIELD(x_init);
     LIFTMPC_FIELD(u_init);
+    LIFTMPC_FIELD(service);
+    LIFTMPC_FIELD(hot_standby);
   }
 };
 
@@ -355,6 +363,7 @@ struct RtiSolution {
   std::vector<double> U;           ///< N * nu (predicted controls)
   std::vector<double> X;           ///< (N + 1) * nx (predicted states)
   SolveStatistics stats;
+  std::string service;             ///< the name of the service that answered
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -367,6 +376,7 @@ struct RtiSolution {
     LIFTMPC_FIELD(U);
     LIFTMPC_FIELD(X);
     LIFTMPC_FIELD(stats);
+    LIFTMPC_FIELD(service);
   }
 };
 
@@ -401,6 +411,7 @@ struct OcpStatus {
   OcpStatusCode code = OcpStatusCode::ACCEPTED;
   std::string message;  ///< "field: reason" lines for REJECTED/FAILED
   OcpDimensions dims;
+  std::string service;  ///< the name of the service that serves (or rejected) the OCP
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -408,6 +419,7 @@ struct OcpStatus {
     LIFTMPC_FIELD(code);
     LIFTMPC_FIELD(message);
     LIFTMPC_FIELD(dims);
+    LIFTMPC_FIELD(service);
   }
 };
 

@@ -628,6 +628,11 @@ OcpCheck check_ocp(const OcpDefinition& def) {
   check_int_range(e, "integrator.steps", ig.steps, 1, OcpLimits::kMaxSteps);
   check_int_range(e, "integrator.newton_iterations", ig.newton_iterations, 1, OcpLimits::kMaxNewtonIterations);
 
+  // --- placement (docs/scale-out.md)
+  if (def.service.size() > 255) e.add("service", "at most 255 characters, got " + std::to_string(def.service.size()));
+  if (def.hot_standby != 0 && def.hot_standby != 1)
+    e.add("hot_standby", "must be 0 (none) or 1 (one hot standby), got " + std::to_string(def.hot_standby));
+
   // --- options
   const auto& op = def.options;
   if (!is_named(op.mode))

@@ -75,6 +75,15 @@ struct ServiceOptions {
   double diagnostics_period_s = 1.0;
   /// The key of this service's diagnostics; empty = "liftmpc-service@HOST:PID".
   std::string service_name;
+  /// This service's name in its group (docs/scale-out.md): every service of a
+  /// domain joins the group; names must be unique. Empty = "<host>-<pid>".
+  std::string name;
+  /// Liveliness lease of the group announcement (ms): a killed service's OCPs
+  /// are taken over this long after its last assertion.
+  double group_lease_ms = 1000;
+  /// After start, the service only listens this long (ms) before it serves,
+  /// so that it knows the group first (no OCP served twice at start).
+  double group_settle_ms = 1000;
   /// Log sink, one line per call (no trailing newline). Empty = std::cerr.
   /// Called from any thread (serialize inside if needed).
   std::function<void(const std::string&)> log;
@@ -121,6 +130,9 @@ class Service {
   std::size_t ocp_count() const;
   int threads() const;
   std::string describe() const;  ///< participant description + threads
+  const std::string& name() const;  ///< this service's group name
+  /// The live services of the group (sorted names, this one included).
+  std::vector<std::string> group_members() const;
 
   struct Impl;
 

@@ -1,0 +1,74 @@
+// Group membership of liftmpc-service over DDS (docs/scale-out.md): every
+// service announces itself on the topic liftmpc/group/member and learns the
+// others from it. No protocol of its own: the announcement is one sample per
+// service (type liftmpc::msg::OcpStatus, key ocp_id = the service name,
+// service = the name, message = "liftmpc-service <version>, <threads>
+// workers"), RELIABLE, TRANSIENT_LOCAL (a service started later receives every
+// announcement at once), KEEP_LAST 1, liveliness AUTOMATIC with the lease
+// `lease_ms` (Fast DDS asserts it every lease/4 from its own thread).
+//
+// A member is live while its announcement writer is matched and alive:
+// - clean stop: the service disposes its announcement (stop()) and its
+//   writer goes away: the others drop it at once;
+// - SIGKILL / host gone / link down: the writer's liveliness lapses after
+//   the lease: dropped then; its next announcement (re-written every
+//   lease / 3, e.g. after a healed partition) brings it back.
+// Every change calls `on_change` (from a Fast DDS thread: keep it short).
+//
+// Status correction: the group also reads liftmpc/ocp/status; every status
+// of another service (ACCEPTED / REJECTED) calls `on_foreign_status(id)`, so
+// that the OCP's primary can re-assert its own status when another service
+// claimed the OCP for a while (a service that started before it knew the
+// group, a partition that healed): the newest status names the server.
+//
+// Thread safety: live() from any thread; create/stop/destructor from one.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace liftmpc::dds {
+class Participant;
+}
+
+namespace liftmpc::service {
+
+struct MembershipOptions {
+  std::string name;        ///< this service's name (the announcement's key)
+  std::string info;        ///< free text in the announcement (version, workers)
+  double lease_ms = 1000;  ///< liveliness lease of the announcement writer
+};
+
+class GroupMembership {
+ public:
+  /// Creates the announcement writer and reader on `participant` (which must
+  /// outlive this object). nullptr + *error on failure.
+  static std::unique_ptr<GroupMembership> create(dds::Participant& participant, const MembershipOptions& options,
+                                                 std::function<void()> on_change,
+                                                 std::function<void(const std::string&)> log,
+                                                 std::function<void(const std::string&)> on_foreign_status,
+                                                 std::string* error);
+  ~GroupMembership();
+  GroupMembership(const GroupMembership&) = delete;
+  GroupMembership& operator=(const GroupMembership&) = delete;
+
+  /// Names of the live members, this service included (unsorted).
+  std::vector<std::string> live() const;
+  /// Writes the announcement again (every lease / 3 from the service's group
+  /// thread): a member whose liveliness lapsed (a starved or partitioned
+  /// host) is live again with its next announcement.
+  void announce();
+  /// Disposes the announcement and detaches the listener (the others drop
+  /// this service at once); no on_change call runs after it returns.
+  void stop();
+
+  struct Impl;
+
+ private:
+  explicit GroupMembership(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace liftmpc::service

@@ -1,0 +1,250 @@
+// Harness of the group tests (tests/dds/test_dds_group*.cpp): a raw-DDS client
+// that records EVERY answer (how often each (ocp id, sequence) was answered,
+// by which service, when), statuses per id with the serving service, and
+// removes OCPs as a real client does (removal + disposing the definition).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <set>
+
+#include "dds_harness.hpp"
+#include "group.hpp"
+#include "liftmpc/problems.hpp"
+
+namespace liftmpc::grouptest {
+
+using namespace std::chrono_literals;
+using ddstest::Clock;
+namespace fdds = eprosima::fastdds::dds;
+
+inline const std::string kService = LIFTMPC_SERVICE_BIN;
+
+inline OcpDefinition robot(const std::string& id) {
+  OcpDefinition d = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, 4, 1);
+  d.id = id;
+  return d;
+}
+
+inline StateEstimate estimate_for(const std::string& id, uint64_t seq) {
+  StateEstimate e;
+  e.ocp_id = id;
+  e.sequence = seq;
+  e.stamp_ns = static_cast<int64_t>(seq) * 1000;
+  e.x0 = problems::delta_robot_equilibrium_state();
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + i);
+  return e;
+}
+
+struct Answer {
+  int count = 0;
+  std::string service;  // of the first answer
+  SolveStatus status = SolveStatus::SUCCESS;
+  Clock::time_point first;
+  std::set<std::string> services;  // every service that answered
+};
+
+class GroupClient : public fdds::DataReaderListener {
+ public:
+  explicit GroupClient(int domain, const std::string& profile = "",
+                       dds::Transport transport = dds::Transport::BOTH) {
+    dds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.profile_file = profile;
+    o.transport = transport;
+    o.name = "liftmpc-group-test-client";
+    std::string err;
+    part_ = dds::Participant::create(o, &err);
+    if (!part_) throw std::runtime_error("group client: " + err);
+    def_w_ = part_->create_writer(dds::TopicId::DEFINITION);
+    rem_w_ = part_->create_writer(dds::TopicId::REMOVAL);
+    est_w_ = part_->create_writer(dds::TopicId::ESTIMATE);
+    status_r_ = part_->create_reader(dds::TopicId::STATUS, this);
+    sol_r_ = part_->create_reader(dds::TopicId::SOLUTION, this);
+    if (!def_w_ || !rem_w_ || !est_w_ || !status_r_ || !sol_r_) throw std::runtime_error("group client: endpoints");
+  }
+  ~GroupClient() override { part_.reset(); }
+
+  void define(const OcpDefinition& d) {
+    msg::OcpDefinition m;
+    dds::to_msg(d, m);
+    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
+  }
+  /// Removal as liftmpc::client does it: the removal sample, then the
+  /// definition instance disposed (a service started later does not get it).
+  void remove(const std::string& id) {
+    msg::OcpRemoval m;
+    dds::to_removal_msg(id, m);
+    if (!part_->write(rem_w_, &m)) throw std::runtime_error("remove: write failed");
+    msg::OcpDefinition k;
+    k.id(id);
+    def_w_->dispose(&k, eprosima::fastrtps::rtps::InstanceHandle_t());
+  }
+  void send(const StateEstimate& e) {
+    msg::StateEstimate m;
+    dds::to_msg(e, m);
+    if (!part_->write(est_w_, &m)) throw std::runtime_error("send: write failed");
+  }
+
+  /// Waits until the latest status of each id satisfies `pred`.
+  bool wait_statuses(const std::vector<std::string>& ids, const std::function<bool(const OcpStatus&)>& pred,
+                     std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> l(m_);
+    return cv_.wait_for(l, timeout, [&] {
+      for (const auto& id : ids) {
+        auto it = latest_.find(id);
+        if (it == latest_.end() || !pred(it->second)) return false;
+      }
+      return true;
+    });
+  }
+  OcpStatus latest(const std::string& id) {
+    std::lock_guard<std::mutex> l(m_);
+    return latest_[id];
+  }
+
+  /// Sends the estimates until each gets an answer (a ping: repeated every
+  /// 200 ms). For the path check before a round.
+  bool ping(const std::string& id, std::chrono::milliseconds timeout = 20s) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      const uint64_t seq = ++ping_seq_;
+      StateEstimate e;
+      e.ocp_id = id;
+      e.sequence = seq;
+      e.x0 = {0.0};
+      send(e);
+      std::unique_lock<std::mutex> l(m_);
+      if (cv_.wait_for(l, 200ms, [&] { return answers_.count({id, seq}) > 0; })) return true;
+    }
+    return false;
+  }
+
+  bool wait_answers(const std::vector<std::pair<std::string, uint64_t>>& keys, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> l(m_);
+    return cv_.wait_for(l, timeout, [&] {
+      for (const auto& k : keys)
+        if (answers_.count(k) == 0) return false;
+      return true;
+    });
+  }
+  std::map<std::pair<std::string, uint64_t>, Answer> answers() {
+    std::lock_guard<std::mutex> l(m_);
+    return answers_;
+  }
+  /// Arrival times of SUCCESS solutions of `id` (in order).
+  std::vector<std::pair<Clock::time_point, std::string>> arrivals(const std::string& id) {
+    std::lock_guard<std::mutex> l(m_);
+    return arrivals_[id];
+  }
+
+  void on_data_available(fdds::DataReader* r) override {
+    std::lock_guard<std::mutex> take(take_m_);
+    fdds::SampleInfo info;
+    if (r == sol_r_) {
+      msg::RtiSolution m;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (!info.valid_data) continue;
+        RtiSolution s;
+        dds::from_msg(m, s);
+        const auto now = Clock::now();
+        std::lock_guard<std::mutex> l(m_);
+        Answer& a = answers_[{s.ocp_id, s.sequence}];
+        if (a.count++ == 0) {
+          a.service = s.service;
+          a.status = s.status;
+          a.first = now;
+        }
+        a.services.insert(s.service);
+        if (s.status == SolveStatus::SUCCESS) arrivals_[s.ocp_id].push_back({now, s.service});
+      }
+    } else {
+      msg::OcpStatus m;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (!info.valid_data) continue;
+        OcpStatus s;
+        dds::from_msg(m, s);
+        std::lock_guard<std::mutex> l(m_);
+        latest_[s.ocp_id] = s;
+      }
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  std::unique_ptr<dds::Participant> part_;
+  fdds::DataWriter* def_w_ = nullptr;
+  fdds::DataWriter* rem_w_ = nullptr;
+  fdds::DataWriter* est_w_ = nullptr;
+  fdds::DataReader* status_r_ = nullptr;
+  fdds::DataReader* sol_r_ = nullptr;
+  std::mutex take_m_, m_;
+  std::condition_variable cv_;
+  std::map<std::string, OcpStatus> latest_;
+  std::map<std::pair<std::string, uint64_t>, Answer> answers_;
+  std::map<std::string, std::vector<std::pair<Clock::time_point, std::string>>> arrivals_;
+  uint64_t ping_seq_ = 1000000;
+};
+
+/// The expected primary of `id` over the live service names.
+inline std::string expected_primary(std::vector<std::string> members, const std::string& id) {
+  std::sort(members.begin(), members.end());
+  const service::Placement p = service::place(members, id, {}, false);
+  return p.primary ? *p.primary : std::string();
+}
+
+/// Service processes named by the test; logs printed when the test failed.
+class GroupFixture : public ::testing::Test {
+ protected:
+  ddstest::ServiceProcess& start(const std::string& name, int domain, std::vector<std::string> extra = {}) {
+    domain_ = domain;
+    auto& p = procs_[name];
+    if (!p) p = std::make_unique<ddstest::ServiceProcess>();
+    std::vector<std::string> args = {"--name", name, "--threads", "1"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    p->start(kService, domain, args);
+    return *p;
+  }
+  ddstest::ServiceProcess& proc(const std::string& name) { return *procs_.at(name); }
+  /// Waits until every named process logged that its live group is exactly
+  /// `members` ("group: N live service(s): a, b").
+  bool wait_view(const std::vector<std::string>& members, std::chrono::milliseconds timeout = 30s) {
+    std::string line = "group: " + std::to_string(members.size()) + " live service(s): ";
+    for (std::size_t i = 0; i < members.size(); ++i) line += (i ? ", " : "") + members[i];
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      bool all = true;
+      for (const auto& m : members) {
+        const std::string log = proc(m).log();
+        // the latest view line must be this one
+        const auto pos = log.rfind("live service(s): ");
+        const auto ls = log.rfind("group: ", pos);
+        if (pos == std::string::npos || log.compare(ls, line.size(), line) != 0) all = false;
+      }
+      if (all) return true;
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(50ms);
+    }
+  }
+  void TearDown() override {
+    for (auto& [n, p] : procs_)
+      if (p->running()) {
+        EXPECT_TRUE(p->alive()) << "service " << n << " died";
+        EXPECT_EQ(p->stop(), 0) << "service " << n << " did not stop cleanly";
+      }
+    if (HasFailure())
+      for (auto& [n, p] : procs_) {
+        std::cerr << "---- service " << n << " log ----\n" << p->log() << "----\n";
+        p->keep_log();
+      }
+    if (domain_ >= 0) ddstest::cleanup_shm(domain_, start_time_);
+  }
+  std::time_t start_time_ = std::time(nullptr);
+  int domain_ = -1;
+  std::map<std::string, std::unique_ptr<ddstest::ServiceProcess>> procs_;
+};
+
+}  // namespace liftmpc::grouptest

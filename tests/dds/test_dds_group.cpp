@@ -1,0 +1,199 @@
+// A group of liftmpc-service processes on one domain (docs/scale-out.md):
+// OCPs spread by rendezvous hashing (none twice, none unserved), all
+// answered exactly once by the service the status names; a service added
+// later takes its share; one stopped cleanly hands over; definitions and
+// removals during a handover are not lost. Domains 80..84.
+#include "group_harness.hpp"
+
+using namespace liftmpc;
+using namespace liftmpc::grouptest;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::vector<std::string> ids_of(int n, const std::string& prefix = "robot") {
+  std::vector<std::string> ids;
+  for (int i = 0; i < n; ++i) ids.push_back(prefix + std::to_string(i));
+  return ids;
+}
+
+// Every id's latest status: ACCEPTED by its expected primary over `members`.
+bool wait_placement(GroupClient& c, const std::vector<std::string>& ids, const std::vector<std::string>& members,
+                    std::chrono::milliseconds timeout = 30s) {
+  return c.wait_statuses(
+      ids,
+      [&](const OcpStatus& s) {
+        return s.code == OcpStatusCode::ACCEPTED && s.service == expected_primary(members, s.ocp_id);
+      },
+      timeout);
+}
+
+// One estimate per id; each must be answered exactly once, SUCCESS, by the
+// expected primary. Returns the number of OCPs each service answered.
+std::map<std::string, int> solve_round(GroupClient& c, const std::vector<std::string>& ids,
+                                       const std::vector<std::string>& members, uint64_t seq) {
+  std::vector<std::pair<std::string, uint64_t>> keys;
+  for (const auto& id : ids) {
+    c.send(estimate_for(id, seq));
+    keys.push_back({id, seq});
+  }
+  EXPECT_TRUE(c.wait_answers(keys, 20s)) << "round " << seq << ": not all answered";
+  std::this_thread::sleep_for(300ms);  // a second answer would arrive meanwhile
+  const auto answers = c.answers();
+  std::map<std::string, int> per_service;
+  for (const auto& k : keys) {
+    auto it = answers.find(k);
+    if (it == answers.end()) {
+      ADD_FAILURE() << k.first << " #" << seq << " unanswered";
+      continue;
+    }
+    EXPECT_EQ(it->second.count, 1) << k.first << " #" << seq << " answered " << it->second.count << " times";
+    EXPECT_EQ(it->second.status, SolveStatus::SUCCESS) << k.first << " #" << seq;
+    EXPECT_EQ(it->second.service, expected_primary(members, k.first)) << k.first << " #" << seq;
+    ++per_service[it->second.service];
+  }
+  return per_service;
+}
+
+}  // namespace
+
+TEST(GroupPlacement, RendezvousSpreadsAndMovesOnlyTheChangedShare) {
+  const std::vector<std::string> two = {"a", "b"}, three = {"a", "b", "c"};
+  std::map<std::string, int> n2, n3;
+  int moved = 0, moved_not_to_c = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const std::string id = "ocp" + std::to_string(i);
+    const std::string p2 = expected_primary(two, id), p3 = expected_primary(three, id);
+    ++n2[p2];
+    ++n3[p3];
+    if (p2 != p3) {
+      ++moved;
+      if (p3 != "c") ++moved_not_to_c;
+    }
+  }
+  EXPECT_NEAR(n2["a"], 1500, 150);
+  EXPECT_NEAR(n3["c"], 1000, 150);
+  EXPECT_EQ(moved, n3["c"]);   // only what c takes moves
+  EXPECT_EQ(moved_not_to_c, 0);
+  // A required service serves alone; its standby is another one.
+  const service::Placement p = service::place(three, "x", "b", true);
+  ASSERT_TRUE(p.primary && p.standby);
+  EXPECT_EQ(*p.primary, "b");
+  EXPECT_NE(*p.standby, "b");
+  EXPECT_EQ(service::place(three, "x", "zz", true).primary, nullptr);
+  // The standby is the second-best score, never the primary.
+  for (int i = 0; i < 200; ++i) {
+    const service::Placement q = service::place(three, "id" + std::to_string(i), {}, true);
+    ASSERT_TRUE(q.primary && q.standby);
+    EXPECT_NE(*q.primary, *q.standby);
+  }
+}
+
+using Group = GroupFixture;
+
+TEST_F(Group, TwoServicesSpreadTheOcpsAndAnswerEachEstimateOnce) {
+  const int domain = 80;
+  start("a", domain);
+  start("b", domain);
+  ASSERT_TRUE(wait_view({"a", "b"}));
+  GroupClient c(domain);
+  ASSERT_TRUE(c.ping("__ping__"));
+  const auto ids = ids_of(12);
+  for (const auto& id : ids) c.define(robot(id));
+  ASSERT_TRUE(wait_placement(c, ids, {"a", "b"})) << "statuses do not show the rendezvous placement";
+  for (uint64_t round = 1; round <= 3; ++round) {
+    const auto per = solve_round(c, ids, {"a", "b"}, round);
+    EXPECT_GT(per.count("a") ? per.at("a") : 0, 0);
+    EXPECT_GT(per.count("b") ? per.at("b") : 0, 0);
+  }
+  // An unknown id is answered once (UNKNOWN_OCP) by its primary.
+  StateEstimate e = estimate_for("nobody", 7);
+  c.send(e);
+  ASSERT_TRUE(c.wait_answers({{"nobody", 7}}, 10s));
+  std::this_thread::sleep_for(300ms);
+  const Answer a = c.answers()[{"nobody", 7}];
+  EXPECT_EQ(a.count, 1);
+  EXPECT_EQ(a.status, SolveStatus::UNKNOWN_OCP);
+  EXPECT_EQ(a.service, expected_primary({"a", "b"}, "nobody"));
+}
+
+TEST_F(Group, ThirdServiceTakesItsShareAndACleanStopHandsOver) {
+  const int domain = 81;
+  start("a", domain);
+  start("b", domain);
+  ASSERT_TRUE(wait_view({"a", "b"}));
+  GroupClient c(domain);
+  ASSERT_TRUE(c.ping("__ping__"));
+  const auto ids = ids_of(12);
+  for (const auto& id : ids) c.define(robot(id));
+  ASSERT_TRUE(wait_placement(c, ids, {"a", "b"}));
+  solve_round(c, ids, {"a", "b"}, 1);
+
+  start("c", domain);  // joins: takes the OCPs it now has the best score for
+  ASSERT_TRUE(wait_view({"a", "b", "c"}));
+  ASSERT_TRUE(wait_placement(c, ids, {"a", "b", "c"})) << "c did not take its share";
+  const auto per3 = solve_round(c, ids, {"a", "b", "c"}, 2);
+  EXPECT_GT(per3.count("c") ? per3.at("c") : 0, 0) << "c serves nothing";
+  EXPECT_EQ(static_cast<int>(ids.size()),
+            (per3.count("a") ? per3.at("a") : 0) + (per3.count("b") ? per3.at("b") : 0) +
+                (per3.count("c") ? per3.at("c") : 0));
+
+  EXPECT_EQ(proc("b").stop(), 0);  // clean stop: a and c take b's OCPs
+  ASSERT_TRUE(wait_view({"a", "c"}));
+  ASSERT_TRUE(wait_placement(c, ids, {"a", "c"})) << "b's OCPs were not taken over";
+  solve_round(c, ids, {"a", "c"}, 3);
+  EXPECT_NE(proc("a").log().find("taking over ocp"), std::string::npos);
+}
+
+TEST_F(Group, DefinitionsAndRemovalsDuringAHandoverAreNotLost) {
+  const int domain = 82;
+  start("a", domain);
+  start("b", domain);
+  ASSERT_TRUE(wait_view({"a", "b"}));
+  GroupClient c(domain);
+  ASSERT_TRUE(c.ping("__ping__"));
+  const auto ids = ids_of(10);
+  for (const auto& id : ids) c.define(robot(id));
+  ASSERT_TRUE(wait_placement(c, ids, {"a", "b"}));
+
+  // a stops; meanwhile new definitions, a redefinition and removals arrive.
+  ::kill(proc("a").pid(), SIGTERM);
+  const auto fresh = ids_of(4, "late");
+  for (const auto& id : fresh) c.define(robot(id));
+  const std::vector<std::string> removed = {ids[0], ids[1], ids[2], ids[3]};
+  for (const auto& id : removed) c.remove(id);
+  OcpDefinition changed = robot(ids[4]);
+  changed.N = 15;  // the redefinition must win (its dims say N = 15)
+  c.define(changed);
+  EXPECT_EQ(proc("a").stop(), 0);
+
+  std::vector<std::string> kept(ids.begin() + 4, ids.end());
+  std::vector<std::string> all = kept;
+  all.insert(all.end(), fresh.begin(), fresh.end());
+  ASSERT_TRUE(wait_view({"b"}));
+  ASSERT_TRUE(wait_placement(c, all, {"b"})) << "b does not serve every remaining OCP";
+  ASSERT_TRUE(c.wait_statuses({ids[4]}, [](const OcpStatus& s) { return s.dims.N == 15; }, 20s))
+      << "the redefinition during the handover was lost";
+  solve_round(c, all, {"b"}, 1);
+  // The removed ones stay removed: b answers UNKNOWN_OCP.
+  std::vector<std::pair<std::string, uint64_t>> keys;
+  for (const auto& id : removed) {
+    c.send(estimate_for(id, 2));
+    keys.push_back({id, 2});
+  }
+  ASSERT_TRUE(c.wait_answers(keys, 20s));
+  std::this_thread::sleep_for(300ms);
+  for (const auto& k : keys) {
+    const Answer a = c.answers()[k];
+    EXPECT_EQ(a.count, 1) << k.first;
+    EXPECT_EQ(a.status, SolveStatus::UNKNOWN_OCP) << k.first << " was revived";
+    EXPECT_EQ(a.service, "b");
+  }
+  // A service started now gets the remaining definitions only.
+  start("c", domain);
+  ASSERT_TRUE(wait_view({"b", "c"}));
+  ASSERT_TRUE(wait_placement(c, all, {"b", "c"}));
+  solve_round(c, all, {"b", "c"}, 3);
+  const std::string clog = proc("c").log();
+  for (const auto& id : removed) EXPECT_EQ(clog.find("'" + id + "'"), std::string::npos) << id << " revived in c";
+}
