@@ -15,6 +15,13 @@
 //   lease / 3, e.g. after a healed partition) brings it back.
 // Every change calls `on_change` (from a Fast DDS thread: keep it short).
 //
+// Callbacks (on_change, on_foreign_status, log) run in Fast DDS listeners,
+// which Fast DDS 2.9 calls with the reader's lock held; a write of the same
+// process delivers to that reader on the writing thread and takes the same
+// lock. So a callback must never wait for a lock that anyone holds around a
+// DDS write (the service's group_m, own_m, the OCP table's locks): that is
+// the deadlock that hung the first increment (docs/scale-out.md).
+//
 // Status correction: the group also reads liftmpc/ocp/status; every status
 // of another service (ACCEPTED / REJECTED) calls `on_foreign_status(id)`, so
 // that the OCP's primary can re-assert its own status when another service

@@ -5,10 +5,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
 #include <mutex>
+#include <shared_mutex>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -73,8 +75,19 @@ struct Service::Impl : Inbox {
   std::unique_ptr<WorkerPool> pool;
   std::unique_ptr<SetupQueue> setup;
 
-  // Group placement (docs/scale-out.md). group_m guards held/roles/settled and
-  // orders every placement decision; it is taken before the table's locks.
+  // Group placement (docs/scale-out.md). group_m guards held and orders every
+  // placement decision; it is taken before own_m and the table's locks, and it
+  // is held around DDS writes (statuses: their order per id is the order of the
+  // decisions).
+  //
+  // Lock rule (the hang of the first increment, docs/scale-out.md): Fast DDS
+  // 2.9 calls a reader's listener with that reader's lock held, and a write
+  // delivers to the readers of the same process on the writing thread (taking
+  // their locks). A listener that waited for group_m while a thread holding
+  // group_m wrote a status to a local status reader deadlocked both. So the
+  // listeners of the status topic (on_foreign_status) and of the estimates
+  // (on_estimate) never take group_m: they use roles_m and group_thread_m,
+  // which are leaf locks (nothing is called while they are held).
   std::unique_ptr<GroupView> view;
   struct Held {
     std::shared_ptr<OcpDefinition> def;
@@ -82,12 +95,17 @@ struct Service::Impl : Inbox {
   };
   std::mutex group_m;
   std::unordered_map<std::string, Held> held;   // every definition received (latest per id)
-  std::unordered_map<std::string, Role> roles;  // the role acted on, per held id
-  bool settled = false;
+  // The role acted on, per held id: written under group_m + roles_m (unique),
+  // read under group_m or roles_m (shared).
+  mutable std::shared_mutex roles_m;
+  std::unordered_map<std::string, Role> roles;
+  std::atomic<bool> settled{false};
   std::mutex group_thread_m;
   std::condition_variable group_cv;
   bool group_dirty = false, group_quit = false;
   std::vector<std::string> to_assert;  // ids another service claimed (group_thread_m)
+  bool assert_all = false;             // to_assert overflowed: re-assert every id served (group_thread_m)
+  static constexpr std::size_t kMaxToAssert = 4096;
   std::thread group_thread;
   std::unique_ptr<GroupMembership> membership;  // uses dds's participant
   std::unique_ptr<DdsEndpoints> dds;  // last member but one: destroyed after the diagnostics
@@ -120,54 +138,74 @@ struct Service::Impl : Inbox {
                         [&] { return group_quit; });
       if (group_quit) return;
     }
-    {
-      std::lock_guard<std::mutex> g(group_m);
-      settled = true;
-    }
+    settled = true;
     for (;;) {
       recompute();
       std::vector<std::string> claims;
+      bool all = false;
       {
         std::unique_lock<std::mutex> l(group_thread_m);
-        const bool woken = group_cv.wait_for(l, std::chrono::duration<double, std::milli>(opts.group_lease_ms / 3),
-                                             [&] { return group_dirty || group_quit || !to_assert.empty(); });
+        const bool woken =
+            group_cv.wait_for(l, std::chrono::duration<double, std::milli>(opts.group_lease_ms / 3),
+                              [&] { return group_dirty || group_quit || !to_assert.empty() || assert_all; });
         if (group_quit) return;
         if (!woken) {
           l.unlock();
           membership->announce();
           continue;  // recompute() at the top is cheap when nothing changed
         }
-        if (!to_assert.empty()) {
+        if (!to_assert.empty() || assert_all) {
           // Coalesce for 50 ms: at most ~20 re-assertions per second and id
           // while two services disagree (bounded by the liveliness lease).
           group_cv.wait_for(l, std::chrono::milliseconds(50), [&] { return group_quit; });
           if (group_quit) return;
           claims.swap(to_assert);
+          all = assert_all;
+          assert_all = false;
         }
         group_dirty = false;
       }
-      reassert(claims);
+      reassert(claims, all);
     }
   }
 
   // Another service published a status for `id`: re-assert ours if we serve it.
+  // Called from the status reader's listener (Fast DDS holds that reader's
+  // lock): leaf locks only, the group thread decides (lock rule above).
   void on_foreign_status(const std::string& id) {
     {
-      std::lock_guard<std::mutex> g(group_m);
+      std::shared_lock<std::shared_mutex> r(roles_m);
       auto it = roles.find(id);
       if (it == roles.end() || it->second != Role::PRIMARY) return;
     }
     {
       std::lock_guard<std::mutex> l(group_thread_m);
-      if (std::find(to_assert.begin(), to_assert.end(), id) == to_assert.end()) to_assert.push_back(id);
+      if (std::find(to_assert.begin(), to_assert.end(), id) == to_assert.end()) {
+        if (to_assert.size() < kMaxToAssert)
+          to_assert.push_back(id);
+        else
+          assert_all = true;
+      }
     }
     group_cv.notify_all();
   }
 
-  void reassert(std::vector<std::string>& ids) {
+  void set_role(const std::string& id, Role r) {  // under group_m
+    std::unique_lock<std::shared_mutex> l(roles_m);
+    roles[id] = r;
+  }
+  void erase_role(const std::string& id) {  // under group_m
+    std::unique_lock<std::shared_mutex> l(roles_m);
+    roles.erase(id);
+  }
+
+  void reassert(std::vector<std::string>& ids, bool all) {
+    std::lock_guard<std::mutex> g(group_m);
+    if (all)
+      for (const auto& [id, r] : roles)
+        if (r == Role::PRIMARY) ids.push_back(id);
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    std::lock_guard<std::mutex> g(group_m);
     for (const std::string& id : ids) {
       auto it = roles.find(id);
       if (it == roles.end() || it->second != Role::PRIMARY) continue;
@@ -195,10 +233,11 @@ struct Service::Impl : Inbox {
       for (auto& [id, h] : held) {
         std::string primary;
         const Role r = settled ? view->role(id, h.def->service, false, &primary) : Role::NONE;
-        Role& old = roles[id];
-        if (r == old) continue;
-        const Role was = old;
-        old = r;
+        auto rit = roles.find(id);
+        const Role was = rit != roles.end() ? rit->second : Role::NONE;
+        if (rit != roles.end() && r == was) continue;
+        set_role(id, r);
+        if (r == was) continue;
         if (r == Role::NONE) {
           dropped.push_back(table.remove(id, nullptr));
           dds->release_status(id);
@@ -242,7 +281,8 @@ struct Service::Impl : Inbox {
     if (!r) {
       {
         // Only the id's primary answers (another service serves it, or will).
-        std::lock_guard<std::mutex> g(group_m);
+        // roles_m, not group_m: this runs in the estimate reader's listener.
+        std::shared_lock<std::shared_mutex> rl(roles_m);
         auto it = roles.find(est.ocp_id);
         const Role role = it != roles.end() ? it->second : role_of_unknown(est.ocp_id);
         if (role != Role::PRIMARY) return;
@@ -291,9 +331,9 @@ struct Service::Impl : Inbox {
     h.wire_errors = std::move(wire_errors);
     std::string primary;
     const Role r = settled ? view->role(id, h.def->service, false, &primary) : Role::NONE;
-    Role& old = roles[id];
-    const Role was = old;
-    old = r;
+    auto rit = roles.find(id);
+    const Role was = rit != roles.end() ? rit->second : Role::NONE;
+    set_role(id, r);
     if (r != Role::NONE) {
       start_build(h);
     } else {
@@ -407,7 +447,7 @@ struct Service::Impl : Inbox {
       return false;
     }
     const bool was_held = held.erase(id) > 0;
-    if (rit != roles.end()) roles.erase(rit);
+    if (rit != roles.end()) erase_role(id);
     old = table.remove(id, [&](const D& d) {
       existed = d.had_old;
       if (role != Role::PRIMARY) return;
@@ -460,8 +500,11 @@ struct Service::Impl : Inbox {
     if (setup) setup->stop();
     if (pool) pool->stop();
     for (const auto& r : table.snapshot()) table.remove(r->id(), nullptr);
-    membership.reset();
+    // The participant before the membership: Fast DDS 2.9's set_listener(nullptr)
+    // does not wait for a callback in flight, deleting the participant does;
+    // the membership's listener object must outlive its readers.
     dds.reset();
+    membership.reset();
   }
 };
 
