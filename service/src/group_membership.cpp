@@ -199,8 +199,12 @@ std::unique_ptr<GroupMembership> GroupMembership::create(dds::Participant& parti
   impl->log = std::move(log);
   impl->on_foreign_status = std::move(on_foreign_status);
   fdds::DomainParticipant* p = participant.participant();
-  impl->topic = p->create_topic(kMemberTopic, dds::type_name(TopicId::STATUS), fdds::TOPIC_QOS_DEFAULT);
-  if (!impl->topic) return fail(std::string("cannot create the topic ") + kMemberTopic);
+  // The participant's naming (Naming::ROS2: "rt/liftmpc/group/member", type
+  // liftmpc::msg::dds_::OcpStatus_), like every other liftmpc topic.
+  const std::string topic_name =
+      participant.options().naming == dds::Naming::ROS2 ? std::string("rt/") + kMemberTopic : kMemberTopic;
+  impl->topic = p->create_topic(topic_name, participant.type_name(TopicId::STATUS), fdds::TOPIC_QOS_DEFAULT);
+  if (!impl->topic) return fail("cannot create the topic " + topic_name);
 
   fdds::DataWriterQos wq = dds::default_writer_qos(TopicId::STATUS, 1);
   set_liveliness(wq, options.lease_ms);
