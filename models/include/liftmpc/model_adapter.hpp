@@ -42,22 +42,33 @@ inline v8d load8(const double* p) {
 }
 inline void store8(double* p, v8d v) { std::memcpy(p, &v, sizeof v); }
 
+// Two-input 8-lane shuffle: GCC's __builtin_shuffle, clang's __builtin_shufflevector
+// (the fuzz build, docs/fuzzing.md, uses clang).
+#if defined(__clang__)
+#define LIFTMPC_SHUFFLE8(a, b, i0, i1, i2, i3, i4, i5, i6, i7) \
+  __builtin_shufflevector(a, b, i0, i1, i2, i3, i4, i5, i6, i7)
+#else
+#define LIFTMPC_SHUFFLE8(a, b, i0, i1, i2, i3, i4, i5, i6, i7) \
+  __builtin_shuffle(a, b, v8i{i0, i1, i2, i3, i4, i5, i6, i7})
+#endif
+
 /// In place: r[j][i] -> r[i][j].
 inline void transpose8(v8d* r) {
   v8d s[8], t[8];
   for (int k = 0; k < 8; k += 2) {
-    s[k] = __builtin_shuffle(r[k], r[k + 1], v8i{0, 8, 2, 10, 4, 12, 6, 14});
-    s[k + 1] = __builtin_shuffle(r[k], r[k + 1], v8i{1, 9, 3, 11, 5, 13, 7, 15});
+    s[k] = LIFTMPC_SHUFFLE8(r[k], r[k + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    s[k + 1] = LIFTMPC_SHUFFLE8(r[k], r[k + 1], 1, 9, 3, 11, 5, 13, 7, 15);
   }
   for (int k : {0, 1, 4, 5}) {
-    t[k] = __builtin_shuffle(s[k], s[k + 2], v8i{0, 1, 8, 9, 4, 5, 12, 13});
-    t[k + 2] = __builtin_shuffle(s[k], s[k + 2], v8i{2, 3, 10, 11, 6, 7, 14, 15});
+    t[k] = LIFTMPC_SHUFFLE8(s[k], s[k + 2], 0, 1, 8, 9, 4, 5, 12, 13);
+    t[k + 2] = LIFTMPC_SHUFFLE8(s[k], s[k + 2], 2, 3, 10, 11, 6, 7, 14, 15);
   }
   for (int k = 0; k < 4; ++k) {
-    r[k] = __builtin_shuffle(t[k], t[k + 4], v8i{0, 1, 2, 3, 8, 9, 10, 11});
-    r[k + 4] = __builtin_shuffle(t[k], t[k + 4], v8i{4, 5, 6, 7, 12, 13, 14, 15});
+    r[k] = LIFTMPC_SHUFFLE8(t[k], t[k + 4], 0, 1, 2, 3, 8, 9, 10, 11);
+    r[k + 4] = LIFTMPC_SHUFFLE8(t[k], t[k + 4], 4, 5, 6, 7, 12, 13, 14, 15);
   }
 }
+#undef LIFTMPC_SHUFFLE8
 
 /// dst[i].v[j] = s[i + (c0 + j) n] for i < n, j < cn, and 0 for cn <= j < 8
 /// (s == nullptr: all 0). Jet8 = ceres::Jet<double, 8>.
