@@ -28,9 +28,18 @@ WriterKey key_of(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
   return k;
 }
 
+// MANUAL_BY_TOPIC, not AUTOMATIC: in Fast DDS 2.9 a reader-side assertion of
+// ONE automatic writer asserts EVERY automatic writer the participant tracks
+// (LivelinessManager::assert_liveliness(guid, ...) loops over all writers of
+// the kind; WLPListener asserts all of them on any participant's liveliness
+// message), so a killed member's writer stayed "alive" as long as any other
+// member lived: it was dropped only when its participant's lease (20 s)
+// ended. Fixed upstream in 2.14.1 (eProsima/Fast-DDS #4501). A MANUAL_BY_TOPIC
+// writer is asserted alone: by each announcement (re-written every lease / 4
+// by the group thread, GroupMembership::announce).
 template <class Q>
 void set_liveliness(Q& q, double lease_ms) {
-  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(lease_ms * 1e-3);
   q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(lease_ms * 0.25e-3);
 }

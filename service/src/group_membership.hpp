@@ -4,8 +4,10 @@
 // service (type liftmpc::msg::OcpStatus, key ocp_id = the service name,
 // service = the name, message = "liftmpc-service <version>, <threads>
 // workers"), RELIABLE, TRANSIENT_LOCAL (a service started later receives every
-// announcement at once), KEEP_LAST 1, liveliness AUTOMATIC with the lease
-// `lease_ms` (Fast DDS asserts it every lease/4 from its own thread).
+// announcement at once), KEEP_LAST 1, liveliness MANUAL_BY_TOPIC with the lease
+// `lease_ms`: each announcement asserts it, and the service re-writes it every
+// lease / 4 (AUTOMATIC does not detect a dead writer in Fast DDS 2.9 while
+// another one lives: group_membership.cpp).
 //
 // A member is live while its announcement writer is matched and alive:
 // - clean stop: the service disposes its announcement (stop()) and its
@@ -63,9 +65,9 @@ class GroupMembership {
 
   /// Names of the live members, this service included (unsorted).
   std::vector<std::string> live() const;
-  /// Writes the announcement again (every lease / 3 from the service's group
-  /// thread): a member whose liveliness lapsed (a starved or partitioned
-  /// host) is live again with its next announcement.
+  /// Writes the announcement again (every lease / 4 from the service's group
+  /// thread): asserts this member's liveliness; a member whose liveliness
+  /// lapsed (a starved or partitioned host) is live again with it.
   void announce();
   /// Disposes the announcement and detaches the listener (the others drop
   /// this service at once); no on_change call runs after it returns.

@@ -173,7 +173,10 @@ void OcpRunner::feedback(bool in_listener) {
     }
     answered = true;
     sink_.publish_solution(sol_);
-    roundtrip = now_us() - est_arrival_us_;
+    const double done = now_us();
+    roundtrip = done - est_arrival_us_;
+    if (st == SolveStatus::SUCCESS && first_success_us_.load(std::memory_order_relaxed) == 0)
+      first_success_us_.store(done, std::memory_order_relaxed);
   } catch (const std::exception& ex) {
     if (!answered) {
       st = SolveStatus::NUMERICAL_ERROR;

@@ -83,6 +83,9 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   void run() noexcept override;
 
   OcpStatistics statistics() const;
+  /// When the first SUCCESS answer of this runner was published (steady clock,
+  /// us, as the service's now_us); 0 before. Any thread.
+  double first_success_us() const { return first_success_us_.load(std::memory_order_relaxed); }
   /// Elements a valid estimate of this OCP can hold at most (x0 + per-stage
   /// references + terminal reference + per-stage parameters).
   std::size_t max_estimate_values() const;
@@ -113,6 +116,7 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   std::vector<Pending> ring_;
   std::size_t head_ = 0, count_ = 0;
   std::atomic<double> last_feedback_us_{0};
+  std::atomic<double> first_success_us_{0};
 
   // Owned by the busy thread.
   double est_arrival_us_ = 0;  // when est_ reached the service (round-trip statistics)

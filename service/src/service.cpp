@@ -100,6 +100,15 @@ struct Service::Impl : Inbox {
   mutable std::shared_mutex roles_m;
   std::unordered_map<std::string, Role> roles;
   std::atomic<bool> settled{false};
+  // OCPs this service took over from a member that left (clean stop, SIGKILL,
+  // lost liveliness): reported in the ACCEPTED status, and the time to the
+  // first SUCCESS answer is logged (docs/scale-out.md, Failover). group_m.
+  struct Takeover {
+    std::string from;             // the previous primary
+    double seen_us = 0;           // when this service saw the group change
+    std::shared_ptr<OcpRunner> runner;  // once accepted: watched for its first answer
+  };
+  std::unordered_map<std::string, Takeover> takeovers;
   std::mutex group_thread_m;
   std::condition_variable group_cv;
   bool group_dirty = false, group_quit = false;
@@ -130,30 +139,42 @@ struct Service::Impl : Inbox {
     group_cv.notify_all();
   }
 
-  // The group thread: the settle delay, then one recompute per membership change.
+  // The group thread: the announcements, the settle delay, then one recompute per
+  // membership change.
   void group_loop() {
-    {
-      std::unique_lock<std::mutex> l(group_thread_m);
-      group_cv.wait_for(l, std::chrono::duration<double, std::milli>(opts.group_settle_ms),
-                        [&] { return group_quit; });
-      if (group_quit) return;
-    }
-    settled = true;
+    // The announcement asserts this member's liveliness (MANUAL_BY_TOPIC): it is
+    // re-written every lease / 4 whatever else wakes this thread, from the start
+    // (also while settling).
+    using SteadyClock = std::chrono::steady_clock;
+    const auto period = std::chrono::duration_cast<SteadyClock::duration>(
+        std::chrono::duration<double, std::milli>(opts.group_lease_ms / 4));
+    const auto settle_at = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
+                                                    std::chrono::duration<double, std::milli>(opts.group_settle_ms));
+    auto next_announce = SteadyClock::now() + period;
     for (;;) {
-      recompute();
+      const auto now = SteadyClock::now();
+      if (now >= next_announce) {
+        membership->announce();
+        next_announce = std::max(next_announce + period, now);
+      }
+      if (!settled && now >= settle_at) settled = true;
+      if (settled) {
+        recompute();
+        report_takeovers();
+      }
       std::vector<std::string> claims;
       bool all = false;
       {
         std::unique_lock<std::mutex> l(group_thread_m);
-        const bool woken =
-            group_cv.wait_for(l, std::chrono::duration<double, std::milli>(opts.group_lease_ms / 3),
-                              [&] { return group_dirty || group_quit || !to_assert.empty() || assert_all; });
+        const auto until = settled ? next_announce : std::min(next_announce, settle_at);
+        const bool woken = group_cv.wait_until(
+            l, until, [&] { return group_dirty || group_quit || !to_assert.empty() || assert_all; });
         if (group_quit) return;
-        if (!woken) {
-          l.unlock();
-          membership->announce();
-          continue;  // recompute() at the top is cheap when nothing changed
+        if (!settled) {
+          group_dirty = false;  // the recompute when settled covers it
+          continue;
         }
+        if (!woken) continue;  // announce; recompute() is cheap when nothing changed
         if (!to_assert.empty() || assert_all) {
           // Coalesce for 50 ms: at most ~20 re-assertions per second and id
           // while two services disagree (bounded by the liveliness lease).
@@ -190,6 +211,30 @@ struct Service::Impl : Inbox {
     group_cv.notify_all();
   }
 
+  // Logs the first SUCCESS answer of each OCP taken over (group thread).
+  void report_takeovers() {
+    std::lock_guard<std::mutex> g(group_m);
+    for (auto it = takeovers.begin(); it != takeovers.end();) {
+      const Takeover& t = it->second;
+      if (!t.runner) {
+        ++it;
+        continue;
+      }
+      const double first = t.runner->first_success_us();
+      if (table.find(it->first) != t.runner) {
+        it = takeovers.erase(it);  // removed or redefined meanwhile
+      } else if (first > 0) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "': %.1f ms after the group change was seen",
+                      (first - t.seen_us) * 1e-3);
+        log("first solution of ocp '" + it->first + "' after the takeover from '" + t.from + buf);
+        it = takeovers.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+
   void set_role(const std::string& id, Role r) {  // under group_m
     std::unique_lock<std::shared_mutex> l(roles_m);
     roles[id] = r;
@@ -222,6 +267,8 @@ struct Service::Impl : Inbox {
 
   void recompute() {
     try {
+      const double seen_us = now_us();
+      const std::vector<std::string> before = view->members();
       const bool changed = view->set_members(membership->live());
       if (changed) {
         std::string names;
@@ -244,7 +291,22 @@ struct Service::Impl : Inbox {
           log("handed over ocp '" + id + "' to " +
               (primary.empty() ? "nobody (service '" + h.def->service + "' is not live)" : "'" + primary + "'"));
         } else if (was == Role::NONE) {
-          log("taking over ocp '" + id + "' (" + to_string(r) + ")");
+          // Whose was it? The primary under the previous live set, if that
+          // member is gone now (a join moves OCPs too: not a takeover).
+          const Placement prev = place(before, id, h.def->service, false);
+          std::string from;
+          if (changed && prev.primary && *prev.primary != view->self()) {
+            const auto now_members = view->members();
+            if (std::find(now_members.begin(), now_members.end(), *prev.primary) == now_members.end())
+              from = *prev.primary;
+          }
+          if (!from.empty()) {
+            takeovers[id] = Takeover{from, seen_us, nullptr};
+            log("taking over ocp '" + id + "' (" + to_string(r) + ") from '" + from + "', which left the group");
+          } else {
+            takeovers.erase(id);
+            log("taking over ocp '" + id + "' (" + to_string(r) + ")");
+          }
           start_build(h);
         }
       }
@@ -326,6 +388,7 @@ struct Service::Impl : Inbox {
       return;
     }
     const std::string id = def->id;
+    takeovers.erase(id);  // a new definition: a set-up of its own, not a takeover
     Held& h = held[id];
     h.def = std::move(def);
     h.wire_errors = std::move(wire_errors);
@@ -385,6 +448,7 @@ struct Service::Impl : Inbox {
     const double setup_ms = (now_us() - t0) * 1e-3;
     using D = OcpTable<OcpRunner>::Decision;
     bool accepted = false, replaced = false;
+    std::string takeover_note;
     std::unique_lock<std::mutex> g(group_m);  // placement decisions are ordered by group_m
     std::unique_lock<std::mutex> own(own_m);
     auto rit = roles.find(def.id);
@@ -398,13 +462,26 @@ struct Service::Impl : Inbox {
             accepted = true;
             replaced = d.had_old;
             pool->reserve(2 * d.size + 16);
-            if (primary) dds->publish_status(def.id, OcpStatusCode::ACCEPTED, "", runner->dims());
+            std::string note;
+            auto tk = takeovers.find(def.id);
+            if (tk != takeovers.end() && primary) {
+              char buf[160];
+              std::snprintf(buf, sizeof buf, "' (set-up %.1f ms, ACCEPTED %.1f ms after the group change was seen)",
+                            setup_ms, (now_us() - tk->second.seen_us) * 1e-3);
+              note = "taken over from '" + tk->second.from + buf;
+              tk->second.runner = runner;
+            } else if (tk != takeovers.end()) {
+              takeovers.erase(tk);
+            }
+            if (primary) dds->publish_status(def.id, OcpStatusCode::ACCEPTED, note, runner->dims());
+            if (!note.empty()) takeover_note = note;
           } else {
             if (primary)
               dds->publish_status(def.id, OcpStatusCode::REJECTED,
                                   d.had_old ? err + " (the previously accepted definition stays active)" : err,
                                   OcpDimensions{});
             if (!d.had_old) owners.forget(def.id);  // nothing of the id runs: it has no owner
+            takeovers.erase(def.id);
           }
         });
     own.unlock();
@@ -418,6 +495,7 @@ struct Service::Impl : Inbox {
         << " S=" << def.integrator.stages << " Ns=" << def.integrator.steps
         << (runner->sqp() ? ", SQP mode" : ", RTI mode") << " (set-up " << setup_ms << " ms, memory estimate "
         << static_cast<long long>(runner->lease_bytes() / 1048576.0 + 0.5) << " MB)";
+      if (!takeover_note.empty()) s << ", " << takeover_note;
       log(s.str());
     } else {
       log("rejected ocp '" + def.id + "': " + err);
@@ -447,6 +525,7 @@ struct Service::Impl : Inbox {
       return false;
     }
     const bool was_held = held.erase(id) > 0;
+    takeovers.erase(id);
     if (rit != roles.end()) erase_role(id);
     old = table.remove(id, [&](const D& d) {
       existed = d.had_old;

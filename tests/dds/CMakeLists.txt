@@ -39,4 +39,13 @@ if(TARGET liftmpc-service AND TARGET liftmpc_service_core)
   liftmpc_add_test(test_dds_group SOURCES test_dds_group.cpp LIBS liftmpc_dds liftmpc_solver liftmpc_service_core)
   target_compile_definitions(test_dds_group PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
   add_dependencies(test_dds_group liftmpc-service)
+  # Failover timing (a 50 Hz closed loop across a SIGKILL, domains 85-86): alone on the machine.
+  if(TARGET liftmpc_client)
+    add_executable(test_dds_group_failover test_dds_group_failover.cpp)
+    target_link_libraries(test_dds_group_failover PRIVATE liftmpc_dds liftmpc_solver liftmpc_service_core
+                          liftmpc_client GTest::gtest GTest::gtest_main)
+    gtest_discover_tests(test_dds_group_failover DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    target_compile_definitions(test_dds_group_failover PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+    add_dependencies(test_dds_group_failover liftmpc-service)
+  endif()
 endif()

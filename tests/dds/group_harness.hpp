@@ -209,6 +209,15 @@ class GroupFixture : public ::testing::Test {
     return *p;
   }
   ddstest::ServiceProcess& proc(const std::string& name) { return *procs_.at(name); }
+  /// Waits until the named process logged `text`.
+  bool wait_log(const std::string& name, const std::string& text, std::chrono::milliseconds timeout = 30s) {
+    const auto deadline = Clock::now() + timeout;
+    while (proc(name).log().find(text) == std::string::npos) {
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(50ms);
+    }
+    return true;
+  }
   /// Waits until every named process logged that its live group is exactly
   /// `members` ("group: N live service(s): a, b").
   bool wait_view(const std::vector<std::string>& members, std::chrono::milliseconds timeout = 30s) {

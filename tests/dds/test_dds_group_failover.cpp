@@ -1,0 +1,165 @@
+// Failover in a group of liftmpc-service processes (docs/scale-out.md): the
+// primary of an OCP is SIGKILLed during a 50 Hz delta-robot closed loop run by
+// an unchanged liftmpc::client::Client. Without a hot standby the survivor
+// (which holds the TRANSIENT_LOCAL definition) takes the OCP over after the
+// group lease and builds the solver anew; the time from the SIGKILL to its
+// first solution is measured here and reported by the survivor (ACCEPTED
+// status message, log). Domains 85..86. Timing-sensitive: RUN_SERIAL; the
+// measured numbers are printed (the machine load matters).
+#include <atomic>
+#include <cstdio>
+
+#include "group_harness.hpp"
+#include "liftmpc/client.hpp"
+#include "liftmpc/closed_loop.hpp"
+#include "liftmpc/simulator.hpp"
+
+using namespace liftmpc;
+using namespace liftmpc::grouptest;
+using namespace std::chrono_literals;
+
+namespace {
+
+double position_error(const std::vector<double>& x, const std::array<double, 3>& p_ref) {
+  double e = 0;
+  for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(x[3 + i] - p_ref[i]));
+  return e;
+}
+
+struct Sample {
+  Clock::time_point sent;
+  bool answered = false, success = false;
+  std::string service;
+};
+
+struct LoopResult {
+  std::vector<Sample> samples;
+  double end_error = 0;  // position error at the end [m]
+  int unanswered = 0, not_success = 0;
+};
+
+// A 50 Hz closed loop through liftmpc::client::Client: estimate, solve() with
+// a 15 ms timeout, u0 applied (the last u held when no SUCCESS came), the plant
+// (Simulator) stepped. `at_sample(k)` runs before estimate k is sent.
+LoopResult closed_loop(client::Client& c, const OcpDefinition& def, int samples,
+                       const std::function<void(int)>& at_sample) {
+  LoopResult r;
+  std::string err;
+  auto plant = Simulator::create(def.model, def.model_parameters, def.Ts, SimulatorSettings{}, &err);
+  EXPECT_TRUE(plant) << err;
+  if (!plant) return r;
+  std::vector<double> x = problems::delta_robot_equilibrium_state(), x_next(x.size());
+  std::vector<double> u(3, 0.0);
+  const std::array<double, 3> target = problems::delta_robot_targets()[0];
+  const auto t0 = Clock::now();
+  for (int k = 0; k < samples; ++k) {
+    std::this_thread::sleep_until(t0 + std::chrono::milliseconds(20 * k));
+    if (at_sample) at_sample(k);
+    const StateEstimate est = delta_robot_estimate(def, x, target, 100 + static_cast<uint64_t>(k));
+    Sample s;
+    s.sent = Clock::now();
+    try {
+      const RtiSolution sol = c.solve(est, 15ms);
+      s.answered = true;
+      s.service = sol.service;
+      s.success = sol.status == SolveStatus::SUCCESS && sol.u0.size() == 3;
+      if (s.success)
+        u = sol.u0;
+      else
+        ++r.not_success;
+    } catch (const client::TimeoutError&) {
+      ++r.unanswered;
+    }
+    r.samples.push_back(s);
+    EXPECT_TRUE(plant->step(x.data(), u.data(), est.parameters.data(), x_next.data())) << plant->last_error();
+    x = x_next;
+  }
+  r.end_error = position_error(x, target);
+  return r;
+}
+
+}  // namespace
+
+using Failover = GroupFixture;
+
+TEST_F(Failover, WithoutStandbyTheSurvivorTakesOverAfterTheLeaseAndTheClientKeepsWorking) {
+  const int domain = 86;
+  start("a", domain, {"--group-lease-ms", "500"});
+  start("b", domain, {"--group-lease-ms", "500"});
+  ASSERT_TRUE(wait_view({"a", "b"}));
+  client::Client c(domain);
+  GroupClient watch(domain);  // a raw reader of the statuses (sends nothing)
+  ASSERT_TRUE(c.wait_for_service(20s));
+  const OcpDefinition def = robot("arm");
+  const OcpStatus st = c.define(def, 20s);
+  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+  const std::string primary = st.service, other = primary == "a" ? "b" : "a";
+  ASSERT_EQ(primary, expected_primary({"a", "b"}, "arm"));
+  // Every answer on the topic, to see none is answered twice.
+  std::mutex m;
+  std::map<uint64_t, int> seen;
+  client::Subscription sub = c.subscribe("arm", [&](const RtiSolution& s) {
+    std::lock_guard<std::mutex> l(m);
+    ++seen[s.sequence];
+  });
+
+  Clock::time_point killed;
+  const int kill_at = 50, samples = 200;  // 1 s before the kill, 3 s after
+  const LoopResult r = closed_loop(c, def, samples, [&](int k) {
+    if (k == kill_at) {
+      proc(primary).kill9();
+      killed = Clock::now();
+    }
+  });
+  std::this_thread::sleep_for(300ms);  // late or double answers
+  sub.cancel();
+
+  // Time from the SIGKILL to the survivor's first SUCCESS (the estimate's send
+  // time + its round trip <= 15 ms: measured at the estimate that got it).
+  double first_ms = -1;
+  int before_kill_ok = 0, after_ok = 0;
+  for (int k = 0; k < samples; ++k) {
+    const Sample& s = r.samples[k];
+    if (k < kill_at && s.success && s.service == primary) ++before_kill_ok;
+    if (k >= kill_at && s.success) {
+      EXPECT_EQ(s.service, other) << "sample " << k << " answered by the killed service";
+      if (first_ms < 0) first_ms = std::chrono::duration<double, std::milli>(s.sent - killed).count();
+      ++after_ok;
+    }
+  }
+  int twice = 0;
+  {
+    std::lock_guard<std::mutex> l(m);
+    for (const auto& [seq, n] : seen)
+      if (n > 1) ++twice;
+  }
+  std::printf("failover without standby (group lease 500 ms): first solution of '%s' %.0f ms after the SIGKILL "
+              "(next estimate sent after it), unanswered %d, not SUCCESS %d, answered twice %d, "
+              "SUCCESS before/after the kill %d/%d, end position error %.3f mm\n",
+              other.c_str(), first_ms, r.unanswered, r.not_success, twice, before_kill_ok, after_ok,
+              r.end_error * 1e3);
+  EXPECT_GE(before_kill_ok, kill_at - 3) << "the loop did not run before the kill";
+  EXPECT_GT(first_ms, 0) << "the survivor never answered";
+  EXPECT_LT(first_ms, 2500) << "lease 500 ms + set-up + scheduling on the shared machine";
+  // After its first answer the survivor serves the loop: 90 % of the later
+  // estimates answered SUCCESS within the 15 ms (the rest: this shared machine).
+  const int after_first = samples - kill_at - static_cast<int>(first_ms / 20);
+  EXPECT_GE(after_ok, after_first * 9 / 10) << "the survivor did not answer steadily after the takeover";
+  EXPECT_EQ(twice, 0);
+  EXPECT_LT(r.end_error, 2e-3) << "the closed loop did not recover";
+  // The survivor reports the takeover: ACCEPTED naming it and saying from whom,
+  // and the time to its first solution in its log.
+  EXPECT_TRUE(watch.wait_statuses(
+      {"arm"},
+      [&](const OcpStatus& s) {
+        return s.code == OcpStatusCode::ACCEPTED && s.service == other &&
+               s.message.find("taken over from '" + primary + "'") != std::string::npos;
+      },
+      10s))
+      << "latest status: " << watch.latest("arm").service << ": " << watch.latest("arm").message;
+  std::printf("survivor's status: %s\n", watch.latest("arm").message.c_str());
+  EXPECT_TRUE(wait_log(other, "first solution of ocp 'arm' after the takeover from '" + primary + "'", 10s))
+      << proc(other).log();
+  EXPECT_NE(proc(other).log().find("taken over from '" + primary + "'"), std::string::npos);
+  ddstest::cleanup_shm(domain, start_time_);
+}
