@@ -10,6 +10,7 @@ option(LIFTMPC_BUILD_BENCH "Build liftmpc-bench" ON)
 option(LIFTMPC_BUILD_DDS "Build the Fast DDS service, client library and CLI" ON)
 option(LIFTMPC_BUILD_FIT "Build liftmpc-fit (Ceres)" ON)
 option(LIFTMPC_FUZZ "Build the libFuzzer targets (clang; instruments every library, docs/fuzzing.md)" OFF)
+option(LIFTMPC_WERROR "Turn warnings in the project's own code into errors (CI and development: .ci/run sets it)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -21,7 +22,22 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-add_compile_options(-Wall -Wextra)
+# Warnings for the project's own code (docs/architecture.md, "Warnings"): every target
+# below is a project target; third-party headers (Eigen, Ceres, Fast DDS, GTest, CLI11,
+# pybind11) come in as system includes and the fastddsgen output is exempted in
+# idl/CMakeLists.txt. -Wconversion without -Wsign-conversion: int/Eigen::Index sizes
+# index std::vector everywhere, and a cast on each such index hides the real
+# conversions rather than finding them. C++ only: the one C program (tests/ros2's
+# Cyclone DDS peer and its idlc output) keeps -Wall -Wextra.
+add_compile_options(-Wall -Wextra "$<$<COMPILE_LANGUAGE:CXX>:-Wshadow;-Wconversion;-Wno-sign-conversion>")
+if(LIFTMPC_WERROR)
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Werror>")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # g++ 12 -O3 false positives reported inside Eigen/AVX-512 and libstdc++ headers
+    # after inlining (not in our code): kept visible, never fatal.
+    add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wno-error=maybe-uninitialized;-Wno-error=restrict>")
+  endif()
+endif()
 if(LIFTMPC_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "LIFTMPC_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), got ${CMAKE_CXX_COMPILER_ID}")

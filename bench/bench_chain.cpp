@@ -73,10 +73,10 @@ int liftmpc_bench_chain(int argc, char** argv) {
   // acados figures (HPIPM, full condensing, GL3 1 step) from the benchmark spec, nm = 4 only.
   const bool peer = nm == 4;
   std::vector<Row> rows = {
-      {"single", S::SINGLE_NEWTON, 1, peer ? 313 : -1, "lifted IRK", {}, {}, {}, {}, {}, {}},
-      {"simplified", S::SIMPLIFIED_NEWTON, 1, peer ? 313 : -1, "lifted IRK", {}, {}, {}, {}, {}, {}},
-      {"exact", S::EXACT_LIFTED, 1, peer ? 313 : -1, "lifted IRK", {}, {}, {}, {}, {}, {}},
-      {"standard", S::STANDARD, 3, peer ? 457 : -1, "IRK 3 Newton it.", {}, {}, {}, {}, {}, {}},
+      {"single", S::SINGLE_NEWTON, 1, peer ? 313.0 : -1.0, "lifted IRK", {}, {}, {}, {}, {}, {}},
+      {"simplified", S::SIMPLIFIED_NEWTON, 1, peer ? 313.0 : -1.0, "lifted IRK", {}, {}, {}, {}, {}, {}},
+      {"exact", S::EXACT_LIFTED, 1, peer ? 313.0 : -1.0, "lifted IRK", {}, {}, {}, {}, {}, {}},
+      {"standard", S::STANDARD, 3, peer ? 457.0 : -1.0, "IRK 3 Newton it.", {}, {}, {}, {}, {}, {}},
   };
   const std::vector<double> x0v = problems::chain_x0(nm);
   const Eigen::Map<const Eigen::VectorXd> x0(x0v.data(), static_cast<Eigen::Index>(x0v.size()));

@@ -62,7 +62,7 @@ liftmpc::StateEstimate bench_estimate(uint64_t seq) {
   e.sequence = seq;
   e.stamp_ns = static_cast<int64_t>(seq);
   e.x0 = liftmpc::problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.05 * static_cast<double>(seq) + i);
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.05 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
 }
 

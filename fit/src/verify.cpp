@@ -529,7 +529,7 @@ bool collect_solver_outputs(const OcpDefinition& def_in, const VerifyOptions& op
   std::vector<double> x0v = opt.x0.empty() ? def.x_init : opt.x0;
   if (static_cast<int>(x0v.size()) != nx)
     return fail("x0: expected " + num(nx) + " values (give --x0 or x_init in the OCP), got " +
-                num(x0v.size()));
+                num(static_cast<double>(x0v.size())));
   const VectorXd x0 = Eigen::Map<const VectorXd>(x0v.data(), nx);
   RtiSolution sol;
   if (opt.check_iterations > 0) solver->solve_sqp(x0, sol, opt.check_iterations);

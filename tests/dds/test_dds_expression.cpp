@@ -63,7 +63,7 @@ StateEstimate estimate_for(const OcpDefinition& def, uint64_t seq) {
   e.ocp_id = def.id;
   e.sequence = seq;
   e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + i);
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
 }
 

@@ -37,7 +37,7 @@ StateEstimate robot_estimate(const std::string& id, uint64_t seq) {
   e.sequence = seq;
   e.stamp_ns = static_cast<int64_t>(seq) * 1000;
   e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + i);
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
 }
 
@@ -297,7 +297,7 @@ TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssFlat) {
   }
   std::string trace;
   for (long r : rss) trace += " " + std::to_string(r);
-  const double per_id = (rss.back() - rss.front()) * 1024.0 / (kBatch * kBatches);
+  const double per_id = static_cast<double>(rss.back() - rss.front()) * 1024.0 / (kBatch * kBatches);
   std::cerr << "service RSS (kB) after the warm-up and after each batch of " << kBatch << " ids:" << trace << " ("
             << per_id << " bytes per id)\n";
   // Before the retirement of writer instances (and with clients that kept
@@ -460,7 +460,9 @@ TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
       ++not_ready;
     else
       ++other;
-    if (s.status != SolveStatus::SUCCESS) EXPECT_TRUE(s.u0.empty() && s.X.empty());
+    if (s.status != SolveStatus::SUCCESS) {
+      EXPECT_TRUE(s.u0.empty() && s.X.empty());
+    }
   }
   std::cerr << "overload: " << ok << " solved, " << not_ready << " NOT_READY (overloaded), " << other << " other, of "
             << K * samples << "\n";

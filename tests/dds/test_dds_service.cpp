@@ -36,7 +36,7 @@ StateEstimate estimate_for(const OcpDefinition& def, uint64_t seq) {
   e.sequence = seq;
   e.stamp_ns = static_cast<int64_t>(seq) * 1000;
   e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + i);
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
 }
 
@@ -45,7 +45,7 @@ StateEstimate chain_estimate(const std::string& id, int nm, uint64_t seq) {
   e.ocp_id = id;
   e.sequence = seq;
   e.x0 = problems::chain_x0(nm);
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::cos(0.3 * static_cast<double>(seq) + i);
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::cos(0.3 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
 }
 

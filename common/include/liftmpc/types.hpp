@@ -71,7 +71,7 @@ struct Matrix {
   }
   static Matrix diagonal(const std::vector<double>& d) {
     Matrix m(static_cast<int32_t>(d.size()), static_cast<int32_t>(d.size()));
-    for (std::size_t i = 0; i < d.size(); ++i) m(i, i) = d[i];
+    for (std::size_t i = 0; i < d.size(); ++i) m(static_cast<int32_t>(i), static_cast<int32_t>(i)) = d[i];
     return m;
   }
   double& operator()(int32_t r, int32_t c) { return data[static_cast<std::size_t>(r) * cols + c]; }
