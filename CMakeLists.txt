@@ -71,6 +71,9 @@ endif()
 
 # Each folder owns one part; a folder without a CMakeLists.txt is skipped.
 set(_parts common models solver idl service client fit python fuzz)
+if(LIFTMPC_BUILD_BENCH OR LIFTMPC_BUILD_TESTS)
+  list(APPEND _parts tests/support)  # allocation counter, child-process launcher
+endif()
 if(LIFTMPC_BUILD_BENCH)
   list(APPEND _parts bench)
 endif()

@@ -1,5 +1,6 @@
 # liftmpc-bench: one subcommand per file bench/bench_<name>.cpp, which defines
 #   int liftmpc_bench_<name>(int argc, char** argv);
+# and parses its options with CLI11 (bench/cli.hpp: --help with defaults, --version).
 # The table of subcommands is generated from the files present. A file whose
 # first line is `// requires: target1 target2` is built only when those exist.
 file(GLOB _bench_all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
@@ -33,9 +34,10 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/bench_commands.inc CONTENT
 add_executable(liftmpc-bench main.cpp machine.cpp ${_bench_src})
 target_include_directories(liftmpc-bench PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 set(_bench_libs liftmpc_models)
-foreach(t liftmpc_integrators liftmpc_qp liftmpc_ocp liftmpc_solver liftmpc_dds liftmpc_service_core liftmpc_client liftmpc_json)
+foreach(t liftmpc_test_process liftmpc_integrators liftmpc_qp liftmpc_ocp liftmpc_solver liftmpc_dds liftmpc_service_core liftmpc_client liftmpc_json)
   if(TARGET ${t})
     list(APPEND _bench_libs ${t})
   endif()
 endforeach()
-target_link_libraries(liftmpc-bench PRIVATE ${_bench_libs} Threads::Threads)
+find_package(CLI11 CONFIG REQUIRED)
+target_link_libraries(liftmpc-bench PRIVATE ${_bench_libs} CLI11::CLI11 Threads::Threads)

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "cli.hpp"
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
 #include "machine.hpp"
@@ -50,21 +51,15 @@ struct Row {
 int liftmpc_bench_chain(int argc, char** argv) {
   int nm = 4, iterations = 20, reps = 30, threads = 1;
   std::string only, json_path;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--nm") && i + 1 < argc) nm = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(2, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--scheme") && i + 1 < argc) only = argv[++i];
-    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--json")) json_path = "-";
-    else {
-      std::fprintf(stderr,
-                   "usage: liftmpc-bench chain [--nm 3|4|5] [--iterations K] [--reps R] [--scheme NAME] "
-                   "[--threads T] [--json FILE|-]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("chain", "The chain of masses benchmark");
+  cli.add_option("--nm", nm, "masses (3, 4 or 5: the published data)")->capture_default_str();
+  cli.add_option("--iterations", iterations, "iterations")->capture_default_str()->check(CLI::Range(2, 1000000));
+  cli.add_option("--reps", reps, "repetitions")->capture_default_str()->check(CLI::Range(1, 1000000));
+  cli.add_option("--scheme", only, "run one scheme only; default: all");
+  cli.add_option("--threads", threads, "solver threads")->capture_default_str()->check(CLI::Range(1, 256));
+  auto* json_opt = liftmpc::bench::add_json_option(cli, json_path);
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
+  liftmpc::bench::finish_json_option(json_opt, json_path);
   if (nm < 3 || nm > 5) {
     std::fprintf(stderr, "--nm: must be 3, 4 or 5 (the published data), got %d\n", nm);
     return 2;

@@ -16,9 +16,7 @@
 #if __has_include("liftmpc/dds/participant.hpp") && __has_include("liftmpc/ocp_solver.hpp") && \
     __has_include("liftmpc/problems.hpp")
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -34,11 +32,13 @@
 #include <thread>
 #include <vector>
 
+#include "cli.hpp"
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
+#include "launch.hpp"
 #include "machine.hpp"
 
 namespace {
@@ -64,53 +64,6 @@ liftmpc::StateEstimate bench_estimate(uint64_t seq) {
   e.x0 = liftmpc::problems::delta_robot_equilibrium_state();
   for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.05 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
-}
-
-std::string self_exe() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return {};
-  buf[n] = 0;
-  return buf;
-}
-
-std::string find_service(const std::string& given) {
-  if (!given.empty()) return given;
-  const std::string exe = self_exe();
-  const std::string dir = exe.substr(0, exe.rfind('/'));
-  for (const std::string& c : {dir + "/../service/liftmpc-service", dir + "/liftmpc-service"}) {
-    if (access(c.c_str(), X_OK) == 0) return c;
-  }
-  return "liftmpc-service";
-}
-
-pid_t spawn(const std::vector<std::string>& args, bool quiet) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (quiet) {
-      const int fd = open("/dev/null", O_WRONLY);
-      if (fd >= 0) dup2(fd, 2);
-    }
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execvp(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-void stop_child(pid_t pid) {
-  if (pid <= 0) return;
-  kill(pid, SIGTERM);
-  for (int i = 0; i < 500; ++i) {
-    int st;
-    if (waitpid(pid, &st, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(10ms);
-  }
-  kill(pid, SIGKILL);
-  int st;
-  waitpid(pid, &st, 0);
 }
 
 // ---------------------------------------------------------------- echo server
@@ -283,32 +236,22 @@ int liftmpc_bench_dds(int argc, char** argv) {
   bool echo_mode = false;
   std::string echo_transport = "shm";
   int echo_sizes[3] = {0, 0, 0};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--json") {
-      json_path = (i + 1 < argc && argv[i + 1][0] != '-') ? next() : "-";
-      if (json_path.empty()) json_path = "-";
-    } else if (a == "--samples") {
-      samples = std::max(10, std::atoi(next().c_str()));
-    } else if (a == "--period-us") {
-      period_us = std::max(0, std::atoi(next().c_str()));
-    } else if (a == "--service") {
-      service_path = next();
-    } else if (a == "--domain") {
-      domain = std::atoi(next().c_str());
-    } else if (a == "--transport") {
-      transports = next();
-    } else if (a == "--echo-server") {  // internal: the echo process
-      echo_mode = true;
-      echo_transport = next();
-      for (int& v : echo_sizes) v = std::atoi(next().c_str());
-    } else {
-      std::fprintf(stderr,
-                   "usage: liftmpc-bench dds [--json [FILE|-]] [--samples N] [--period-us P] [--service PATH]\n"
-                   "                         [--domain D (uses D..D+3)] [--transport shm,udp]\n");
-      return 2;
-    }
+  std::vector<std::string> echo_args;
+  auto cli = liftmpc::bench::make_subcommand("dds", "RTI round trip through a real liftmpc-service vs a raw DDS echo");
+  auto* json_opt = liftmpc::bench::add_json_option(cli, json_path);
+  cli.add_option("--samples", samples, "round trips per transport")->capture_default_str()->check(CLI::Range(10, 100000000));
+  cli.add_option("--period-us", period_us, "estimate period [us]")->capture_default_str()->check(CLI::Range(0, 10000000));
+  cli.add_option("--service", service_path, "liftmpc-service binary; default: next to this one, else PATH");
+  cli.add_option("--domain", domain, "first DDS domain id (uses D..D+3)")->capture_default_str();
+  cli.add_option("--transport", transports, "transports, comma-separated (shm, udp)")->capture_default_str();
+  // Internal: the echo process (TRANSPORT NU NU_TOTAL NX_TOTAL).
+  cli.add_option("--echo-server", echo_args, "internal: run as the echo process")->expected(4)->group("");
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
+  liftmpc::bench::finish_json_option(json_opt, json_path);
+  if (!echo_args.empty()) {
+    echo_mode = true;
+    echo_transport = echo_args[0];
+    for (int k = 0; k < 3; ++k) echo_sizes[k] = std::atoi(echo_args[k + 1].c_str());
   }
   if (domain < 0 || domain + 3 > 232) {
     std::fprintf(stderr, "--domain: %d..%d must lie in 0..232\n", domain, domain + 3);
@@ -365,8 +308,8 @@ int liftmpc_bench_dds(int argc, char** argv) {
   }
   const int nU = dims.N * dims.nu, nX = (dims.N + 1) * dims.nx;
 
-  const std::string service = find_service(service_path);
-  const std::string self = self_exe();
+  const std::string service = liftmpc::bench::find_service(service_path);
+  const std::string self = liftmpc::bench::self_exe();
   std::vector<std::string> tlist;
   {
     std::stringstream ss(transports);
@@ -389,10 +332,12 @@ int liftmpc_bench_dds(int argc, char** argv) {
       return 2;
     }
     const int d_service = dom++, d_echo = dom++;
-    const pid_t svc = spawn({service, "--domain", std::to_string(d_service), "--transport", tname,
-                             "--stats-period", "0"}, true);
-    const pid_t echo = spawn({self, "dds", "--domain", std::to_string(d_echo), "--echo-server", tname,
-                              std::to_string(dims.nu), std::to_string(nU), std::to_string(nX)}, true);
+    liftmpc::support::ChildProcess svc, echo;
+    // Both quiet (stderr to /dev/null); stopped with SIGTERM (SIGKILL after 5 s).
+    liftmpc::bench::start_child(svc, {service, "--domain", std::to_string(d_service), "--transport", tname,
+                                      "--stats-period", "0"});
+    liftmpc::bench::start_child(echo, {self, "dds", "--domain", std::to_string(d_echo), "--echo-server", tname,
+                                       std::to_string(dims.nu), std::to_string(nU), std::to_string(nX)});
     BenchClient sc, ec;
     bool ok = sc.init(d_service, t, true) && ec.init(d_echo, t, false);
     if (ok) ok = sc.wait_matched(20s) && ec.wait_matched(20s);
@@ -407,8 +352,8 @@ int liftmpc_bench_dds(int argc, char** argv) {
     if (!ok) {
       std::fprintf(stderr, "dds bench: the service (%s) or the echo did not come up on %s\n", service.c_str(),
                    tname.c_str());
-      stop_child(svc);
-      stop_child(echo);
+      svc.stop(5s, SIGTERM);
+      echo.stop(5s, SIGTERM);
       return 1;
     }
     std::vector<double> rs, re;
@@ -449,8 +394,8 @@ int liftmpc_bench_dds(int argc, char** argv) {
       sc.cv.wait_for(l, 3s, [&] { return sc.diag.samples > before; });
       inside.push_back({tname, sc.diag});
     }
-    stop_child(svc);
-    stop_child(echo);
+    svc.stop(5s, SIGTERM);
+    echo.stop(5s, SIGTERM);
     const Row a{"liftmpc-service (" + tname + ")", summarize(rs), lost_s};
     const Row b{"raw DDS echo (" + tname + ")", summarize(re), lost_e};
     rows.push_back(a);

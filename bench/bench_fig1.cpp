@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "cli.hpp"
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
 
@@ -20,14 +21,10 @@ using namespace liftmpc;
 int liftmpc_bench_fig1(int argc, char** argv) {
   std::string out = "fig1.csv";
   int iterations = 25;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(1, std::atoi(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: liftmpc-bench fig1 [--out FILE.csv] [--iterations K]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("fig1", "The seed paper's Fig. 1: SQP convergence per scheme");
+  cli.add_option("--out", out, "output CSV")->capture_default_str();
+  cli.add_option("--iterations", iterations, "SQP iterations")->capture_default_str()->check(CLI::Range(1, 100000));
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   const std::array<double, 3> target{0.05, 0.05, -0.55};
   auto make = [&](IntegratorScheme s) {
     OcpDefinition def = problems::delta_robot(s, 3, 2, target);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "liftmpc/closed_loop.hpp"
 #include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
@@ -27,18 +28,12 @@ int liftmpc_bench_horizon(int argc, char** argv) {
   bool json = false;
   int reps = 3, threads = 1;
   std::vector<int> Ns = {10, 20, 40, 80, 160, 320};
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json")) json = true;
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--N") && i + 1 < argc) {
-      Ns.clear();
-      for (char* t = std::strtok(argv[++i], ","); t; t = std::strtok(nullptr, ",")) Ns.push_back(std::atoi(t));
-    } else {
-      std::fprintf(stderr, "usage: liftmpc-bench horizon [--json] [--reps R] [--threads T] [--N a,b,...]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("horizon", "The cost of a longer horizon, per QP path (delta-robot closed loop)");
+  cli.add_flag("--json", json, "print JSON instead of the table");
+  cli.add_option("--reps", reps, "repetitions")->capture_default_str()->check(CLI::Range(1, 100000));
+  cli.add_option("--threads", threads, "preparation threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  cli.add_option("--N", Ns, "horizons, comma-separated")->delimiter(',')->capture_default_str()->check(CLI::Range(1, 100000));
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   struct Row {
     int N;
     QpSolverKind path;

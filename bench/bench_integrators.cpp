@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "liftmpc/integrator.hpp"
 #include "liftmpc/models/delta_robot.hpp"
 #include "liftmpc/registry.hpp"
@@ -39,22 +40,11 @@ int liftmpc_bench_integrators(int argc, char** argv) {
   bool json = false;
   int reps = 2000;
   std::string only;  // --scheme: run one scheme only (standard, exact, reuse, simplified, single)
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--json") == 0) {
-      json = true;
-    } else if (std::strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
-      reps = std::atoi(argv[++i]);
-      if (reps < 1) {
-        std::fprintf(stderr, "--reps: must be >= 1\n");
-        return 2;
-      }
-    } else if (std::strcmp(argv[i], "--scheme") == 0 && i + 1 < argc) {
-      only = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: liftmpc-bench integrators [--json] [--reps N] [--scheme NAME]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("integrators", "One integration step per scheme (delta robot)");
+  cli.add_flag("--json", json, "print JSON instead of the table");
+  cli.add_option("--reps", reps, "repetitions")->capture_default_str()->check(CLI::Range(1, 100000000));
+  cli.add_option("--scheme", only, "run one scheme only (standard, exact, reuse, simplified, single); default: all");
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   std::string err;
   auto model = create_model("delta_robot", {}, &err);
   if (!model) {

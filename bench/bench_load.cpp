@@ -12,9 +12,7 @@
 // fresh for every configuration. "Saturated" marks rows where the service
 // could not keep up (NOT_READY answers or p99 above the period).
 // Loopback only (shared memory + UDPv4 on 127.0.0.1).
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -38,6 +36,8 @@
 #include "liftmpc/models/pendulum.hpp"
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/problems.hpp"
+#include "cli.hpp"
+#include "launch.hpp"
 #include "machine.hpp"
 
 namespace {
@@ -87,50 +87,6 @@ ModelCase robot_case() {
   c.def = liftmpc::problems::delta_robot(liftmpc::IntegratorScheme::EXACT_LIFTED, 4, 1);
   c.x0 = liftmpc::problems::delta_robot_equilibrium_state();
   return c;
-}
-
-std::string self_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  buf[n] = 0;
-  std::string s = buf;
-  return s.substr(0, s.rfind('/'));
-}
-
-std::string find_service(const std::string& given) {
-  if (!given.empty()) return given;
-  const std::string dir = self_dir();
-  for (const std::string& c : {dir + "/../service/liftmpc-service", dir + "/liftmpc-service"})
-    if (access(c.c_str(), X_OK) == 0) return c;
-  return "liftmpc-service";
-}
-
-pid_t spawn(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open("/dev/null", O_WRONLY);
-    if (fd >= 0) dup2(fd, 2);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execvp(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-void stop_child(pid_t pid) {
-  if (pid <= 0) return;
-  kill(pid, SIGTERM);
-  for (int i = 0; i < 500; ++i) {
-    int st;
-    if (waitpid(pid, &st, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(10ms);
-  }
-  kill(pid, SIGKILL);
-  int st;
-  waitpid(pid, &st, 0);
 }
 
 // CPU seconds (user + system) of a process.
@@ -263,11 +219,13 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
     args.push_back("--threads");
     args.push_back(std::to_string(threads));
   }
-  const pid_t pid = spawn(args);
+  liftmpc::support::ChildProcess svc;  // quiet; stopped with SIGTERM (SIGKILL after 5 s)
+  liftmpc::bench::start_child(svc, args);
+  const pid_t pid = svc.pid();
   LoadClient c;
   if (!c.init(domain, 32) || !c.wait_matched(20s)) {
     row.error = "service not matched";
-    stop_child(pid);
+    svc.stop(5s, SIGTERM);
     return row;
   }
   std::this_thread::sleep_for(300ms);  // let the service's readers match us too
@@ -292,7 +250,7 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
     if (!all || acc < K) {
       row.error = "only " + std::to_string(acc) + " of " + std::to_string(K) + " OCPs accepted";
       l.unlock();
-      stop_child(pid);
+      svc.stop(5s, SIGTERM);
       return row;
     }
   }
@@ -347,7 +305,7 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
     row.lat = summarize(c.latencies);
   }
   row.saturated = row.not_ready > 0 || row.lost > 0 || row.lat.p99 > period_us;
-  stop_child(pid);
+  svc.stop(5s, SIGTERM);
   return row;
 }
 
@@ -366,29 +324,22 @@ int liftmpc_bench_load(int argc, char** argv) {
   std::string models = "pendulum,delta_robot", ocps = "1,5,10,20,40", service, json_path;
   double seconds = 5, rate = 50;
   int threads = 0, domain = 215;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--models") models = next();
-    else if (a == "--ocps") ocps = next();
-    else if (a == "--seconds") seconds = std::atof(next().c_str());
-    else if (a == "--rate") rate = std::atof(next().c_str());
-    else if (a == "--threads") threads = std::atoi(next().c_str());
-    else if (a == "--service") service = next();
-    else if (a == "--domain") domain = std::atoi(next().c_str());
-    else if (a == "--json") json_path = (i + 1 < argc && argv[i + 1][0] != '-') ? next() : "-";
-    else {
-      std::fprintf(stderr,
-                   "usage: liftmpc-bench load [--models pendulum,delta_robot] [--ocps 1,5,10,20,40] [--seconds T]\n"
-                   "                          [--rate HZ] [--threads N] [--service PATH] [--domain D] [--json [FILE|-]]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("load", "Load test of a real liftmpc-service: K OCPs fed at a rate");
+  cli.add_option("--models", models, "models, comma-separated (pendulum, delta_robot)")->capture_default_str();
+  cli.add_option("--ocps", ocps, "OCP counts K, comma-separated: one configuration each")->capture_default_str();
+  cli.add_option("--seconds", seconds, "seconds of estimates per configuration")->capture_default_str();
+  cli.add_option("--rate", rate, "estimates per second per OCP [Hz]")->capture_default_str();
+  cli.add_option("--threads", threads, "the service's --threads (0: its default)")->capture_default_str();
+  cli.add_option("--service", service, "liftmpc-service binary; default: the build tree's, else next to this one, else PATH");
+  cli.add_option("--domain", domain, "DDS domain id")->capture_default_str();
+  auto* json_opt = liftmpc::bench::add_json_option(cli, json_path);
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
+  liftmpc::bench::finish_json_option(json_opt, json_path);
   if (seconds <= 0 || rate <= 0 || domain < 0 || domain > 232) {
     std::fprintf(stderr, "load: bad --seconds/--rate/--domain\n");
     return 2;
   }
-  service = find_service(service);
+  service = liftmpc::bench::find_service(service);
   std::printf("liftmpc-bench load: %s; service %s; %.0f Hz per OCP for %.1f s; loopback (shm + udp)\n",
               liftmpc::bench::machine_description().c_str(), service.c_str(), rate, seconds);
   std::printf("%-12s %5s %7s %7s %9s %6s %5s %5s %10s %10s %6s %s\n", "model", "K", "sent", "solved", "not_ready",

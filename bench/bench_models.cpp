@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/expression/reference_models.hpp"
 #include "liftmpc/closed_loop.hpp"
@@ -73,14 +74,10 @@ struct Setup {
 int liftmpc_bench_models(int argc, char** argv) {
   int reps = 200;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(5, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--json")) json = true;
-    else {
-      std::fprintf(stderr, "usage: liftmpc-bench models [--reps R] [--json]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("models", "Expression vs compiled models");
+  cli.add_option("--reps", reps, "repetitions")->capture_default_str()->check(CLI::Range(5, 100000000));
+  cli.add_flag("--json", json, "print JSON instead of the table");
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   std::string err;
   std::vector<Setup> setups;
   {

@@ -14,6 +14,7 @@
 
 #include <Eigen/Dense>
 
+#include "cli.hpp"
 #include "liftmpc/qp.hpp"
 #include "machine.hpp"
 
@@ -73,20 +74,10 @@ struct Row {
 int liftmpc_bench_qp(int argc, char** argv) {
   bool json = false;
   int samples = 400;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--json") == 0) {
-      json = true;
-    } else if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
-      samples = std::atoi(argv[++i]);
-      if (samples < 1) {
-        std::fprintf(stderr, "qp: --samples must be >= 1\n");
-        return 2;
-      }
-    } else {
-      std::fprintf(stderr, "usage: liftmpc-bench qp [--json] [--samples N]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("qp", "The dense QP solvers on condensed MPC QPs");
+  cli.add_flag("--json", json, "print JSON instead of the table");
+  cli.add_option("--samples", samples, "QPs per method")->capture_default_str()->check(CLI::Range(1, 100000000));
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   const int ns = 20, nu = 3, n = ns * nu, m = ns * nu;
   std::mt19937 rng(1);
   std::normal_distribution<double> N(0, 1);

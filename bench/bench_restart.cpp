@@ -15,7 +15,6 @@
 // Loopback only (--transport, default udp). Median, p99 (= max for few
 // repetitions) and max over --reps.
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,6 +30,8 @@
 
 #include "liftmpc/client.hpp"
 #include "liftmpc/problems.hpp"
+#include "cli.hpp"
+#include "launch.hpp"
 #include "machine.hpp"
 
 namespace {
@@ -39,52 +40,11 @@ using clk = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 namespace lc = liftmpc::client;
 
-std::string exe_dir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  buf[n] = 0;
-  std::string s = buf;
-  return s.substr(0, s.rfind('/'));
-}
-
-std::string service_binary(const std::string& given) {
-  if (!given.empty()) return given;
-  const std::string dir = exe_dir();
-  for (const std::string& c : {dir + "/../service/liftmpc-service", dir + "/liftmpc-service"})
-    if (access(c.c_str(), X_OK) == 0) return c;
-  return "liftmpc-service";
-}
-
-pid_t start_service(const std::string& bin, int domain, const std::string& transport, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (FILE* f = std::freopen(log.c_str(), "w", stderr)) (void)f;
-    if (FILE* f = std::freopen(log.c_str(), "a", stdout)) (void)f;
-    const std::string d = std::to_string(domain);
-    execl(bin.c_str(), bin.c_str(), "--domain", d.c_str(), "--transport", transport.c_str(), "--stats-period", "0",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return pid;
-}
-
-void kill9(pid_t pid) {
-  if (pid <= 0) return;
-  kill(pid, SIGKILL);
-  int st;
-  waitpid(pid, &st, 0);
-}
-
-void stop(pid_t pid) {
-  if (pid <= 0) return;
-  kill(pid, SIGINT);
-  for (int i = 0; i < 500; ++i) {
-    int st;
-    if (waitpid(pid, &st, WNOHANG) == pid) return;
-    std::this_thread::sleep_for(10ms);
-  }
-  kill9(pid);
+// The service with stdout and stderr to `log` (truncated), the shared launcher.
+void start_service(liftmpc::support::ChildProcess& svc, const std::string& bin, int domain,
+                   const std::string& transport, const std::string& log) {
+  liftmpc::bench::start_child(svc, {bin, "--domain", std::to_string(domain), "--transport", transport,
+                                    "--stats-period", "0"}, log);
 }
 
 std::string slurp(const std::string& path) {
@@ -116,23 +76,15 @@ int liftmpc_bench_restart(int argc, char** argv) {
   int reps = 5, domain = 29;
   std::string transport = "udp", bin, dir = "/tmp";
   int pause_ms = 300;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto val = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--reps") reps = std::atoi(val().c_str());
-    else if (a == "--domain") domain = std::atoi(val().c_str());
-    else if (a == "--transport") transport = val();
-    else if (a == "--service") bin = val();
-    else if (a == "--pause-ms") pause_ms = std::atoi(val().c_str());
-    else if (a == "--dir") dir = val();
-    else {
-      std::fprintf(stderr,
-                   "usage: liftmpc-bench restart [--reps 5] [--domain 29] [--transport udp|shm|both] "
-                   "[--pause-ms 300] [--service PATH] [--dir /tmp]\n");
-      return 2;
-    }
-  }
-  bin = service_binary(bin);
+  auto cli = liftmpc::bench::make_subcommand("restart", "First solution after SIGKILL + a new liftmpc-service");
+  cli.add_option("--reps", reps, "restarts")->capture_default_str()->check(CLI::Range(1, 100000));
+  cli.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
+  cli.add_option("--transport", transport, "udp, shm or both")->capture_default_str()->check(CLI::IsMember({"udp", "shm", "both"}));
+  cli.add_option("--pause-ms", pause_ms, "pause between the SIGKILL and the new service [ms]")->capture_default_str();
+  cli.add_option("--service", bin, "liftmpc-service binary; default: the build tree's, else next to this one, else PATH");
+  cli.add_option("--dir", dir, "directory of the service logs")->capture_default_str();
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
+  bin = liftmpc::bench::find_service(bin);
   std::fflush(stdout);
   std::printf("# liftmpc-bench restart: first solution after SIGKILL + a new liftmpc-service (%s, domain %d, %s)\n",
               bin.c_str(), domain, transport.c_str());
@@ -144,7 +96,8 @@ int liftmpc_bench_restart(int argc, char** argv) {
   co.transport = transport == "shm" ? lc::Transport::SHM : transport == "both" ? lc::Transport::BOTH : lc::Transport::UDP;
   const std::string log1 = dir + "/liftmpc-bench-restart-" + std::to_string(getpid()) + "-a.log";
   const std::string log2 = dir + "/liftmpc-bench-restart-" + std::to_string(getpid()) + "-b.log";
-  pid_t svc = start_service(bin, domain, transport, log1);
+  liftmpc::support::ChildProcess svc;  // stopped with SIGINT (SIGKILL after 5 s)
+  start_service(svc, bin, domain, transport, log1);
   lc::Client c(domain, co);
   auto def = liftmpc::problems::delta_robot(liftmpc::IntegratorScheme::SINGLE_NEWTON, 4, 1);
   def.id = "robot";
@@ -152,12 +105,12 @@ int liftmpc_bench_restart(int argc, char** argv) {
     const auto st = c.define(def, 30s);
     if (st.code != liftmpc::OcpStatusCode::ACCEPTED) {
       std::fprintf(stderr, "define: %s\n", st.message.c_str());
-      stop(svc);
+      svc.stop(5s, SIGINT);
       return 1;
     }
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "define: %s\n", ex.what());
-    stop(svc);
+    svc.stop(5s, SIGINT);
     return 1;
   }
   liftmpc::StateEstimate est;
@@ -176,19 +129,19 @@ int liftmpc_bench_restart(int argc, char** argv) {
   liftmpc::SolveStatus s{};
   if (!solve_once(10s, &s) || s != liftmpc::SolveStatus::SUCCESS) {
     std::fprintf(stderr, "the first service did not solve\n");
-    stop(svc);
+    svc.stop(5s, SIGINT);
     return 1;
   }
 
   Stats ready, accepted, answer, solution;
   int failed = 0;
   for (int r = 0; r < reps; ++r) {
-    kill9(svc);
+    svc.kill();
     std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms));
     const std::string& log = (r % 2 == 0) ? log2 : log1;
     std::remove(log.c_str());  // the watcher must not see an older run's lines
     const auto t0 = clk::now();
-    svc = start_service(bin, domain, transport, log);
+    start_service(svc, bin, domain, transport, log);
     double t_ready = -1, t_acc = -1, t_ans = -1, t_sol = -1;
     std::atomic<bool> done{false};
     std::thread watcher([&] {
@@ -226,7 +179,7 @@ int liftmpc_bench_restart(int argc, char** argv) {
     answer.add(t_ans);
     solution.add(t_sol);
   }
-  stop(svc);
+  svc.stop(5s, SIGINT);
   std::printf("\n%-16s %7s %7s %7s   (ms since the new service's exec, %d repetitions, %d without a solution in 30 s)\n",
               "phase", "median", "p99", "max", reps, failed);
   std::printf("%-16s %s\n", "ready", ready.str().c_str());

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.hpp"
 #include "liftmpc/closed_loop.hpp"
 #include "liftmpc/problems.hpp"
 #include "machine.hpp"
@@ -39,16 +40,12 @@ int liftmpc_bench_table2(int argc, char** argv) {
   std::string json_path;
   int reps = 5;
   std::string only;  // e.g. "single:4:1": one row (profiling)
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--json")) json_path = "-";
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: liftmpc-bench table2 [--json FILE|-] [--reps R] [--only SCHEME:S:NS]\n");
-      return 2;
-    }
-  }
+  auto cli = liftmpc::bench::make_subcommand("table2", "The seed paper's Table 2: delta-robot closed loop per scheme");
+  auto* json_opt = liftmpc::bench::add_json_option(cli, json_path);
+  cli.add_option("--reps", reps, "repetitions (interleaved)")->capture_default_str()->check(CLI::Range(1, 100000));
+  cli.add_option("--only", only, "one row only, SCHEME:S:NS (e.g. single:4:1; profiling)");
+  if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
+  liftmpc::bench::finish_json_option(json_opt, json_path);
   using S = IntegratorScheme;
   // Published figures: the seed paper's Table 2 and ACADO's medians from the benchmark spec.
   // ACADO: medians of the side-by-side run (HEAD, FULL_CONDENSING_N2 + qpOASES, -O3 -march=native,

@@ -1,7 +1,12 @@
 // liftmpc-bench SUBCOMMAND [options]: benchmarks that print a table a person
-// can read (and JSON with --json). Subcommands are the files bench/bench_*.cpp.
-#include <cstdio>
+// can read (and JSON with --json). Subcommands are the files bench/bench_*.cpp;
+// each parses its own options with CLI11 (bench/cli.hpp): liftmpc-bench
+// SUBCOMMAND --help shows them with their defaults.
+#include <CLI/CLI.hpp>
+
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "liftmpc/version.hpp"
 
@@ -12,17 +17,23 @@ struct BenchCommand {
 #include "bench_commands.inc"
 
 int main(int argc, char** argv) {
-  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {  // the project's one version
-    std::printf("%s\n", liftmpc::version_line("liftmpc-bench").c_str());
-    return 0;
+  CLI::App app{"liftmpc-bench: benchmarks (Release; tables for a person, JSON with --json)"};
+  app.set_version_flag("--version", liftmpc::version_line("liftmpc-bench"), "print the version and exit");
+  app.require_subcommand(1);
+  for (const auto& c : kCommands) {
+    // The subcommand's own parser handles everything after its name (--help too).
+    auto* sub = app.add_subcommand(c.name, std::string("see liftmpc-bench ") + c.name + " --help");
+    sub->prefix_command();
+    sub->set_help_flag();
   }
   if (argc >= 2) {
-    for (const auto& c : kCommands) {
+    for (const auto& c : kCommands)
       if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 1, argv + 1);
-    }
   }
-  std::fprintf(stderr, "usage: liftmpc-bench SUBCOMMAND [options]\nsubcommands:");
-  for (const auto& c : kCommands) std::fprintf(stderr, " %s", c.name);
-  std::fprintf(stderr, "\n");
-  return argc >= 2 ? 2 : 1;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  return 2;  // not reached: a subcommand is required and each returned above
 }

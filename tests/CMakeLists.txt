@@ -15,12 +15,15 @@ function(liftmpc_add_test name)
     endif()
   endforeach()
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  # Every test may start child processes with the one launcher (support/child_process.hpp,
+  # support/service_fixture.hpp).
+  target_link_libraries(${name} PRIVATE ${T_LIBS} liftmpc_test_process GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(d ${_dirs})
-  if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt)
+  # support/ is added by the top level (liftmpc-bench uses it too).
+  if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt AND NOT d STREQUAL ${CMAKE_CURRENT_SOURCE_DIR}/support)
     add_subdirectory(${d})
   endif()
 endforeach()

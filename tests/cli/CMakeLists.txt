@@ -1,9 +1,7 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
 # subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name, closed-loop scenarios, the client's --log-level. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75, 76, 78.
-# liftmpc-bench joins once its parser is CLI11 (engineer arch); until then its
-# --version is checked by package_deb on the unpacked binaries.
 set(_cli_bins "")
-foreach(t liftmpc-service liftmpc-client liftmpc-fit)
+foreach(t liftmpc-service liftmpc-client liftmpc-fit liftmpc-bench)
   if(TARGET ${t})
     list(APPEND _cli_bins $<TARGET_FILE:${t}>)
   endif()

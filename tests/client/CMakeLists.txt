@@ -41,7 +41,7 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND T
   # purpose; nothing else runs meanwhile (it would make timing-based tests flaky).
   add_executable(test_client_fresh test_client_fresh.cpp)
   target_link_libraries(test_client_fresh PRIVATE liftmpc_client liftmpc_dds liftmpc_json liftmpc_ocp
-    GTest::gtest GTest::gtest_main)
+    liftmpc_test_process GTest::gtest GTest::gtest_main)
   gtest_discover_tests(test_client_fresh DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   target_compile_definitions(test_client_fresh PRIVATE
     LIFTMPC_SERVICE_PATH="$<TARGET_FILE:liftmpc-service>"

@@ -23,6 +23,7 @@
 #include "liftmpc/problems.hpp"
 #include "liftmpc/registry.hpp"
 #include "process.hpp"
+#include "service_fixture.hpp"
 
 namespace lc = liftmpc::client;
 namespace fs = std::filesystem;
@@ -38,28 +39,12 @@ lc::ClientOptions udp() {
   return o;
 }
 
-std::string test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::path(LIFTMPC_TEST_TMP) / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string test_dir() { return liftmpc::test::fresh_test_dir(LIFTMPC_TEST_TMP); }
 
 /// A liftmpc-service on `domain` (UDP loopback), stopped with SIGINT at the end.
-struct Service {
-  explicit Service(int domain, const std::string& dir)
-      : log(dir + "/service.log"),
-        proc({LIFTMPC_SERVICE_PATH, "--domain", std::to_string(domain), "--transport", "udp",
-              "--stats-period", "0"},
-             log) {}
-  ~Service() {
-    const int rc = proc.stop();
-    EXPECT_EQ(rc, 0) << "liftmpc-service did not stop cleanly on SIGINT; log:\n" << liftmpc::test::read_file(log);
-    EXPECT_FALSE(proc.killed());
-  }
-  std::string log;
-  liftmpc::test::Process proc;
+struct Service : liftmpc::test::ServiceUnderTest {
+  Service(int domain, const std::string& dir)
+      : ServiceUnderTest(LIFTMPC_SERVICE_PATH, domain, "udp", dir + "/service.log") {}
 };
 
 liftmpc::OcpDefinition delta_robot(const std::string& id) {

@@ -22,6 +22,7 @@
 #include "liftmpc/json.hpp"
 #include "liftmpc/problems.hpp"
 #include "process.hpp"
+#include "service_fixture.hpp"
 
 namespace lc = liftmpc::client;
 namespace fs = std::filesystem;
@@ -32,26 +33,11 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::path(LIFTMPC_TEST_TMP) / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string test_dir() { return liftmpc::test::fresh_test_dir(LIFTMPC_TEST_TMP); }
 
-struct Service {
+struct Service : liftmpc::test::ServiceUnderTest {
   Service(int domain, const std::string& transport, const std::string& dir)
-      : log(dir + "/service-" + transport + ".log"),
-        proc({LIFTMPC_SERVICE_PATH, "--domain", std::to_string(domain), "--transport", transport, "--stats-period",
-              "0"},
-             log) {}
-  ~Service() {
-    const int rc = proc.stop();
-    EXPECT_EQ(rc, 0) << "liftmpc-service did not stop cleanly on SIGINT; log:\n" << liftmpc::test::read_file(log);
-  }
-  std::string log;
-  liftmpc::test::Process proc;
+      : ServiceUnderTest(LIFTMPC_SERVICE_PATH, domain, transport, dir + "/service-" + transport + ".log") {}
 };
 
 lc::ClientOptions with(lc::Transport t, const std::string& name = "liftmpc-client") {

@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "child_process.hpp"
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/msg/liftmpc.h"
@@ -121,100 +122,52 @@ inline int cleanup_shm(int domain, std::time_t since) {
 }
 
 // ------------------------------------------------------------------ service process
+// liftmpc-service as a child process (the shared launcher, tests/support/child_process.hpp),
+// stdout+stderr appended to a temporary log file that is removed unless keep_log().
 class ServiceProcess {
  public:
   ServiceProcess() = default;
   ServiceProcess(const ServiceProcess&) = delete;
   ServiceProcess& operator=(const ServiceProcess&) = delete;
   ~ServiceProcess() {
-    if (running()) kill9();
+    kill9();
     if (!log_path_.empty() && !keep_log_) unlink(log_path_.c_str());
   }
   /// Keep the log file after destruction (the fixture does so for failed tests).
   void keep_log() { keep_log_ = true; }
 
-  /// Starts `binary --domain D <extra...>` with stderr+stdout to a log file.
+  /// Starts `binary --domain D --stats-period 1 <extra...>` with stderr+stdout to the log file.
   void start(const std::string& binary, int domain, const std::vector<std::string>& extra = {}) {
-    if (log_path_.empty()) {
-      char tmpl[] = "/tmp/liftmpc-service-test-XXXXXX";
-      const int fd = mkstemp(tmpl);
-      if (fd < 0) throw std::runtime_error("mkstemp failed");
-      close(fd);
-      log_path_ = tmpl;
-    }
+    if (log_path_.empty()) log_path_ = support::temp_file("liftmpc-service-test-");
     std::vector<std::string> args = {binary, "--domain", std::to_string(domain), "--stats-period", "1"};
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = fork();
-    if (pid_ < 0) throw std::runtime_error("fork failed");
-    if (pid_ == 0) {
-      const int fd = open(log_path_.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
-      if (fd >= 0) {
-        dup2(fd, 1);
-        dup2(fd, 2);
-      }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(binary.c_str(), argv.data());
-      _exit(127);
-    }
+    support::ChildOptions o;
+    o.stdout_path = o.stderr_path = log_path_;
+    o.append = true;
+    child_.start(args, o);
   }
 
-  bool running() const { return pid_ > 0; }
-  pid_t pid() const { return pid_; }
+  bool running() const { return child_.pid() > 0; }
+  pid_t pid() const { return child_.pid(); }
 
   /// SIGTERM, then waits (up to `timeout`); returns the exit code (-1 when it
   /// had to be killed or died from a signal).
   int stop(std::chrono::milliseconds timeout = 10s) {
     if (!running()) return -1;
-    kill(pid_, SIGTERM);
-    const auto deadline = Clock::now() + timeout;
-    int status = 0;
-    while (Clock::now() < deadline) {
-      const pid_t r = waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    kill9();
-    return -1;
+    return child_.stop(timeout, SIGTERM);
   }
 
-  void kill9() {
-    if (!running()) return;
-    kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
+  void kill9() { child_.kill(); }
 
   /// Still alive (not exited, not crashed)?
-  bool alive() {
-    if (!running()) return false;
-    int status = 0;
-    const pid_t r = waitpid(pid_, &status, WNOHANG);
-    if (r == pid_) {
-      pid_ = -1;
-      exit_status_ = status;
-      return false;
-    }
-    return true;
-  }
+  bool alive() { return child_.running(); }
 
-  std::string log() const {
-    std::ifstream f(log_path_);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
+  std::string log() const { return support::read_file(log_path_); }
   const std::string& log_path() const { return log_path_; }
 
  private:
-  pid_t pid_ = -1;
+  support::ChildProcess child_;
   bool keep_log_ = false;
-  int exit_status_ = 0;
   std::string log_path_;
 };
 

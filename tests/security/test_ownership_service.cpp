@@ -15,6 +15,7 @@
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/problems.hpp"
 #include "process.hpp"
+#include "service_fixture.hpp"
 
 namespace lc = liftmpc::client;
 namespace fs = std::filesystem;
@@ -25,30 +26,11 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::path(LIFTMPC_TEST_TMP) / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string test_dir() { return liftmpc::test::fresh_test_dir(LIFTMPC_TEST_TMP); }
 
-struct Service {
+struct Service : liftmpc::test::ServiceUnderTest {
   Service(int domain, const std::string& log_path)
-      : log(log_path),
-        proc({LIFTMPC_SERVICE_PATH, "--domain", std::to_string(domain), "--transport", "udp", "--stats-period", "0"},
-             log) {}
-  ~Service() { stop(); }
-  void stop() {
-    if (stopped) return;
-    stopped = true;
-    const int rc = proc.stop();
-    EXPECT_EQ(rc, 0) << "liftmpc-service did not stop cleanly; log:\n" << liftmpc::test::read_file(log);
-  }
-  std::string text() const { return liftmpc::test::read_file(log); }
-  std::string log;
-  liftmpc::test::Process proc;
-  bool stopped = false;
+      : ServiceUnderTest(LIFTMPC_SERVICE_PATH, domain, "udp", log_path) {}
 };
 
 lc::ClientOptions udp(const std::string& name) {

@@ -25,6 +25,7 @@
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/problems.hpp"
 #include "process.hpp"
+#include "service_fixture.hpp"
 
 namespace lc = liftmpc::client;
 namespace fs = std::filesystem;
@@ -37,13 +38,7 @@ namespace {
 
 const std::string kProfile = std::string(LIFTMPC_PROFILES_DIR) + "/secure.xml";
 
-std::string test_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path d = fs::path(LIFTMPC_TEST_TMP) / (std::string(info->test_suite_name()) + "." + info->name());
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string test_dir() { return liftmpc::test::fresh_test_dir(LIFTMPC_TEST_TMP); }
 
 /// A test PKI in dir/pki made by scripts/make_test_pki.sh; LIFTMPC_PKI_DIR points at
 /// it (this process and the service it starts).
@@ -54,18 +49,10 @@ std::string make_pki(const std::string& dir, const std::string& name = "pki") {
   return pki;
 }
 
-struct SecureService {
+struct SecureService : liftmpc::test::ServiceUnderTest {
   SecureService(int domain, const std::string& dir)
-      : log(dir + "/service.log"),
-        proc({LIFTMPC_SERVICE_PATH, "--domain", std::to_string(domain), "--transport", "udp", "--stats-period", "0",
-              "--profile", kProfile, "--participant-profile", "liftmpc_service"},
-             log) {}
-  ~SecureService() {
-    const int rc = proc.stop();
-    EXPECT_EQ(rc, 0) << "liftmpc-service did not stop cleanly; log:\n" << liftmpc::test::read_file(log);
-  }
-  std::string log;
-  liftmpc::test::Process proc;
+      : ServiceUnderTest(LIFTMPC_SERVICE_PATH, domain, "udp", dir + "/service.log",
+                         {"--profile", kProfile, "--participant-profile", "liftmpc_service"}) {}
 };
 
 lc::ClientOptions secure(const std::string& participant_profile) {
