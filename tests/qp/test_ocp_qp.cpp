@@ -128,7 +128,7 @@ TEST(RiccatiIpm, WarmStartOnNeighbouringQpsMatchesTheActiveSetSolution) {
         for (int i = 0; i < n; ++i) p.g[i] = p0.g[i] + 1e-3 * step * nd(rng);
         q.g[0] = p.g;
         QpOptions qo;
-        qo.max_iterations = 10 * (n + p.A.rows()) + 100;
+        qo.max_iterations = static_cast<int>(10 * (n + p.A.rows()) + 100);
         DenseQpSolver ds(n, static_cast<int>(p.A.rows()), qo);
         ASSERT_EQ(ds.set_hessian(p.H), QpStatus::OPTIMAL);
         ds.set_constraints(p.A);
