@@ -43,7 +43,7 @@ int liftmpc_bench_table2(int argc, char** argv) {
   auto cli = liftmpc::bench::make_subcommand("table2", "The seed paper's Table 2: delta-robot closed loop per scheme");
   auto* json_opt = liftmpc::bench::add_json_option(cli, json_path);
   cli.add_option("--reps", reps, "repetitions (interleaved)")->capture_default_str()->check(CLI::Range(1, 100000));
-  cli.add_option("--only", only, "one row only, SCHEME:S:NS (e.g. single:4:1; profiling)");
+  cli.add_option("--only", only, "one row only, SCHEME:S:NS (e.g. single:4:1; profiling); default: empty, all rows");
   if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   liftmpc::bench::finish_json_option(json_opt, json_path);
   using S = IntegratorScheme;

@@ -4,6 +4,7 @@
 // SUBCOMMAND --help shows them with their defaults.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -29,6 +30,13 @@ int main(int argc, char** argv) {
   if (argc >= 2) {
     for (const auto& c : kCommands)
       if (std::strcmp(argv[1], c.name) == 0) return c.run(argc - 1, argv + 1);
+    // An unknown option before any subcommand is named (CLI11 would first say that a
+    // subcommand is required).
+    const std::string a = argv[1];
+    if (a.size() > 1 && a[0] == '-' && a != "-h" && a != "--help" && a != "--version") {
+      std::fprintf(stderr, "liftmpc-bench: unknown option '%s' (see liftmpc-bench --help)\n", argv[1]);
+      return 2;
+    }
   }
   try {
     app.parse(argc, argv);
