@@ -43,7 +43,7 @@ if(TARGET liftmpc-service AND TARGET liftmpc_service_core)
   if(TARGET liftmpc_client)
     add_executable(test_dds_group_failover test_dds_group_failover.cpp)
     target_link_libraries(test_dds_group_failover PRIVATE liftmpc_dds liftmpc_solver liftmpc_service_core
-                          liftmpc_client GTest::gtest GTest::gtest_main)
+                          liftmpc_client liftmpc_test_process GTest::gtest GTest::gtest_main)
     gtest_discover_tests(test_dds_group_failover DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
     target_compile_definitions(test_dds_group_failover PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
     add_dependencies(test_dds_group_failover liftmpc-service)
