@@ -35,7 +35,7 @@ inline StateEstimate estimate_for(const std::string& id, uint64_t seq) {
   e.sequence = seq;
   e.stamp_ns = static_cast<int64_t>(seq) * 1000;
   e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + i);
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
   return e;
 }
 
