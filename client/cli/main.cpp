@@ -306,10 +306,21 @@ int main(int argc, char** argv) {
   liftmpc::service::parse_log_level(log_level, &level);
   const std::shared_ptr<spdlog::logger> logger = liftmpc::service::make_logger("liftmpc-client", level);
   spdlog::logger& log = *logger;
-  liftmpc::service::install_fastdds_consumer(logger);
+  // Fast DDS's own log is routed only when asked for (debug/trace). Routing it
+  // always made fresh CLI processes lose their shared-memory discovery of the
+  // service ("no liftmpc-service matched", ClientFresh.FiftyFresh...: 3 of 7 runs
+  // failed; 0 of 6 with the CLI before the routing, 0 of 8 with this rule). The
+  // mechanism inside Fast DDS 2.9 is not established (docs/observability.md).
   struct FastDdsLogStop {  // flushes and stops Fast DDS's log thread on every return below
-    ~FastDdsLogStop() { liftmpc::service::shutdown_fastdds_log(); }
+    bool on = false;
+    ~FastDdsLogStop() {
+      if (on) liftmpc::service::shutdown_fastdds_log();
+    }
   } fastdds_log_stop;
+  if (level <= spdlog::level::debug) {
+    liftmpc::service::install_fastdds_consumer(logger);
+    fastdds_log_stop.on = true;
+  }
   using liftmpc::cli::LogLine;
   log.debug("options: domain {}, transport {}, profile '{}', timeout {} ms, {} names", domain, transport, profile,
             timeout_ms, ros2_names ? "ROS 2" : "liftmpc");
