@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
@@ -33,6 +34,7 @@
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/msg/liftmpc.h"
+#include "liftmpc/problems.hpp"
 #include "liftmpc/types.hpp"
 
 namespace liftmpc::ddstest {
@@ -170,6 +172,18 @@ class ServiceProcess {
   bool keep_log_ = false;
   std::string log_path_;
 };
+
+/// A delta-robot estimate near the equilibrium, perturbed by the sequence number
+/// (the same for every DDS test that drives problems::delta_robot).
+inline StateEstimate delta_robot_estimate(const std::string& id, uint64_t seq) {
+  StateEstimate e;
+  e.ocp_id = id;
+  e.sequence = seq;
+  e.stamp_ns = static_cast<int64_t>(seq) * 1000;
+  e.x0 = problems::delta_robot_equilibrium_state();
+  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
+  return e;
+}
 
 // ------------------------------------------------------------------ raw DDS test client
 class TestClient : public fdds::DataReaderListener {

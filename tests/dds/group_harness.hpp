@@ -29,16 +29,6 @@ inline OcpDefinition robot(const std::string& id) {
   return d;
 }
 
-inline StateEstimate estimate_for(const std::string& id, uint64_t seq) {
-  StateEstimate e;
-  e.ocp_id = id;
-  e.sequence = seq;
-  e.stamp_ns = static_cast<int64_t>(seq) * 1000;
-  e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
-  return e;
-}
-
 struct Answer {
   int count = 0;
   std::string service;  // of the first answer

@@ -34,7 +34,7 @@ std::map<std::string, int> solve_round(GroupClient& c, const std::vector<std::st
                                        const std::vector<std::string>& members, uint64_t seq) {
   std::vector<std::pair<std::string, uint64_t>> keys;
   for (const auto& id : ids) {
-    c.send(estimate_for(id, seq));
+    c.send(liftmpc::ddstest::delta_robot_estimate(id, seq));
     keys.push_back({id, seq});
   }
   EXPECT_TRUE(c.wait_answers(keys, 20s)) << "round " << seq << ": not all answered";
@@ -107,7 +107,7 @@ TEST_F(Group, TwoServicesSpreadTheOcpsAndAnswerEachEstimateOnce) {
     EXPECT_GT(per.count("b") ? per.at("b") : 0, 0);
   }
   // An unknown id is answered once (UNKNOWN_OCP) by its primary.
-  StateEstimate e = estimate_for("nobody", 7);
+  StateEstimate e = liftmpc::ddstest::delta_robot_estimate("nobody", 7);
   c.send(e);
   ASSERT_TRUE(c.wait_answers({{"nobody", 7}}, 10s));
   std::this_thread::sleep_for(300ms);
@@ -178,7 +178,7 @@ TEST_F(Group, DefinitionsAndRemovalsDuringAHandoverAreNotLost) {
   // The removed ones stay removed: b answers UNKNOWN_OCP.
   std::vector<std::pair<std::string, uint64_t>> keys;
   for (const auto& id : removed) {
-    c.send(estimate_for(id, 2));
+    c.send(liftmpc::ddstest::delta_robot_estimate(id, 2));
     keys.push_back({id, 2});
   }
   ASSERT_TRUE(c.wait_answers(keys, 20s));

@@ -21,6 +21,7 @@ namespace {
 
 using namespace liftmpc;
 using liftmpc::ddstest::TestClient;
+namespace ddstest = liftmpc::ddstest;
 namespace fdds = eprosima::fastdds::dds;
 using namespace std::chrono_literals;
 
@@ -29,16 +30,6 @@ OcpDefinition robot(const std::string& id, int stages = 2) {
   OcpDefinition d = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, stages, 1);
   d.id = id;
   return d;
-}
-
-StateEstimate robot_estimate(const std::string& id, uint64_t seq) {
-  StateEstimate e;
-  e.ocp_id = id;
-  e.sequence = seq;
-  e.stamp_ns = static_cast<int64_t>(seq) * 1000;
-  e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
-  return e;
 }
 
 // Resident set size of a process (kB), from /proc/<pid>/status.
@@ -171,7 +162,7 @@ TEST_F(Hardening, BadCdrEncapsulationOnDefinitionAndEstimateDoesNotKillTheServic
   }
   ASSERT_TRUE(service_.alive()) << "the service died on a bad sample";
   // Still serving, the OCP is still there.
-  const RtiSolution s = c.solve(robot_estimate("robot", 1));
+  const RtiSolution s = c.solve(ddstest::delta_robot_estimate("robot", 1));
   EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
   EXPECT_EQ(s.u0.size(), 3u);
 }
@@ -186,7 +177,7 @@ TEST_F(Hardening, KeysAtAndBeyondTheIdLimitAreAnsweredNotFatal) {
                         std::size_t{5000}}) {
     const std::string id(n, 'k');
     // Estimate for an unknown long id: answered UNKNOWN_OCP (the answer's key is as long).
-    StateEstimate e = robot_estimate(id, n);
+    StateEstimate e = ddstest::delta_robot_estimate(id, n);
     const RtiSolution s = c.solve(e, 10s);
     EXPECT_EQ(s.status, SolveStatus::UNKNOWN_OCP) << n;
     EXPECT_EQ(s.ocp_id, id);
@@ -206,7 +197,7 @@ TEST_F(Hardening, KeysAtAndBeyondTheIdLimitAreAnsweredNotFatal) {
     ASSERT_TRUE(service_.alive()) << "died on a key of " << n << " characters";
   }
   // Served afterwards.
-  const RtiSolution s = c.solve(robot_estimate(std::string(kMaxIdLength, 'k'), 1));
+  const RtiSolution s = c.solve(ddstest::delta_robot_estimate(std::string(kMaxIdLength, 'k'), 1));
   EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
 }
 
@@ -217,26 +208,26 @@ TEST_F(Hardening, OversizedEstimatesAreDroppedOrAnsweredAndTheMemoryIsGivenBack)
   ASSERT_TRUE(c.ping());
   ASSERT_EQ(define(c, robot("robot")).code, OcpStatusCode::ACCEPTED);
   uint64_t seq = 0;
-  for (int i = 0; i < 20; ++i) ASSERT_EQ(c.solve(robot_estimate("robot", ++seq)).status, SolveStatus::SUCCESS);
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(c.solve(ddstest::delta_robot_estimate("robot", ++seq)).status, SolveStatus::SUCCESS);
   const long base = rss_kb(service_.pid());
   ASSERT_GT(base, 0);
   // 10^7 doubles (80 MB): larger than the estimate topic's maximum sample size
   // (4 MiB): dropped by the reader before anything is allocated for it.
   {
-    StateEstimate big = robot_estimate("robot", ++seq);
+    StateEstimate big = ddstest::delta_robot_estimate("robot", ++seq);
     big.x0.assign(10000000, 1.0);
     c.send(big);
   }
   // 400000 doubles (3.2 MB, below the maximum): answered INVALID_INPUT, repeatedly.
   for (int i = 0; i < 10; ++i) {
-    StateEstimate big = robot_estimate("robot", ++seq);
+    StateEstimate big = ddstest::delta_robot_estimate("robot", ++seq);
     big.x0.assign(400000, 1.0);
     const RtiSolution s = c.solve(big, 30s);
     EXPECT_EQ(s.status, SolveStatus::INVALID_INPUT);
     EXPECT_NE(s.message.find("x0"), std::string::npos) << s.message;
     EXPECT_TRUE(s.u0.empty() && s.U.empty() && s.X.empty());
   }
-  for (int i = 0; i < 5; ++i) ASSERT_EQ(c.solve(robot_estimate("robot", ++seq)).status, SolveStatus::SUCCESS);
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(c.solve(ddstest::delta_robot_estimate("robot", ++seq)).status, SolveStatus::SUCCESS);
   std::this_thread::sleep_for(300ms);
   const long after = rss_kb(service_.pid());
   std::cerr << "service RSS: " << base << " kB before, " << after << " kB after the oversized estimates\n";
@@ -269,7 +260,7 @@ TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssFlat) {
         OcpStatus st;
         ASSERT_TRUE(c.wait_status(id, &st, 30s)) << id;
         ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
-        ASSERT_EQ(c.solve(robot_estimate(id, 1)).status, SolveStatus::SUCCESS);
+        ASSERT_EQ(c.solve(ddstest::delta_robot_estimate(id, 1)).status, SolveStatus::SUCCESS);
         c.remove(id);
       }
       for (int i = b; i < b + 20; ++i) {
@@ -321,7 +312,7 @@ TEST_F(Hardening, RemovedIdsAreForgottenByLateJoinersButARedefinedOneIsNot) {
   gone.N = back.N = 5;
   ASSERT_EQ(define_and_wait(c, gone).code, OcpStatusCode::ACCEPTED);
   ASSERT_EQ(define_and_wait(c, back).code, OcpStatusCode::ACCEPTED);
-  ASSERT_EQ(c.solve(robot_estimate("gone", 1)).status, SolveStatus::SUCCESS);
+  ASSERT_EQ(c.solve(ddstest::delta_robot_estimate("gone", 1)).status, SolveStatus::SUCCESS);
   for (const char* id : {"gone", "back"}) {
     const std::size_t before = c.status_count(id);
     c.remove(id);
@@ -331,8 +322,8 @@ TEST_F(Hardening, RemovedIdsAreForgottenByLateJoinersButARedefinedOneIsNot) {
   }
   ASSERT_EQ(define_and_wait(c, back).code, OcpStatusCode::ACCEPTED);  // within the 1 s
   std::this_thread::sleep_for(2500ms);  // both retirements are due: only 'gone' may go
-  EXPECT_EQ(c.solve(robot_estimate("back", 1)).status, SolveStatus::SUCCESS);
-  EXPECT_EQ(c.solve(robot_estimate("gone", 2)).status, SolveStatus::UNKNOWN_OCP);
+  EXPECT_EQ(c.solve(ddstest::delta_robot_estimate("back", 1)).status, SolveStatus::SUCCESS);
+  EXPECT_EQ(c.solve(ddstest::delta_robot_estimate("gone", 2)).status, SolveStatus::UNKNOWN_OCP);
 
   TestClient late(17);
   ASSERT_TRUE(late.wait_service());
@@ -342,7 +333,7 @@ TEST_F(Hardening, RemovedIdsAreForgottenByLateJoinersButARedefinedOneIsNot) {
   EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED);
   std::this_thread::sleep_for(500ms);  // the transient-local replay has arrived by now
   EXPECT_EQ(late.status_count("gone"), 0u) << "the removed id's status was replayed to a late joiner";
-  EXPECT_EQ(late.solve(robot_estimate("back", 3)).status, SolveStatus::SUCCESS);
+  EXPECT_EQ(late.solve(ddstest::delta_robot_estimate("back", 3)).status, SolveStatus::SUCCESS);
 }
 
 TEST_F(Hardening, ShmOnlyServiceRecoversFromThreeSigkillsInARow) {
@@ -357,7 +348,7 @@ TEST_F(Hardening, ShmOnlyServiceRecoversFromThreeSigkillsInARow) {
   def.N = 5;
   ASSERT_EQ(define_and_wait(c, def).code, OcpStatusCode::ACCEPTED);
   uint64_t seq = 1;
-  ASSERT_EQ(c.solve(robot_estimate(def.id, seq)).status, SolveStatus::SUCCESS);
+  ASSERT_EQ(c.solve(ddstest::delta_robot_estimate(def.id, seq)).status, SolveStatus::SUCCESS);
   for (int round = 1; round <= 3; ++round) {
     const std::size_t statuses = c.status_count(def.id);
     service_.kill9();
@@ -369,7 +360,7 @@ TEST_F(Hardening, ShmOnlyServiceRecoversFromThreeSigkillsInARow) {
     EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
     bool answered = false;
     while (!answered && std::chrono::steady_clock::now() - t0 < 30s) {
-      c.send(robot_estimate(def.id, ++seq));
+      c.send(ddstest::delta_robot_estimate(def.id, ++seq));
       answered = c.wait_solution(def.id, seq, nullptr, 200ms);
     }
     ASSERT_TRUE(answered) << "round " << round << ": the restarted shm-only service never answered";
@@ -399,8 +390,8 @@ TEST_F(Hardening, DefinitionBeyondTheMemoryBudgetIsRejectedNamingTheBudget) {
   EXPECT_NE(st.message.find("40 MB"), std::string::npos) << st.message;
   EXPECT_NE(st.message.find("--memory-budget-mb"), std::string::npos) << st.message;
   // The accepted one keeps running.
-  EXPECT_EQ(c.solve(robot_estimate("small", 1)).status, SolveStatus::SUCCESS);
-  const RtiSolution s = c.solve(robot_estimate("big", 1));
+  EXPECT_EQ(c.solve(ddstest::delta_robot_estimate("small", 1)).status, SolveStatus::SUCCESS);
+  const RtiSolution s = c.solve(ddstest::delta_robot_estimate("big", 1));
   EXPECT_EQ(s.status, SolveStatus::UNKNOWN_OCP);
   EXPECT_NE(s.message.find("memory budget"), std::string::npos) << s.message;
 }
@@ -411,22 +402,22 @@ TEST_F(Hardening, ErrorSolutionsCarryNoStaleTrajectory) {
   ASSERT_TRUE(c.wait_service());
   ASSERT_TRUE(c.ping());
   ASSERT_EQ(define(c, robot("robot")).code, OcpStatusCode::ACCEPTED);
-  RtiSolution s = c.solve(robot_estimate("robot", 1));
+  RtiSolution s = c.solve(ddstest::delta_robot_estimate("robot", 1));
   ASSERT_EQ(s.status, SolveStatus::SUCCESS);
   ASSERT_EQ(s.u0.size(), 3u);
-  StateEstimate wrong = robot_estimate("robot", 2);
+  StateEstimate wrong = ddstest::delta_robot_estimate("robot", 2);
   wrong.x0.resize(5);
   s = c.solve(wrong);
   EXPECT_EQ(s.status, SolveStatus::INVALID_INPUT);
   EXPECT_TRUE(s.u0.empty()) << s.u0.size();
   EXPECT_TRUE(s.U.empty());
   EXPECT_TRUE(s.X.empty());
-  StateEstimate nan = robot_estimate("robot", 3);
+  StateEstimate nan = ddstest::delta_robot_estimate("robot", 3);
   nan.x0[2] = std::nan("");
   s = c.solve(nan);
   EXPECT_EQ(s.status, SolveStatus::INVALID_INPUT);
   EXPECT_TRUE(s.u0.empty() && s.U.empty() && s.X.empty());
-  s = c.solve(robot_estimate("robot", 4));
+  s = c.solve(ddstest::delta_robot_estimate("robot", 4));
   EXPECT_EQ(s.status, SolveStatus::SUCCESS);
   EXPECT_EQ(s.u0.size(), 3u);
 }
@@ -447,7 +438,7 @@ TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
   }
   auto next = std::chrono::steady_clock::now();
   for (int i = 1; i <= samples; ++i) {
-    for (int k = 0; k < K; ++k) c.send(robot_estimate("r" + std::to_string(k), i));
+    for (int k = 0; k < K; ++k) c.send(ddstest::delta_robot_estimate("r" + std::to_string(k), i));
     next += 20ms;
     std::this_thread::sleep_until(next);
   }

@@ -30,15 +30,7 @@ OcpDefinition chain(const std::string& id, int nm) {
 }
 
 // The k-th estimate of a delta-robot sequence: the equilibrium state, perturbed.
-StateEstimate estimate_for(const OcpDefinition& def, uint64_t seq) {
-  StateEstimate e;
-  e.ocp_id = def.id;
-  e.sequence = seq;
-  e.stamp_ns = static_cast<int64_t>(seq) * 1000;
-  e.x0 = problems::delta_robot_equilibrium_state();
-  for (std::size_t i = 0; i < e.x0.size(); ++i) e.x0[i] += 1e-3 * std::sin(0.7 * static_cast<double>(seq) + static_cast<double>(i));
-  return e;
-}
+StateEstimate estimate_for(const OcpDefinition& def, uint64_t seq) { return liftmpc::ddstest::delta_robot_estimate(def.id, seq); }
 
 StateEstimate chain_estimate(const std::string& id, int nm, uint64_t seq) {
   StateEstimate e;
