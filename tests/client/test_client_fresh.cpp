@@ -21,6 +21,7 @@
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/json.hpp"
 #include "liftmpc/problems.hpp"
+#include "discovery_spy.hpp"
 #include "process.hpp"
 #include "service_fixture.hpp"
 
@@ -166,50 +167,13 @@ TEST(ClientTransports, MixedTransportsDiscoverOrSayWhy) {
   }
 }
 
-namespace {
-
-/// Records which topics each remote participant (by name) has writers / readers on.
-struct EndpointSpy : fdds::DomainParticipantListener {
-  std::mutex mu;
-  std::map<std::string, std::string> name_of;                 // GUID prefix -> participant name
-  std::map<std::string, std::set<std::string>> endpoints_of;  // GUID prefix -> {"W liftmpc/estimate", ...}
-
-  static std::string prefix(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
-    std::ostringstream s;
-    s << p;
-    return s.str();
-  }
-  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
-    std::lock_guard<std::mutex> lk(mu);
-    name_of[prefix(info.info.m_guid.guidPrefix)] = info.info.m_participantName.to_string();
-  }
-  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
-    std::lock_guard<std::mutex> lk(mu);
-    endpoints_of[prefix(info.info.guid().guidPrefix)].insert("W " + info.info.topicName().to_string());
-  }
-  void on_subscriber_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
-    std::lock_guard<std::mutex> lk(mu);
-    endpoints_of[prefix(info.info.guid().guidPrefix)].insert("R " + info.info.topicName().to_string());
-  }
-  std::set<std::string> of(const std::string& name) {
-    std::lock_guard<std::mutex> lk(mu);
-    for (const auto& [p, n] : name_of)
-      if (n == name) return endpoints_of[p];
-    return {};
-  }
-};
-
-}  // namespace
-
 // Endpoints are created on first use: a client that only solves has exactly an
 // estimate writer and a solution reader; define adds the definition writer and
 // the status reader; remove the removal writer.
 TEST(ClientEndpoints, CreatedOnlyWhenNeeded) {
   const std::string dir = test_dir();
   Service svc(34, "udp", dir);
-  EndpointSpy spy;
+  liftmpc::test::DiscoverySpy spy;
   liftmpc::dds::ParticipantOptions po;
   po.domain_id = 34;
   po.transport = liftmpc::dds::Transport::UDP;

@@ -185,28 +185,106 @@ inline StateEstimate delta_robot_estimate(const std::string& id, uint64_t seq) {
   return e;
 }
 
-// ------------------------------------------------------------------ raw DDS test client
-class TestClient : public fdds::DataReaderListener {
+// ------------------------------------------------------------------ raw DDS clients
+// The endpoints every raw-DDS test client has (a participant with the definition,
+// removal and estimate writers and the status and solution readers) and the take
+// loop of its readers. What a client records is its own: it overrides on_solution
+// and on_status (called on the listener thread, one reader at a time, without m_;
+// they lock m_ themselves) and waits on cv_, which is notified after each batch.
+// A derived class calls close() first in its destructor, so that no callback runs
+// into members already destroyed.
+class RawClient : public fdds::DataReaderListener {
  public:
-  explicit TestClient(int domain, dds::Transport transport = dds::Transport::BOTH, const std::string& profile = "") {
+  RawClient(const std::string& name, int domain, dds::Transport transport, const std::string& profile) {
     dds::ParticipantOptions o;
     o.domain_id = domain;
     o.transport = transport;
     o.profile_file = profile;
-    o.name = "liftmpc-test-client";
+    o.name = name;
     std::string err;
     part_ = dds::Participant::create(o, &err);
-    if (!part_) throw std::runtime_error("test client: " + err);
+    if (!part_) throw std::runtime_error(name + ": " + err);
     def_w_ = part_->create_writer(dds::TopicId::DEFINITION);
     rem_w_ = part_->create_writer(dds::TopicId::REMOVAL);
     est_w_ = part_->create_writer(dds::TopicId::ESTIMATE);
     status_r_ = part_->create_reader(dds::TopicId::STATUS, this);
     sol_r_ = part_->create_reader(dds::TopicId::SOLUTION, this);
-    if (!def_w_ || !rem_w_ || !est_w_ || !status_r_ || !sol_r_) throw std::runtime_error("test client: endpoints");
+    if (!def_w_ || !rem_w_ || !est_w_ || !status_r_ || !sol_r_) throw std::runtime_error(name + ": endpoints");
   }
-  ~TestClient() override { part_.reset(); }
+  RawClient(const RawClient&) = delete;
+  RawClient& operator=(const RawClient&) = delete;
+  ~RawClient() override { close(); }
 
   dds::Participant& participant() { return *part_; }
+
+  void define(const OcpDefinition& def) {
+    msg::OcpDefinition m;
+    dds::to_msg(def, m);
+    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
+  }
+  /// Publishes a raw definition message (to send values the plain structs cannot hold).
+  void define_raw(msg::OcpDefinition& m) {
+    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
+  }
+  /// The removal sample alone.
+  void write_removal(const std::string& id) {
+    msg::OcpRemoval m;
+    dds::to_removal_msg(id, m);
+    if (!part_->write(rem_w_, &m)) throw std::runtime_error("remove: write failed");
+  }
+  void send(const StateEstimate& e) {
+    msg::StateEstimate m;
+    dds::to_msg(e, m);
+    if (!part_->write(est_w_, &m)) throw std::runtime_error("send: write failed");
+  }
+
+  void on_data_available(fdds::DataReader* r) final {
+    std::lock_guard<std::mutex> take(take_m_);
+    fdds::SampleInfo info;
+    if (r == sol_r_) {
+      msg::RtiSolution m;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (!info.valid_data) continue;
+        RtiSolution s;
+        dds::from_msg(m, s);
+        on_solution(std::move(s));
+      }
+    } else {
+      msg::OcpStatus m;
+      while (dds::ok(r->take_next_sample(&m, &info))) {
+        if (!info.valid_data) continue;
+        OcpStatus s;
+        dds::from_msg(m, s);
+        on_status(std::move(s));
+      }
+    }
+    cv_.notify_all();
+  }
+
+ protected:
+  virtual void on_solution(RtiSolution&& s) = 0;
+  virtual void on_status(OcpStatus&& s) = 0;
+  /// Deletes the participant (no callback after it returns). Idempotent.
+  void close() { part_.reset(); }
+
+  std::unique_ptr<dds::Participant> part_;
+  fdds::DataWriter* def_w_ = nullptr;
+  fdds::DataWriter* rem_w_ = nullptr;
+  fdds::DataWriter* est_w_ = nullptr;
+  fdds::DataReader* status_r_ = nullptr;
+  fdds::DataReader* sol_r_ = nullptr;
+  std::mutex take_m_;
+  std::mutex m_;
+  std::condition_variable cv_;
+};
+
+// The DDS tests' client: every status per id, the latest solution per (id, sequence)
+// with its arrival index, pings ("__ping__") counted apart.
+class TestClient : public RawClient {
+ public:
+  explicit TestClient(int domain, dds::Transport transport = dds::Transport::BOTH, const std::string& profile = "")
+      : RawClient("liftmpc-test-client", domain, transport, profile) {}
+  ~TestClient() override { close(); }
 
   /// Waits until a service matched every endpoint (estimates are VOLATILE).
   /// With `full` false only the estimate and solution endpoints must match (echo servers).
@@ -247,20 +325,7 @@ class TestClient : public fdds::DataReaderListener {
   }
   static constexpr const char* kPing = "__ping__";
 
-  void define(const OcpDefinition& def) {
-    msg::OcpDefinition m;
-    dds::to_msg(def, m);
-    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
-  }
-  /// Publishes a raw definition message (to send values the plain structs cannot hold).
-  void define_raw(msg::OcpDefinition& m) {
-    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
-  }
-  void remove(const std::string& id) {
-    msg::OcpRemoval m;
-    dds::to_removal_msg(id, m);
-    if (!part_->write(rem_w_, &m)) throw std::runtime_error("remove: write failed");
-  }
+  void remove(const std::string& id) { write_removal(id); }
   /// What liftmpc::client does after a REMOVED status: unregister this
   /// participant's definition (without disposing), removal and estimate
   /// instances of the id, so that the service's readers can forget it.
@@ -274,11 +339,6 @@ class TestClient : public fdds::DataReaderListener {
     msg::StateEstimate e;
     e.ocp_id(id);
     (void)est_w_->unregister_instance(&e, fdds::HANDLE_NIL);
-  }
-  void send(const StateEstimate& e) {
-    msg::StateEstimate m;
-    dds::to_msg(e, m);
-    if (!part_->write(est_w_, &m)) throw std::runtime_error("send: write failed");
   }
 
   /// Waits for a status of `id` received after `after` statuses of that id
@@ -332,47 +392,23 @@ class TestClient : public fdds::DataReaderListener {
     return s;
   }
 
-  void on_data_available(fdds::DataReader* r) override {
-    std::lock_guard<std::mutex> take(take_m_);
-    fdds::SampleInfo info;
-    if (r == sol_r_) {
-      msg::RtiSolution m;
-      while (dds::ok(r->take_next_sample(&m, &info))) {
-        if (!info.valid_data) continue;
-        RtiSolution s;
-        dds::from_msg(m, s);
-        std::lock_guard<std::mutex> l(m_);
-        if (s.ocp_id == kPing) {
-          ++pings_;
-          continue;
-        }
-        ++received_;
-        order_[{s.ocp_id, s.sequence}] = received_;
-        solutions_[{s.ocp_id, s.sequence}] = std::move(s);
-      }
-    } else {
-      msg::OcpStatus m;
-      while (dds::ok(r->take_next_sample(&m, &info))) {
-        if (!info.valid_data) continue;
-        OcpStatus s;
-        dds::from_msg(m, s);
-        std::lock_guard<std::mutex> l(m_);
-        statuses_[s.ocp_id].push_back(std::move(s));
-      }
+ protected:
+  void on_solution(RtiSolution&& s) override {
+    std::lock_guard<std::mutex> l(m_);
+    if (s.ocp_id == kPing) {
+      ++pings_;
+      return;
     }
-    cv_.notify_all();
+    ++received_;
+    order_[{s.ocp_id, s.sequence}] = received_;
+    solutions_[{s.ocp_id, s.sequence}] = std::move(s);
+  }
+  void on_status(OcpStatus&& s) override {
+    std::lock_guard<std::mutex> l(m_);
+    statuses_[s.ocp_id].push_back(std::move(s));
   }
 
  private:
-  std::unique_ptr<dds::Participant> part_;
-  fdds::DataWriter* def_w_ = nullptr;
-  fdds::DataWriter* rem_w_ = nullptr;
-  fdds::DataWriter* est_w_ = nullptr;
-  fdds::DataReader* status_r_ = nullptr;
-  fdds::DataReader* sol_r_ = nullptr;
-  std::mutex take_m_;
-  std::mutex m_;
-  std::condition_variable cv_;
   std::map<std::string, std::vector<OcpStatus>> statuses_;
   std::map<std::pair<std::string, uint64_t>, RtiSolution> solutions_;
   std::map<std::pair<std::string, uint64_t>, std::size_t> order_;

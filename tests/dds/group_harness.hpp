@@ -37,46 +37,20 @@ struct Answer {
   std::set<std::string> services;  // every service that answered
 };
 
-class GroupClient : public fdds::DataReaderListener {
+class GroupClient : public ddstest::RawClient {
  public:
   explicit GroupClient(int domain, const std::string& profile = "",
-                       dds::Transport transport = dds::Transport::BOTH) {
-    dds::ParticipantOptions o;
-    o.domain_id = domain;
-    o.profile_file = profile;
-    o.transport = transport;
-    o.name = "liftmpc-group-test-client";
-    std::string err;
-    part_ = dds::Participant::create(o, &err);
-    if (!part_) throw std::runtime_error("group client: " + err);
-    def_w_ = part_->create_writer(dds::TopicId::DEFINITION);
-    rem_w_ = part_->create_writer(dds::TopicId::REMOVAL);
-    est_w_ = part_->create_writer(dds::TopicId::ESTIMATE);
-    status_r_ = part_->create_reader(dds::TopicId::STATUS, this);
-    sol_r_ = part_->create_reader(dds::TopicId::SOLUTION, this);
-    if (!def_w_ || !rem_w_ || !est_w_ || !status_r_ || !sol_r_) throw std::runtime_error("group client: endpoints");
-  }
-  ~GroupClient() override { part_.reset(); }
+                       dds::Transport transport = dds::Transport::BOTH)
+      : RawClient("liftmpc-group-test-client", domain, transport, profile) {}
+  ~GroupClient() override { close(); }
 
-  void define(const OcpDefinition& d) {
-    msg::OcpDefinition m;
-    dds::to_msg(d, m);
-    if (!part_->write(def_w_, &m)) throw std::runtime_error("define: write failed");
-  }
   /// Removal as liftmpc::client does it: the removal sample, then the
   /// definition instance disposed (a service started later does not get it).
   void remove(const std::string& id) {
-    msg::OcpRemoval m;
-    dds::to_removal_msg(id, m);
-    if (!part_->write(rem_w_, &m)) throw std::runtime_error("remove: write failed");
+    write_removal(id);
     msg::OcpDefinition k;
     k.id(id);
     def_w_->dispose(&k, eprosima::fastrtps::rtps::InstanceHandle_t());
-  }
-  void send(const StateEstimate& e) {
-    msg::StateEstimate m;
-    dds::to_msg(e, m);
-    if (!part_->write(est_w_, &m)) throw std::runtime_error("send: write failed");
   }
 
   /// Waits until the latest status of each id satisfies `pred`.
@@ -131,48 +105,25 @@ class GroupClient : public fdds::DataReaderListener {
     return arrivals_[id];
   }
 
-  void on_data_available(fdds::DataReader* r) override {
-    std::lock_guard<std::mutex> take(take_m_);
-    fdds::SampleInfo info;
-    if (r == sol_r_) {
-      msg::RtiSolution m;
-      while (dds::ok(r->take_next_sample(&m, &info))) {
-        if (!info.valid_data) continue;
-        RtiSolution s;
-        dds::from_msg(m, s);
-        const auto now = Clock::now();
-        std::lock_guard<std::mutex> l(m_);
-        Answer& a = answers_[{s.ocp_id, s.sequence}];
-        if (a.count++ == 0) {
-          a.service = s.service;
-          a.status = s.status;
-          a.first = now;
-        }
-        a.services.insert(s.service);
-        if (s.status == SolveStatus::SUCCESS) arrivals_[s.ocp_id].push_back({now, s.service});
-      }
-    } else {
-      msg::OcpStatus m;
-      while (dds::ok(r->take_next_sample(&m, &info))) {
-        if (!info.valid_data) continue;
-        OcpStatus s;
-        dds::from_msg(m, s);
-        std::lock_guard<std::mutex> l(m_);
-        latest_[s.ocp_id] = s;
-      }
+ protected:
+  void on_solution(RtiSolution&& s) override {
+    const auto now = Clock::now();
+    std::lock_guard<std::mutex> l(m_);
+    Answer& a = answers_[{s.ocp_id, s.sequence}];
+    if (a.count++ == 0) {
+      a.service = s.service;
+      a.status = s.status;
+      a.first = now;
     }
-    cv_.notify_all();
+    a.services.insert(s.service);
+    if (s.status == SolveStatus::SUCCESS) arrivals_[s.ocp_id].push_back({now, s.service});
+  }
+  void on_status(OcpStatus&& s) override {
+    std::lock_guard<std::mutex> l(m_);
+    latest_[s.ocp_id] = std::move(s);
   }
 
  private:
-  std::unique_ptr<dds::Participant> part_;
-  fdds::DataWriter* def_w_ = nullptr;
-  fdds::DataWriter* rem_w_ = nullptr;
-  fdds::DataWriter* est_w_ = nullptr;
-  fdds::DataReader* status_r_ = nullptr;
-  fdds::DataReader* sol_r_ = nullptr;
-  std::mutex take_m_, m_;
-  std::condition_variable cv_;
   std::map<std::string, OcpStatus> latest_;
   std::map<std::pair<std::string, uint64_t>, Answer> answers_;
   std::map<std::string, std::vector<std::pair<Clock::time_point, std::string>>> arrivals_;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 #include <functional>
+#include <memory>
 
 #include "service_fixture.hpp"
 #include "liftmpc/expression/expression_model.hpp"
@@ -67,7 +68,47 @@ StateEstimate estimate_for(const OcpDefinition& def, uint64_t seq) {
   return e;
 }
 
-class ExpressionService : public liftmpc::ddstest::ServiceFixture {};
+class ExpressionService : public liftmpc::ddstest::ServiceFixture {
+ protected:
+  // The service on `domain`, a client that reached it, and the small OCP "good"
+  // ACCEPTED and served once.
+  void start_serving_good(int domain) {
+    start_service(domain);
+    client_ = std::make_unique<TestClient>(domain);
+    TestClient& c = *client_;
+    ASSERT_TRUE(c.wait_service());
+    ASSERT_TRUE(c.ping());
+    const OcpDefinition good = small("good");
+    c.define(good);
+    OcpStatus st;
+    ASSERT_TRUE(c.wait_status(good.id, &st, 30s));
+    ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+    serve_good();
+  }
+  // The next estimate of "good" is answered SUCCESS.
+  void serve_good() {
+    StateEstimate e;
+    e.ocp_id = "good";
+    e.sequence = ++good_seq_;
+    e.x0 = {0.1, 0.0};
+    const RtiSolution s = client_->solve(e);
+    EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+  }
+  // `id` gets a REJECTED status whose message contains `message`.
+  void expect_rejected(const std::string& id, const std::string& message) {
+    OcpStatus st;
+    ASSERT_TRUE(client_->wait_status(id, &st, 30s)) << id;
+    EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << id;
+    EXPECT_NE(st.message.find(message), std::string::npos) << id << ": '" << st.message << "' lacks '" << message
+                                                           << "'";
+  }
+  void TearDown() override {
+    client_.reset();  // before the service stops and the shared-memory cleanup, as a test's local client
+    ServiceFixture::TearDown();
+  }
+  std::unique_ptr<TestClient> client_;
+  uint64_t good_seq_ = 0;
+};
 
 }  // namespace
 
@@ -101,25 +142,8 @@ TEST_F(ExpressionService, CarriedDeltaRobotSolvesLikeTheCompiledOne) {
 }
 
 TEST_F(ExpressionService, BadModelDefinitionsRejectedWithTheFieldWhileOthersKeepRunning) {
-  start_service(51);
-  TestClient c(51);
-  ASSERT_TRUE(c.wait_service());
-  ASSERT_TRUE(c.ping());
-  const OcpDefinition good = small("good");
-  c.define(good);
-  OcpStatus st;
-  ASSERT_TRUE(c.wait_status(good.id, &st, 30s));
-  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
-  uint64_t seq = 0;
-  auto serve_good = [&] {
-    StateEstimate e;
-    e.ocp_id = good.id;
-    e.sequence = ++seq;
-    e.x0 = {0.1, 0.0};
-    const RtiSolution s = c.solve(e);
-    EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
-  };
-  serve_good();
+  ASSERT_NO_FATAL_FAILURE(start_serving_good(51));
+  TestClient& c = *client_;
   struct Bad {
     std::string id, message;
     std::function<void(OcpDefinition&)> edit;
@@ -168,11 +192,7 @@ TEST_F(ExpressionService, BadModelDefinitionsRejectedWithTheFieldWhileOthersKeep
     c.define(d);
     serve_good();  // interleaved with the bad definitions
   }
-  for (const auto& b : bad) {
-    ASSERT_TRUE(c.wait_status(b.id, &st, 30s)) << b.id;
-    EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << b.id;
-    EXPECT_NE(st.message.find(b.message), std::string::npos) << b.id << ": '" << st.message << "' lacks '" << b.message << "'";
-  }
+  for (const auto& b : bad) ASSERT_NO_FATAL_FAILURE(expect_rejected(b.id, b.message));
   serve_good();
 }
 
@@ -183,28 +203,12 @@ TEST_F(ExpressionService, BadModelDefinitionsRejectedWithTheFieldWhileOthersKeep
 // range never reach the wire: the JSON reader names their field and position,
 // tests/ocp/test_ocp_json.cpp.)
 TEST_F(ExpressionService, HeldOutBadDefinitionsRejectedWithTheField) {
-  start_service(53);
-  TestClient c(53);
-  ASSERT_TRUE(c.wait_service());
-  ASSERT_TRUE(c.ping());
-  const OcpDefinition good = small("good");
-  c.define(good);
-  OcpStatus st;
-  ASSERT_TRUE(c.wait_status(good.id, &st, 30s));
-  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
-  uint64_t seq = 0;
-  auto serve_good = [&] {
-    StateEstimate e;
-    e.ocp_id = good.id;
-    e.sequence = ++seq;
-    e.x0 = {0.1, 0.0};
-    const RtiSolution s = c.solve(e);
-    EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
-  };
-  serve_good();
+  ASSERT_NO_FATAL_FAILURE(start_serving_good(53));
+  TestClient& c = *client_;
   // At the limit: accepted.
   OcpDefinition at_limit = small(std::string(kMaxIdLength, 'a'));
   c.define(at_limit);
+  OcpStatus st;
   ASSERT_TRUE(c.wait_status(at_limit.id, &st, 30s));
   EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
   struct Bad {
@@ -233,12 +237,7 @@ TEST_F(ExpressionService, HeldOutBadDefinitionsRejectedWithTheField) {
     c.define(b.def);
     serve_good();
   }
-  for (const auto& b : bad) {
-    ASSERT_TRUE(c.wait_status(b.def.id, &st, 30s)) << b.def.id;
-    EXPECT_EQ(st.code, OcpStatusCode::REJECTED) << b.def.id;
-    EXPECT_NE(st.message.find(b.message), std::string::npos) << b.def.id << ": '" << st.message << "' lacks '"
-                                                             << b.message << "'";
-  }
+  for (const auto& b : bad) ASSERT_NO_FATAL_FAILURE(expect_rejected(b.def.id, b.message));
   serve_good();
 }
 

@@ -28,19 +28,25 @@ bool wait_placement(GroupClient& c, const std::vector<std::string>& ids, const s
       timeout);
 }
 
-// One estimate per id; each must be answered exactly once, SUCCESS, by the
-// expected primary. Returns the number of OCPs each service answered.
-std::map<std::string, int> solve_round(GroupClient& c, const std::vector<std::string>& ids,
-                                       const std::vector<std::string>& members, uint64_t seq) {
+struct Round {
+  bool answered = false;                 // every estimate answered within the timeout
+  std::map<std::string, int> per_service;  // answers per service
+};
+
+// One estimate `seq` per id; each must be answered exactly once, with `status`, by
+// the service `by(id)` (`note` is added to a wrong status's message).
+Round answer_round(GroupClient& c, const std::vector<std::string>& ids, uint64_t seq, SolveStatus status,
+                   const std::function<std::string(const std::string&)>& by, std::chrono::milliseconds timeout,
+                   const std::string& note = "") {
   std::vector<std::pair<std::string, uint64_t>> keys;
   for (const auto& id : ids) {
     c.send(liftmpc::ddstest::delta_robot_estimate(id, seq));
     keys.push_back({id, seq});
   }
-  EXPECT_TRUE(c.wait_answers(keys, 20s)) << "round " << seq << ": not all answered";
+  Round r;
+  r.answered = c.wait_answers(keys, timeout);
   std::this_thread::sleep_for(300ms);  // a second answer would arrive meanwhile
   const auto answers = c.answers();
-  std::map<std::string, int> per_service;
   for (const auto& k : keys) {
     auto it = answers.find(k);
     if (it == answers.end()) {
@@ -48,11 +54,21 @@ std::map<std::string, int> solve_round(GroupClient& c, const std::vector<std::st
       continue;
     }
     EXPECT_EQ(it->second.count, 1) << k.first << " #" << seq << " answered " << it->second.count << " times";
-    EXPECT_EQ(it->second.status, SolveStatus::SUCCESS) << k.first << " #" << seq;
-    EXPECT_EQ(it->second.service, expected_primary(members, k.first)) << k.first << " #" << seq;
-    ++per_service[it->second.service];
+    EXPECT_EQ(it->second.status, status) << k.first << " #" << seq << note;
+    EXPECT_EQ(it->second.service, by(k.first)) << k.first << " #" << seq;
+    ++r.per_service[it->second.service];
   }
-  return per_service;
+  return r;
+}
+
+// One estimate per id; each must be answered exactly once, SUCCESS, by the
+// expected primary. Returns the number of OCPs each service answered.
+std::map<std::string, int> solve_round(GroupClient& c, const std::vector<std::string>& ids,
+                                       const std::vector<std::string>& members, uint64_t seq) {
+  const Round r = answer_round(
+      c, ids, seq, SolveStatus::SUCCESS, [&](const std::string& id) { return expected_primary(members, id); }, 20s);
+  EXPECT_TRUE(r.answered) << "round " << seq << ": not all answered";
+  return r.per_service;
 }
 
 }  // namespace
@@ -89,44 +105,48 @@ TEST(GroupPlacement, RendezvousSpreadsAndMovesOnlyTheChangedShare) {
   }
 }
 
-using Group = GroupFixture;
+class Group : public GroupFixture {
+ protected:
+  // Services a and b on `domain`, then a client that reached them, `ids` defined
+  // and placed by rendezvous over {a, b}.
+  void two_services_serving(int domain, const std::vector<std::string>& ids) {
+    start("a", domain);
+    start("b", domain);
+    ASSERT_TRUE(wait_view({"a", "b"}));
+    client_ = std::make_unique<GroupClient>(domain);
+    ASSERT_TRUE(client_->ping("__ping__"));
+    for (const auto& id : ids) client_->define(robot(id));
+    ASSERT_TRUE(wait_placement(*client_, ids, {"a", "b"})) << "statuses do not show the rendezvous placement";
+  }
+  void TearDown() override {
+    client_.reset();  // before the services stop and the shared-memory cleanup, as a test's local client
+    GroupFixture::TearDown();
+  }
+  std::unique_ptr<GroupClient> client_;
+};
 
 TEST_F(Group, TwoServicesSpreadTheOcpsAndAnswerEachEstimateOnce) {
   const int domain = 80;
-  start("a", domain);
-  start("b", domain);
-  ASSERT_TRUE(wait_view({"a", "b"}));
-  GroupClient c(domain);
-  ASSERT_TRUE(c.ping("__ping__"));
   const auto ids = ids_of(12);
-  for (const auto& id : ids) c.define(robot(id));
-  ASSERT_TRUE(wait_placement(c, ids, {"a", "b"})) << "statuses do not show the rendezvous placement";
+  ASSERT_NO_FATAL_FAILURE(two_services_serving(domain, ids));
+  GroupClient& c = *client_;
   for (uint64_t round = 1; round <= 3; ++round) {
     const auto per = solve_round(c, ids, {"a", "b"}, round);
     EXPECT_GT(per.count("a") ? per.at("a") : 0, 0);
     EXPECT_GT(per.count("b") ? per.at("b") : 0, 0);
   }
   // An unknown id is answered once (UNKNOWN_OCP) by its primary.
-  StateEstimate e = liftmpc::ddstest::delta_robot_estimate("nobody", 7);
-  c.send(e);
-  ASSERT_TRUE(c.wait_answers({{"nobody", 7}}, 10s));
-  std::this_thread::sleep_for(300ms);
-  const Answer a = c.answers()[{"nobody", 7}];
-  EXPECT_EQ(a.count, 1);
-  EXPECT_EQ(a.status, SolveStatus::UNKNOWN_OCP);
-  EXPECT_EQ(a.service, expected_primary({"a", "b"}, "nobody"));
+  ASSERT_TRUE(answer_round(
+                  c, {"nobody"}, 7, SolveStatus::UNKNOWN_OCP,
+                  [](const std::string& id) { return expected_primary({"a", "b"}, id); }, 10s)
+                  .answered);
 }
 
 TEST_F(Group, ThirdServiceTakesItsShareAndACleanStopHandsOver) {
   const int domain = 81;
-  start("a", domain);
-  start("b", domain);
-  ASSERT_TRUE(wait_view({"a", "b"}));
-  GroupClient c(domain);
-  ASSERT_TRUE(c.ping("__ping__"));
   const auto ids = ids_of(12);
-  for (const auto& id : ids) c.define(robot(id));
-  ASSERT_TRUE(wait_placement(c, ids, {"a", "b"}));
+  ASSERT_NO_FATAL_FAILURE(two_services_serving(domain, ids));
+  GroupClient& c = *client_;
   solve_round(c, ids, {"a", "b"}, 1);
 
   start("c", domain);  // joins: takes the OCPs it now has the best score for
@@ -147,14 +167,9 @@ TEST_F(Group, ThirdServiceTakesItsShareAndACleanStopHandsOver) {
 
 TEST_F(Group, DefinitionsAndRemovalsDuringAHandoverAreNotLost) {
   const int domain = 82;
-  start("a", domain);
-  start("b", domain);
-  ASSERT_TRUE(wait_view({"a", "b"}));
-  GroupClient c(domain);
-  ASSERT_TRUE(c.ping("__ping__"));
   const auto ids = ids_of(10);
-  for (const auto& id : ids) c.define(robot(id));
-  ASSERT_TRUE(wait_placement(c, ids, {"a", "b"}));
+  ASSERT_NO_FATAL_FAILURE(two_services_serving(domain, ids));
+  GroupClient& c = *client_;
 
   // a stops; meanwhile new definitions, a redefinition and removals arrive.
   ::kill(proc("a").pid(), SIGTERM);
@@ -176,19 +191,10 @@ TEST_F(Group, DefinitionsAndRemovalsDuringAHandoverAreNotLost) {
       << "the redefinition during the handover was lost";
   solve_round(c, all, {"b"}, 1);
   // The removed ones stay removed: b answers UNKNOWN_OCP.
-  std::vector<std::pair<std::string, uint64_t>> keys;
-  for (const auto& id : removed) {
-    c.send(liftmpc::ddstest::delta_robot_estimate(id, 2));
-    keys.push_back({id, 2});
-  }
-  ASSERT_TRUE(c.wait_answers(keys, 20s));
-  std::this_thread::sleep_for(300ms);
-  for (const auto& k : keys) {
-    const Answer a = c.answers()[k];
-    EXPECT_EQ(a.count, 1) << k.first;
-    EXPECT_EQ(a.status, SolveStatus::UNKNOWN_OCP) << k.first << " was revived";
-    EXPECT_EQ(a.service, "b");
-  }
+  ASSERT_TRUE(answer_round(
+                  c, removed, 2, SolveStatus::UNKNOWN_OCP, [](const std::string&) { return std::string("b"); },
+                  20s, " was revived")
+                  .answered);
   // A service started now gets the remaining definitions only.
   start("c", domain);
   ASSERT_TRUE(wait_view({"b", "c"}));

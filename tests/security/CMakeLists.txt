@@ -1,6 +1,7 @@
 # The ownership rule of the service, without DDS (service/src/ownership.cpp).
-liftmpc_add_test(test_ownership SOURCES test_ownership.cpp ${PROJECT_SOURCE_DIR}/service/src/ownership.cpp)
-target_include_directories(test_ownership PRIVATE ${PROJECT_SOURCE_DIR}/service/src)
+if(TARGET liftmpc_service_core)
+  liftmpc_add_test(test_ownership SOURCES test_ownership.cpp LIBS liftmpc_service_core)
+endif()
 
 if(NOT TARGET liftmpc_client OR NOT TARGET liftmpc-service OR NOT TARGET liftmpc_ocp)
   return()

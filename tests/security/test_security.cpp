@@ -24,6 +24,7 @@
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/problems.hpp"
+#include "discovery_spy.hpp"
 #include "process.hpp"
 #include "service_fixture.hpp"
 
@@ -68,53 +69,6 @@ liftmpc::OcpDefinition delta_robot(const std::string& id) {
   def.id = id;
   return def;
 }
-
-/// Records what a raw participant sees: the names of discovered participants, the
-/// owners (GUID prefixes) of discovered endpoints, and the solutions it reads.
-struct Spy : fdds::DomainParticipantListener {
-  std::mutex mu;
-  std::map<std::string, std::string> name_of;  // GUID prefix -> participant name
-  std::set<std::string> endpoint_owners;       // GUID prefixes
-  std::atomic<int> solutions{0};
-  static std::string prefix(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
-    std::ostringstream s;
-    s << p;
-    return s.str();
-  }
-  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
-    std::lock_guard<std::mutex> lk(mu);
-    name_of[prefix(info.info.m_guid.guidPrefix)] = info.info.m_participantName.to_string();
-  }
-  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    std::lock_guard<std::mutex> lk(mu);
-    endpoint_owners.insert(prefix(info.info.guid().guidPrefix));
-  }
-  void on_subscriber_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    std::lock_guard<std::mutex> lk(mu);
-    endpoint_owners.insert(prefix(info.info.guid().guidPrefix));
-  }
-  void on_data_available(fdds::DataReader* r) override {
-    liftmpc::msg::RtiSolution m;
-    fdds::SampleInfo info;
-    while (liftmpc::dds::ok(r->take_next_sample(&m, &info)))
-      if (info.valid_data) ++solutions;
-  }
-  std::string dump() {
-    std::lock_guard<std::mutex> lk(mu);
-    std::ostringstream o;
-    for (const auto& [p, n] : name_of) o << "participant " << p << " '" << n << "'; ";
-    for (const auto& p : endpoint_owners) o << "endpoints of " << p << "; ";
-    return o.str();
-  }
-  /// Names of the other participants whose endpoints were discovered ("?" = unknown).
-  std::set<std::string> endpoint_owner_names(const std::string& own) {
-    std::lock_guard<std::mutex> lk(mu);
-    std::set<std::string> out;
-    for (const auto& p : endpoint_owners)
-      if (p != own) out.insert(name_of.count(p) ? name_of[p] : "?");
-    return out;
-  }
-};
 
 }  // namespace
 
@@ -207,7 +161,7 @@ TEST(SecureProfile, UnauthenticatedParticipantsAreShutOut) {
       << liftmpc::test::read_file(svc.log);
 
   // A raw participant without security, reading solutions and counting what it discovers.
-  Spy spy;
+  liftmpc::test::DiscoverySpy spy;
   liftmpc::dds::ParticipantOptions po;
   po.domain_id = 42;
   po.transport = liftmpc::dds::Transport::UDP;
@@ -249,7 +203,7 @@ TEST(SecureProfile, UnauthenticatedParticipantsAreShutOut) {
   // is in clear, as the DDS Security specification has it) but discovers the endpoints
   // of the unsecured intruder at most, never the service's or the authenticated
   // clients' (their endpoint discovery is protected).
-  const std::string own = Spy::prefix(raw->participant()->guid().guidPrefix);
+  const std::string own = liftmpc::test::DiscoverySpy::prefix(raw->participant()->guid().guidPrefix);
   for (const auto& name : spy.endpoint_owner_names(own))
     EXPECT_EQ(name, "intruder") << "the eavesdropper discovered endpoints of a secure participant: "
                                 << spy.dump();
