@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "dds_client.hpp"
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/msg/liftmpc.h"
@@ -138,12 +139,8 @@ struct BenchClient : fdds::DataReaderListener {
     o.domain_id = domain;
     o.transport = t;
     o.name = "liftmpc-bench-client";
-    std::string err;
-    p = ldds::Participant::create(o, &err);
-    if (!p) {
-      std::fprintf(stderr, "bench client: %s\n", err.c_str());
-      return false;
-    }
+    p = liftmpc::bench::bench_participant(o, "bench client");
+    if (!p) return false;
     est_w = p->create_writer(ldds::TopicId::ESTIMATE);
     sol_r = p->create_reader(ldds::TopicId::SOLUTION, this);
     if (with_definition) {
@@ -186,16 +183,7 @@ struct BenchClient : fdds::DataReaderListener {
   }
 
   bool wait_matched(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      fdds::PublicationMatchedStatus pm;
-      fdds::SubscriptionMatchedStatus sm;
-      est_w->get_publication_matched_status(pm);
-      sol_r->get_subscription_matched_status(sm);
-      if (pm.current_count > 0 && sm.current_count > 0) return true;
-      std::this_thread::sleep_for(10ms);
-    }
-    return false;
+    return liftmpc::bench::wait_matched({est_w}, {sol_r}, timeout);
   }
 
   // One round trip: returns the latency in us, or -1 when not answered in 1 s.
@@ -301,8 +289,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
       const double t1 = now_us();
       solver->prepare(true);
       fbp.push_back(t1 - t0);
-      const double rest = period_us - (now_us() - t0);
-      if (rest > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(rest)));
+      liftmpc::bench::sleep_until_us(t0 + period_us);
     }
     rows.push_back({"in-process feedback(), paced", summarize(fbp), 0});
   }
@@ -370,8 +357,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
           if (rt < 0) ++*lost;
           else out->push_back(rt);
         }
-        const double rest = period_us - (now_us() - t0);
-        if (rest > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(rest)));
+        liftmpc::bench::sleep_until_us(t0 + period_us);
       }
     };
     run(sc, seq_s, nullptr, nullptr, warmup);

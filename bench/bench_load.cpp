@@ -37,6 +37,7 @@
 #include "liftmpc/msg/liftmpc.h"
 #include "liftmpc/problems.hpp"
 #include "cli.hpp"
+#include "dds_client.hpp"
 #include "launch.hpp"
 #include "machine.hpp"
 
@@ -130,12 +131,8 @@ struct LoadClient : fdds::DataReaderListener {
     o.domain_id = domain;
     o.name = "liftmpc-bench-load";
     o.history_depth = depth;
-    std::string err;
-    p = ldds::Participant::create(o, &err);
-    if (!p) {
-      std::fprintf(stderr, "load client: %s\n", err.c_str());
-      return false;
-    }
+    p = liftmpc::bench::bench_participant(o, "load client");
+    if (!p) return false;
     def_w = p->create_writer(ldds::TopicId::DEFINITION);
     est_w = p->create_writer(ldds::TopicId::ESTIMATE);
     sol_r = p->create_reader(ldds::TopicId::SOLUTION, this);
@@ -180,18 +177,7 @@ struct LoadClient : fdds::DataReaderListener {
   }
 
   bool wait_matched(std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      fdds::PublicationMatchedStatus pm, pd;
-      fdds::SubscriptionMatchedStatus sm, ss;
-      est_w->get_publication_matched_status(pm);
-      def_w->get_publication_matched_status(pd);
-      sol_r->get_subscription_matched_status(sm);
-      status_r->get_subscription_matched_status(ss);
-      if (pm.current_count > 0 && sm.current_count > 0 && pd.current_count > 0 && ss.current_count > 0) return true;
-      std::this_thread::sleep_for(10ms);
-    }
-    return false;
+    return liftmpc::bench::wait_matched({est_w, def_w}, {sol_r, status_r}, timeout);
   }
 };
 
@@ -274,8 +260,7 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
   for (uint64_t i = 0; i < per_ocp; ++i) {
     for (int k = 0; k < K; ++k) {
       const double t = t_start + static_cast<double>(i) * period_us + period_us * k / K;
-      const double wait = t - now_us();
-      if (wait > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(wait)));
+      liftmpc::bench::sleep_until_us(t);
       liftmpc::msg::StateEstimate& m = msgs[k];
       m.sequence(i + 1);
       for (std::size_t j = 0; j < m.x0().size(); ++j)

@@ -1,5 +1,12 @@
 # One CLI style (docs/cli.md): --help / --version / usage errors of every binary and
 # subcommand, the warnings of `watch`, `liftmpc-service --definitions`, statistics only when changed, watch --format, --log-level, list / stats / top, targets by name, closed-loop scenarios, the client's --log-level. Domain ids 60, 61, 66, 67, 68, 69, 73, 74, 75, 76, 78.
+
+# liftmpc_cli_test(NAME SCRIPT TIMEOUT ARGS...): `bash SCRIPT ARGS...` as test NAME,
+# failing after TIMEOUT seconds.
+function(liftmpc_cli_test name script timeout)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout})
+endfunction()
 set(_cli_bins "")
 foreach(t liftmpc-service liftmpc-client liftmpc-fit liftmpc-bench)
   if(TARGET ${t})
@@ -7,62 +14,24 @@ foreach(t liftmpc-service liftmpc-client liftmpc-fit liftmpc-bench)
   endif()
 endforeach()
 if(_cli_bins)
-  add_test(NAME cli_help_version
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/help_version.sh ${PROJECT_VERSION} ${_cli_bins})
-  set_tests_properties(cli_help_version PROPERTIES TIMEOUT 120)
+  liftmpc_cli_test(cli_help_version help_version.sh 120 ${PROJECT_VERSION} ${_cli_bins})
 endif()
+set(_examples ${PROJECT_SOURCE_DIR}/examples)
+set(_tmp ${CMAKE_CURRENT_BINARY_DIR})
 if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_watch_warnings
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/watch_warning.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> 60 61 ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-  set_tests_properties(cli_watch_warnings PROPERTIES TIMEOUT 60)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_service_definitions
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/definitions.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 67 ${CMAKE_CURRENT_BINARY_DIR}/tmp-definitions)
-  set_tests_properties(cli_service_definitions PROPERTIES TIMEOUT 120)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_service_statistics
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stats.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 68 ${CMAKE_CURRENT_BINARY_DIR}/tmp-stats)
-  set_tests_properties(cli_service_statistics PROPERTIES TIMEOUT 60)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_watch_formats
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/watch_formats.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 69 ${CMAKE_CURRENT_BINARY_DIR}/tmp-watch-formats)
-  set_tests_properties(cli_watch_formats PROPERTIES TIMEOUT 120)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_service_log_levels
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/log_levels.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 66 ${CMAKE_CURRENT_BINARY_DIR}/tmp-log-levels)
-  set_tests_properties(cli_service_log_levels PROPERTIES TIMEOUT 120)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_diagnostics
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/diagnostics.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 73 74 ${CMAKE_CURRENT_BINARY_DIR}/tmp-diagnostics)
-  set_tests_properties(cli_diagnostics PROPERTIES TIMEOUT 120)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_references
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/references.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 75 ${CMAKE_CURRENT_BINARY_DIR}/tmp-references
-      $<$<TARGET_EXISTS:liftmpc-fit>:$<TARGET_FILE:liftmpc-fit>>)
-  set_tests_properties(cli_references PROPERTIES TIMEOUT 180)
-endif()
-if(TARGET liftmpc-service AND TARGET liftmpc-client)
-  add_test(NAME cli_closed_loop_scenario
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scenario.sh $<TARGET_FILE:liftmpc-service>
-      $<TARGET_FILE:liftmpc-client> ${PROJECT_SOURCE_DIR}/examples 76 ${CMAKE_CURRENT_BINARY_DIR}/tmp-scenario)
-  set_tests_properties(cli_closed_loop_scenario PROPERTIES TIMEOUT 300)
+  # Every one of these scripts takes the service and the client binary first.
+  set(_bins $<TARGET_FILE:liftmpc-service> $<TARGET_FILE:liftmpc-client>)
+  liftmpc_cli_test(cli_watch_warnings watch_warning.sh 60 ${_bins} 60 61 ${_tmp}/tmp)
+  liftmpc_cli_test(cli_service_definitions definitions.sh 120 ${_bins} ${_examples} 67 ${_tmp}/tmp-definitions)
+  liftmpc_cli_test(cli_service_statistics stats.sh 60 ${_bins} ${_examples} 68 ${_tmp}/tmp-stats)
+  liftmpc_cli_test(cli_watch_formats watch_formats.sh 120 ${_bins} ${_examples} 69 ${_tmp}/tmp-watch-formats)
+  liftmpc_cli_test(cli_service_log_levels log_levels.sh 120 ${_bins} ${_examples} 66 ${_tmp}/tmp-log-levels)
+  liftmpc_cli_test(cli_diagnostics diagnostics.sh 120 ${_bins} ${_examples} 73 74 ${_tmp}/tmp-diagnostics)
+  liftmpc_cli_test(cli_references references.sh 180 ${_bins} ${_examples} 75 ${_tmp}/tmp-references
+    $<$<TARGET_EXISTS:liftmpc-fit>:$<TARGET_FILE:liftmpc-fit>>)
+  liftmpc_cli_test(cli_closed_loop_scenario scenario.sh 300 ${_bins} ${_examples} 76 ${_tmp}/tmp-scenario)
 endif()
 if(TARGET liftmpc-client)
-  add_test(NAME cli_client_log_levels
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/client_log_levels.sh $<TARGET_FILE:liftmpc-client>
-      ${PROJECT_SOURCE_DIR}/examples 78 ${CMAKE_CURRENT_BINARY_DIR}/tmp-client-log-levels)
-  set_tests_properties(cli_client_log_levels PROPERTIES TIMEOUT 60)
+  liftmpc_cli_test(cli_client_log_levels client_log_levels.sh 60 $<TARGET_FILE:liftmpc-client> ${_examples} 78
+    ${_tmp}/tmp-client-log-levels)
 endif()
