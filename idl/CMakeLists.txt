@@ -15,11 +15,12 @@ set(_gen_dir ${_gen_root}/liftmpc/msg)
 set(_gen_src ${_gen_dir}/liftmpc.cxx ${_gen_dir}/liftmpcPubSubTypes.cxx)
 set(_gen_hdr ${_gen_dir}/liftmpc.h ${_gen_dir}/liftmpcPubSubTypes.h)
 # One fastddsgen call for all IDL files (each call costs 2-3 s of JVM start-up).
+# cmake/run_fastddsgen.cmake checks that every output was written (and retries).
 add_custom_command(
   OUTPUT ${_gen_src} ${_gen_hdr}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}
-  COMMAND ${FASTDDSGEN} -replace -cs -d ${_gen_dir} ${_idl}
-  DEPENDS ${_idl}
+  COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${FASTDDSGEN} -DIDL=${_idl} -DOUT_DIR=${_gen_dir}
+          "-DOUTPUTS=${_gen_src};${_gen_hdr}" -P ${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake
+  DEPENDS ${_idl} ${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake
   COMMENT "fastddsgen: generating liftmpc::msg types from liftmpc.idl"
   VERBATIM)
 
