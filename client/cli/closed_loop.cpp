@@ -269,29 +269,24 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     u_bound = std::max(u_bound, std::min(std::abs(def.constraints.u.lower[j]), std::abs(def.constraints.u.upper[j])));
 
   // --- the plant -----------------------------------------------------------------
+  // The solver's Simulator (STANDARD collocation with the plant's own settings), as
+  // the --ocp loop and run_delta_robot_closed_loop use it.
   std::string err;
-  auto plant_model = create_model(def.model, targets[0].params, &err);
-  if (!plant_model) {
-    LogLine(log, spdlog::level::err) << "closed-loop: plant model: " << err << "\n";
-    return 2;
-  }
-  IntegratorSettings ps;
-  ps.scheme = IntegratorScheme::STANDARD;
+  SimulatorSettings ps;
   ps.stages = opt.plant_stages;
   ps.steps = opt.plant_steps;
   ps.newton_iterations = opt.plant_newton;
-  auto plant = Integrator::create(*plant_model, ps, def.Ts, &err);
+  auto plant = Simulator::create(def.model, targets[0].params, def.Ts, ps, &err);
   if (!plant) {
-    LogLine(log, spdlog::level::err) << "closed-loop: plant integrator: " << err << "\n";
+    LogLine(log, spdlog::level::err) << "closed-loop: plant: " << err << "\n";
     return 2;
   }
-  IntervalMemory mem = plant->make_memory();
   std::vector<double> x = problems::delta_robot_equilibrium_state();
   if (static_cast<int>(x.size()) != nx) {
     LogLine(log, spdlog::level::err) << "closed-loop: equilibrium state has " << x.size() << " values, expected " << nx << "\n";
     return 2;
   }
-  std::vector<double> phi(nx), dphi(static_cast<std::size_t>(nx) * (nx + nu));
+  std::vector<double> phi(nx);
   std::vector<double> u(nu, 0.0);
 
   // --- define ----------------------------------------------------------------------
@@ -311,7 +306,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   }
   std::cout << "[closed-loop] accepted: nx=" << st.dims.nx << " nz=" << st.dims.nz
             << " nu=" << st.dims.nu << " np=" << st.dims.np << " ny=" << st.dims.ny << "; plant "
-            << to_string(ps.scheme) << " S=" << ps.stages << " Ns=" << ps.steps << " L="
+            << to_string(IntegratorScheme::STANDARD) << " S=" << ps.stages << " Ns=" << ps.steps << " L="
             << ps.newton_iterations << std::endl;
 
   // --- the loop --------------------------------------------------------------------
@@ -373,9 +368,9 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
     }
 
     // plant step
-    const IntegratorResult ir = plant->integrate(x.data(), u.data(), tg.params.data(), mem, phi.data(), dphi.data());
-    if (!ir.ok()) {
-      LogLine(log, spdlog::level::err) << "closed-loop: plant integration failed at t = " << t << " s: " << ir.message << "\n";
+    if (!plant->step(x.data(), u.data(), tg.params.data(), phi.data())) {
+      LogLine(log, spdlog::level::err) << "closed-loop: plant integration failed at t = " << t << " s: "
+                                       << plant->last_error() << "\n";
       exit_code = 1;
       break;
     }
@@ -432,7 +427,7 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   }
   std::cout << "[closed-loop] summary: " << rows.size() << " samples of " << n << ", OCP integrator "
             << to_string(opt.scheme) << " S=" << opt.stages << " Ns=" << opt.steps << ", plant "
-            << to_string(ps.scheme) << " S=" << ps.stages << " Ns=" << ps.steps << " L="
+            << to_string(IntegratorScheme::STANDARD) << " S=" << ps.stages << " Ns=" << ps.steps << " L="
             << ps.newton_iterations << "\n";
   for (std::size_t j = 0; j < final_error.size(); ++j) {
     const Target& tg = targets[static_cast<std::size_t>(final_target[j])];
