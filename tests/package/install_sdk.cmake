@@ -6,19 +6,9 @@
 #      PREFIX only and runs 3 RTI steps of the installed delta_robot.json in-process;
 #   4. client/example (find_package(liftmpc COMPONENTS client)) builds against PREFIX
 #      and reports a clean timeout with no service on DOMAIN_ID (exit code 3).
-foreach(v BUILD_DIR SOURCE_DIR PREFIX GENERATOR DOMAIN_ID VERSION LIBDIR)
-  if(NOT DEFINED ${v})
-    message(FATAL_ERROR "install_sdk.cmake: -D${v}=... missing")
-  endif()
-endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/../support/script_helpers.cmake)
+require_defined(install_sdk.cmake BUILD_DIR SOURCE_DIR PREFIX GENERATOR DOMAIN_ID VERSION LIBDIR)
 file(REMOVE_RECURSE ${PREFIX})
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  set(run_out "${out}" PARENT_SCOPE)
-endfunction()
 set(inst ${PREFIX}/usr)
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${inst})
 
@@ -79,12 +69,8 @@ if(NOT run_out MATCHES "from ${inst}/")
   message(FATAL_ERROR "the client example did not find liftmpc in ${inst}:\n${run_out}")
 endif()
 run(${CMAKE_COMMAND} --build ${PREFIX}/client-build)
-execute_process(COMMAND ${PREFIX}/client-build/liftmpc-example ${DOMAIN_ID} example 300
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 3 OR NOT out MATCHES "timeout: .*no liftmpc-service matched")
-  message(FATAL_ERROR "liftmpc-example: expected a clean timeout (exit 3), got ${rc}:\n${out}\n${err}")
-endif()
-message(STATUS "client consumer: ${out}")
+expect_clean_timeout(${PREFIX}/client-build/liftmpc-example ${DOMAIN_ID})
+message(STATUS "client consumer: ${run_out}")
 
 # References consumer (component references: targets by name on a definition file).
 file(WRITE ${PREFIX}/refs-src/CMakeLists.txt "cmake_minimum_required(VERSION 3.20)
