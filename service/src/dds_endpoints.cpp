@@ -87,7 +87,7 @@ struct DdsEndpoints::Impl {
   // most once; an entry refreshed meanwhile is put back with its newer time).
   struct Retiring {
     double since_us = 0;
-    bool status_removed = false;
+    bool status_too = false;  // the last status was REMOVED, or REJECTED with no OCP of the id
   };
   mutable std::mutex retire_m;
   std::condition_variable retire_cv;
@@ -97,10 +97,11 @@ struct DdsEndpoints::Impl {
   std::thread retire_thread;
 
   // After a status of `id` was published (under status_m) / after an
-  // UNKNOWN_OCP answer (under solution_m).
-  void note_status(const std::string& id, OcpStatusCode code) {
+  // UNKNOWN_OCP answer (under solution_m). `no_ocp`: no OCP of the id runs
+  // (a REJECTED status that is the id's final answer).
+  void note_status(const std::string& id, OcpStatusCode code, bool no_ocp) {
     std::lock_guard<std::mutex> l(retire_m);
-    if (code != OcpStatusCode::REMOVED) {
+    if (code != OcpStatusCode::REMOVED && !(code == OcpStatusCode::REJECTED && no_ocp)) {
       retiring.erase(id);  // the id has (or is getting) an OCP again: keep its instances
       return;
     }
@@ -114,7 +115,7 @@ struct DdsEndpoints::Impl {
     const double now = now_us();
     auto [it, fresh] = retiring.try_emplace(id);
     it->second.since_us = now;
-    if (removed) it->second.status_removed = true;
+    if (removed) it->second.status_too = true;
     if (fresh) {
       retire_order.emplace_back(now, id);
       if (retire_order.size() == 1) retire_cv.notify_one();
@@ -155,13 +156,14 @@ struct DdsEndpoints::Impl {
           auto again = retiring.find(id);
           if (again != retiring.end() && again->second.since_us == since) {
             go = true;
-            status_too = again->second.status_removed;
+            status_too = again->second.status_too;
             retiring.erase(again);
           } else if (again != retiring.end()) {
             retire_order.emplace_back(again->second.since_us, id);
           }
         }
         if (go) unregister_instances(id, status_too);
+        if (go && status_too) forget_instance(id, since);
       }
       l.lock();
       if (retire_order.empty()) {  // a burst of removals retired: give the pages back
@@ -211,6 +213,27 @@ struct DdsEndpoints::Impl {
       s->log(std::string("warning: ") + std::to_string(st.total_count_change) + " sample(s) lost on " +
              r->get_topicdescription()->get_name() + " (larger than the topic's maximum sample size, or history full)");
     }
+    // The reader's instance limit (--max-ids): Fast DDS drops samples of new
+    // ids while that many ids are registered by live writers. Logged at most
+    // once per second (a flood must not flood the log), with the count.
+    void on_sample_rejected(fdds::DataReader* r, const fdds::SampleRejectedStatus& st) override {
+      rejected_since_log += st.total_count_change;
+      const double now = now_us();
+      if (now - last_rejected_log_us < 1e6) return;
+      last_rejected_log_us = now;
+      const uint64_t n = rejected_since_log;
+      rejected_since_log = 0;
+      if (st.last_reason == fdds::REJECTED_BY_INSTANCES_LIMIT)
+        s->log("warning: " + std::to_string(n) + " sample(s) of new ids dropped on " +
+               r->get_topicdescription()->get_name() + ": " + std::to_string(s->opts.max_ids) +
+               " ids are registered there by live writers (option --max-ids); writers must unregister the "
+               "ids they stop using (liftmpc::client does after REMOVED), or leave (docs/dds.md, \"Removed ids\")");
+      else
+        s->log("warning: " + std::to_string(n) + " sample(s) rejected on " + r->get_topicdescription()->get_name() +
+               " (reader resource limits)");
+    }
+    uint64_t rejected_since_log = 0;  // Fast DDS calls one reader's listener at a time
+    double last_rejected_log_us = -1e300;
   };
   Listener estimate_listener{this, &Impl::on_estimates};
   Listener definition_listener{this, &Impl::on_definitions};
@@ -251,9 +274,15 @@ struct DdsEndpoints::Impl {
   // DataReader::get_key_value is unsupported (RETCODE_UNSUPPORTED) and an
   // invalid (disposed) sample carries no key. Entries are forgotten when the id
   // is removed (removal or disposal accepted).
+  // Also forgotten when a retired id's status is unregistered (a REJECTED id:
+  // unless a definition of it arrived after the status that retired it).
   using HandleKey = std::array<uint8_t, 16>;
+  struct InstanceId {
+    std::string id;
+    double since_us = 0;  // when the last definition sample of the instance arrived
+  };
   std::mutex instances_m;
-  std::map<HandleKey, std::string> instance_ids;
+  std::map<HandleKey, InstanceId> instance_ids;
   static HandleKey handle_key(const eprosima::fastrtps::rtps::InstanceHandle_t& h) {
     HandleKey k{};
     for (std::size_t i = 0; i < k.size(); ++i) k[i] = h.value[i];
@@ -261,28 +290,35 @@ struct DdsEndpoints::Impl {
   }
   void remember_instance(const eprosima::fastrtps::rtps::InstanceHandle_t& h, const std::string& id) {
     std::lock_guard<std::mutex> l(instances_m);
-    instance_ids[handle_key(h)] = id;
+    instance_ids[handle_key(h)] = InstanceId{id, now_us()};
   }
   bool instance_id(const eprosima::fastrtps::rtps::InstanceHandle_t& h, std::string* id) {
     std::lock_guard<std::mutex> l(instances_m);
     auto it = instance_ids.find(handle_key(h));
     if (it == instance_ids.end()) return false;
-    *id = it->second;
+    *id = it->second.id;
     return true;
   }
-  void forget_instance(const std::string& id) {
+  /// Forgets the instances of `id` whose last definition arrived before `before_us`.
+  void forget_instance(const std::string& id, double before_us = 1e300) {
     std::lock_guard<std::mutex> l(instances_m);
     for (auto it = instance_ids.begin(); it != instance_ids.end();)
-      it = it->second == id ? instance_ids.erase(it) : std::next(it);
+      it = it->second.id == id && it->second.since_us <= before_us ? instance_ids.erase(it) : std::next(it);
   }
 
   // Service readers: payload buffers of exactly the topic's maximum sample
   // size (PREALLOCATED): larger samples are dropped before any allocation.
+  // At most opts.max_ids instances (ids) per reader: Fast DDS keeps an entry
+  // per id while a live remote writer has it registered (~0.3 KB each); at
+  // the limit it replaces an instance no writer has registered any more, and
+  // drops samples of new ids when there is none (logged, on_sample_rejected).
   fdds::DataReader* make_reader(TopicId t, Listener* l, std::string* error) {
     fdds::DataReaderQos q = participant->reader_qos(t);
     q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_MEMORY_MODE;
+    if (opts.max_ids > 0) q.resource_limits().max_instances = opts.max_ids;
     fdds::DataReader* r = participant->subscriber()->create_datareader(
-        participant->topic(t), q, l, fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost());
+        participant->topic(t), q, l,
+        fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost() << fdds::StatusMask::sample_rejected());
     if (!r && error) *error = std::string("reader: cannot create a reader on ") + dds::topic_name(t);
     return r;
   }
@@ -439,7 +475,7 @@ void DdsEndpoints::stop() {
 }
 
 void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
-                                  const OcpDimensions& dims) {
+                                  const OcpDimensions& dims, bool no_ocp) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> l(m.status_m);
   OcpStatus st;
@@ -451,7 +487,7 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
   dds::to_msg(st, m.status_out);
   if (!m.participant->write(m.status_writer, &m.status_out))
     m.log("warning: could not publish the status of ocp '" + id + "'");
-  m.note_status(id, code);
+  m.note_status(id, code, no_ocp);
 }
 
 bool DdsEndpoints::has_diagnostics() const { return impl_->diagnostics_writer != nullptr; }

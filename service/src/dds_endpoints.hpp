@@ -13,12 +13,18 @@
 // instance entry with a copy of its first serialized sample, and for the
 // TRANSIENT_LOCAL status writer the last sample itself) until the instance is
 // unregistered and that is acknowledged by every reader. Once an id has no OCP
-// (its REMOVED status, or an UNKNOWN_OCP answer: probes, hostile ids) and no
-// other status of it was published for `retire_after_us`, the retirement
-// thread unregisters (and so disposes) its solution instance, and its status
-// instance when the last status was REMOVED. The delay lets clients take the
-// REMOVED status before the disposal replaces it in a KEEP_LAST 1 reader, and
-// lets a worker finish the answers of a removed OCP's queue.
+// (its REMOVED status, a REJECTED status while no OCP of the id runs, or an
+// UNKNOWN_OCP answer: probes, hostile ids) and no other status of it was
+// published for `retire_after_us`, the retirement thread unregisters (and so
+// disposes) its solution instance, and its status instance when the last
+// status was REMOVED or such a REJECTED. The delay lets clients take the
+// final status before the unregistration replaces it in a KEEP_LAST 1 reader,
+// and lets a worker finish the answers of a removed OCP's queue.
+//
+// Readers: at most `max_ids` instances each (reader resource limits): Fast DDS
+// keeps an entry per id while a live remote writer has it registered; at the
+// limit samples of new ids are dropped (logged) until writers unregister ids
+// or leave (docs/dds.md "Removed ids").
 //
 // Thread safety: Fast DDS calls the listeners from its threads (one per
 // reader at a time); the publish_* members may be called from any thread
@@ -71,6 +77,8 @@ struct EndpointOptions {
   /// Writer instances of an id without an OCP are unregistered this long after
   /// its last REMOVED status / UNKNOWN_OCP answer (see the header comment).
   double retire_after_us = 10e6;
+  /// Instances (ids) per reader (estimate, definition, removal); 0 = unlimited.
+  int max_ids = 0;
   /// This service's name: the `service` field of every status and solution.
   std::string service_name;
 };
@@ -88,8 +96,10 @@ class DdsEndpoints : public SolutionSink {
   /// Detaches the listeners; no Inbox call runs after it returns.
   void stop();
 
+  /// `no_ocp`: no OCP of the id runs after this status (a final REJECTED):
+  /// its status instance is retired like a REMOVED one.
   void publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
-                      const OcpDimensions& dims);
+                      const OcpDimensions& dims, bool no_ocp = false);
   /// One sample on liftmpc/diagnostics (the diagnostics thread); a no-op when
   /// the writer could not be created (has_diagnostics() false, logged once).
   void publish_diagnostics(const ServiceDiagnostics& d);

@@ -149,9 +149,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e7));
   app.add_option("--retire-ms", opts.retire_after_ms,
                  "the DDS writer instances of an id without an OCP are unregistered this long after its "
-                 "REMOVED status or UNKNOWN_OCP answer (Fast DDS keeps per-instance memory until then; "
+                 "REMOVED status, final REJECTED status or UNKNOWN_OCP answer (Fast DDS keeps per-instance memory until then; "
                  ">= 1000: four heartbeats of the service's writers)")
       ->check(CLI::Range(1000.0, 1e8));
+  app.add_option("--max-ids", opts.max_ids,
+                 "ids each of the service's readers (estimate, definition, removal) keeps for live writers at "
+                 "once (Fast DDS holds ~0.3 KB per id and reader until the writer unregisters it); beyond, "
+                 "samples of new ids are dropped and logged; 0 = unlimited")
+      ->check(CLI::Range(0, 100000000));
   app.add_option("--name", opts.name,
                  "this service's name in the group of services of the domain (unique; default: <host>-<pid>; "
                  "docs/scale-out.md)");

@@ -260,7 +260,7 @@ struct Service::Impl : Inbox {
       } else {
         std::string rejection;
         if (table.why_missing(id, &rejection) == OcpTable<OcpRunner>::Missing::REJECTED)
-          dds->publish_status(id, OcpStatusCode::REJECTED, rejection, OcpDimensions{});
+          dds->publish_status(id, OcpStatusCode::REJECTED, rejection, OcpDimensions{}, /*no_ocp=*/true);
       }
     }
   }
@@ -384,7 +384,7 @@ struct Service::Impl : Inbox {
       log("rejected ocp '" + def->id + "': " + od.reason);
       dds->publish_status(def->id, OcpStatusCode::REJECTED,
                           active ? od.reason + " (the owner's accepted definition stays active)" : od.reason,
-                          OcpDimensions{});
+                          OcpDimensions{}, /*no_ocp=*/!active);
       return;
     }
     const std::string id = def->id;
@@ -479,8 +479,15 @@ struct Service::Impl : Inbox {
             if (primary)
               dds->publish_status(def.id, OcpStatusCode::REJECTED,
                                   d.had_old ? err + " (the previously accepted definition stays active)" : err,
-                                  OcpDimensions{});
-            if (!d.had_old) owners.forget(def.id);  // nothing of the id runs: it has no owner
+                                  OcpDimensions{}, /*no_ocp=*/!d.had_old);
+            if (!d.had_old) {
+              // Nothing of the id runs: it has no owner, and the service keeps
+              // nothing of it (the table remembers the reason, bounded; the
+              // REJECTED status is retired like a REMOVED one).
+              owners.forget(def.id);
+              held.erase(def.id);
+              if (roles.count(def.id) > 0) erase_role(def.id);
+            }
             takeovers.erase(def.id);
           }
         });
@@ -521,7 +528,7 @@ struct Service::Impl : Inbox {
       const bool active = table.find(id) != nullptr;
       log("rejected the removal of ocp '" + id + "' (" + why + "): " + od.reason);
       dds->publish_status(id, OcpStatusCode::REJECTED, active ? od.reason + " (the OCP stays active)" : od.reason,
-                          OcpDimensions{});
+                          OcpDimensions{}, /*no_ocp=*/!active);
       return false;
     }
     const bool was_held = held.erase(id) > 0;
@@ -617,6 +624,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   EndpointOptions eo;
   eo.participant = options.participant;
   eo.retire_after_us = options.retire_after_ms * 1e3;
+  eo.max_ids = options.max_ids;
   eo.service_name = impl->opts.name;
   impl->dds = DdsEndpoints::create(eo, *impl, error);
   if (!impl->dds) return nullptr;

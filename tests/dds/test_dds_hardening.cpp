@@ -298,6 +298,148 @@ TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssFlat) {
   EXPECT_LT(per_id, 1024.0) << "the service keeps memory per removed id:" << trace;
 }
 
+TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
+  // Issue 10 "memory that is kept": definitions and estimates under thousands of
+  // distinct bogus ids (what a hostile or buggy peer sends). Every request gets
+  // its answer (REJECTED status, UNKNOWN_OCP solution), and nothing of the ids
+  // stays in the service once they are retired (--retire-ms after the answer):
+  // not the REJECTED statuses (TRANSIENT_LOCAL status writer), not the
+  // definitions. The sender unregisters its instances as liftmpc::client does
+  // (a sender that never does is the next test).
+  start_service(19, {"--retire-ms", "1000"});
+  TestClient c(19);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  OcpDefinition bad = robot("x", 1);
+  bad.N = 0;  // invalid: REJECTED "N: must be in 1..2000, got 0"
+  uint64_t rejected = 0, unknown = 0;
+  auto cycle = [&](int from, int to) {
+    for (int b = from; b < to; b += 50) {
+      for (int i = b; i < b + 50; ++i) {
+        bad.id = "bogus-def-" + std::to_string(i);
+        c.define(bad);
+        c.send(ddstest::delta_robot_estimate("bogus-est-" + std::to_string(i), 1));
+      }
+      for (int i = b; i < b + 50; ++i) {
+        const std::string id = "bogus-def-" + std::to_string(i);
+        OcpStatus st;
+        ASSERT_TRUE(c.wait_status(id, &st, 30s)) << "no status for " << id;
+        ASSERT_EQ(st.code, OcpStatusCode::REJECTED) << st.message;
+        ASSERT_NE(st.message.find("N: must be in"), std::string::npos) << st.message;
+        ++rejected;
+        RtiSolution s;
+        ASSERT_TRUE(c.wait_solution("bogus-est-" + std::to_string(i), 1, &s, 30s)) << i;
+        ASSERT_EQ(s.status, SolveStatus::UNKNOWN_OCP);
+        ++unknown;
+        c.forget(id);
+        c.forget("bogus-est-" + std::to_string(i));
+      }
+    }
+  };
+  auto settled_rss = [&] {
+    std::this_thread::sleep_for(2500ms);  // retired after 1 s, acknowledged within a few heartbeats
+    return rss_kb(service_.pid());
+  };
+  constexpr int kWarmUp = 1500, kBatch = 1000, kBatches = 3;  // warm-up > the 1024 rejections the table remembers
+  cycle(0, kWarmUp);
+  ASSERT_FALSE(HasFatalFailure());
+  std::vector<long> rss{settled_rss()};
+  for (int k = 0; k < kBatches; ++k) {
+    cycle(kWarmUp + k * kBatch, kWarmUp + (k + 1) * kBatch);
+    ASSERT_FALSE(HasFatalFailure());
+    rss.push_back(settled_rss());
+  }
+  EXPECT_EQ(rejected, static_cast<uint64_t>(kWarmUp + kBatch * kBatches));
+  EXPECT_EQ(unknown, rejected);
+  std::string trace;
+  for (long r : rss) trace += " " + std::to_string(r);
+  // Per bogus id = one rejected definition + one unknown estimate.
+  const double per_id = static_cast<double>(rss.back() - rss.front()) * 1024.0 / (kBatch * kBatches);
+  std::cerr << "service RSS (kB) after the warm-up and after each batch of " << kBatch << " bogus ids:" << trace
+            << " (" << per_id << " bytes per id)\n";
+  // Before: every rejected id kept its REJECTED status in the status writer and
+  // its definition in the service (measured: see docs/dds.md "Removed ids").
+  // Measured now: -26 bytes per id (load 6). Before: 12.4 KB per id.
+  EXPECT_LT(per_id, 384.0) << "the service keeps memory per rejected id:" << trace;
+  // A late joiner is not given the REJECTED statuses of the retired ids.
+  TestClient late(19);
+  ASSERT_TRUE(late.wait_service());
+  ASSERT_TRUE(late.ping());
+  std::this_thread::sleep_for(1000ms);  // the transient-local replay has arrived by now
+  std::size_t replayed = 0;
+  for (int i = 0; i < kWarmUp + kBatch * kBatches; i += 97) replayed += late.status_count("bogus-def-" + std::to_string(i));
+  EXPECT_EQ(replayed, 0u) << "REJECTED statuses of retired ids were replayed to a late joiner";
+  // A valid OCP is still served.
+  OcpDefinition good = robot("good", 1);
+  good.N = 5;
+  ASSERT_EQ(define_and_wait(c, good).code, OcpStatusCode::ACCEPTED);
+  EXPECT_EQ(c.solve(ddstest::delta_robot_estimate("good", 1)).status, SolveStatus::SUCCESS);
+}
+
+TEST_F(Hardening, APeerThatNeverUnregistersIsBoundedByMaxIds) {
+  // Issue 10: a peer that solves distinct ids and never unregisters its
+  // instances (a non-liftmpc peer, a careless one) keeps Fast DDS's per-instance
+  // state alive in the service's readers (~0.3 KB per id and reader). The
+  // readers hold at most --max-ids instances: beyond, samples of new ids are
+  // dropped by Fast DDS (logged, naming the option) while the old ones stay
+  // registered; when the peer leaves, its instances are freed and new ids are
+  // served again. docs/dds.md "Removed ids".
+  constexpr int kCap = 300;
+  start_service(20, {"--retire-ms", "1000", "--max-ids", std::to_string(kCap)});
+  auto p = std::make_unique<TestClient>(20);
+  ASSERT_TRUE(p->wait_service());
+  ASSERT_TRUE(p->ping());  // the ping id is one instance of the estimate reader
+  constexpr int kDefined = 40, kBelow = 200, kBeyond = 3000;
+  // Below the limit: ids defined, solved and removed (never unregistered: their
+  // instances stay registered in the definition, removal and estimate readers)...
+  OcpDefinition d = robot("x", 1);
+  d.N = 5;
+  for (int i = 0; i < kDefined; ++i) {
+    d.id = "careless-ocp-" + std::to_string(i);
+    ASSERT_EQ(define_and_wait(*p, d).code, OcpStatusCode::ACCEPTED) << d.id;
+    ASSERT_EQ(p->solve(ddstest::delta_robot_estimate(d.id, 1)).status, SolveStatus::SUCCESS) << d.id;
+    const std::size_t before = p->status_count(d.id);
+    p->remove(d.id);
+    OcpStatus st;
+    ASSERT_TRUE(p->wait_status(d.id, &st, 30s, before)) << d.id;
+    ASSERT_EQ(st.code, OcpStatusCode::REMOVED) << d.id;
+  }
+  // ... and estimates for unknown ids.
+  for (int i = 0; i < kBelow; ++i) {
+    const std::string id = "careless-" + std::to_string(i);
+    RtiSolution s = p->solve(ddstest::delta_robot_estimate(id, 1), 30s);
+    ASSERT_EQ(s.status, SolveStatus::UNKNOWN_OCP) << id;
+  }
+  std::this_thread::sleep_for(2500ms);
+  const long r0 = rss_kb(service_.pid());
+  for (int i = kBelow; i < kBelow + kBeyond; ++i) {
+    p->send(ddstest::delta_robot_estimate("careless-" + std::to_string(i), 1));
+    if (i % 100 == 0) std::this_thread::sleep_for(20ms);
+  }
+  std::this_thread::sleep_for(2500ms);
+  const long r1 = rss_kb(service_.pid());
+  const std::size_t answered = p->solutions_received();
+  const double per_id = static_cast<double>(r1 - r0) * 1024.0 / kBeyond;
+  std::cerr << "never-unregistering peer: " << answered << " of " << kDefined + kBelow + kBeyond
+            << " distinct ids answered with --max-ids " << kCap << "; service RSS " << r0 << " -> " << r1
+            << " kB over the " << kBeyond << " ids beyond (" << per_id << " bytes per id)\n";
+  EXPECT_GE(answered, static_cast<std::size_t>(kDefined + kBelow));
+  EXPECT_LE(answered, static_cast<std::size_t>(kCap)) << "more ids than --max-ids were taken";
+  EXPECT_LT(per_id, 200.0) << "the service's readers grow beyond --max-ids";
+  EXPECT_NE(service_.log().find("--max-ids"), std::string::npos) << "the overflow is not logged";
+  // The peer leaves: its instances are no longer registered, new ids are served.
+  p.reset();
+  TestClient q(20);
+  ASSERT_TRUE(q.wait_service());
+  ASSERT_TRUE(q.ping());
+  d.id = "after";
+  ASSERT_EQ(define_and_wait(q, d).code, OcpStatusCode::ACCEPTED);
+  EXPECT_EQ(q.solve(ddstest::delta_robot_estimate("after", 1)).status, SolveStatus::SUCCESS);
+  for (int i = 0; i < 20; ++i)
+    EXPECT_EQ(q.solve(ddstest::delta_robot_estimate("fresh-" + std::to_string(i), 1), 10s).status,
+              SolveStatus::UNKNOWN_OCP);
+}
+
 TEST_F(Hardening, RemovedIdsAreForgottenByLateJoinersButARedefinedOneIsNot) {
   // The retirement of writer instances (docs/dds.md "Removed ids"): the REMOVED
   // status reaches the client that removed the id; once retired, a client that

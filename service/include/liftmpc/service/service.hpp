@@ -65,9 +65,16 @@ struct ServiceOptions {
   /// Queued estimates older than this are answered NOT_READY (overload); <= 0 = no limit.
   double max_wait_ms = 2000;
   /// The DDS writer instances (solution, status) of an id without an OCP are
-  /// unregistered this long after its REMOVED status or UNKNOWN_OCP answer
+  /// unregistered this long after its REMOVED status, a REJECTED status after
+  /// which no OCP of the id runs, or an UNKNOWN_OCP answer
   /// (Fast DDS keeps per-instance state until then; docs/dds.md "Removed ids").
   double retire_after_ms = 10000;
+  /// Ids (DDS instances) each of the service's readers (estimate, definition,
+  /// removal) keeps at once for live remote writers; 0 = unlimited. Fast DDS
+  /// holds ~0.3 KB per id and reader while a writer keeps the id registered;
+  /// at the limit, samples of new ids are dropped (logged) until writers
+  /// unregister ids or leave (docs/dds.md "Removed ids").
+  int max_ids = 4096;
   /// Total estimated solver memory of all OCPs (bytes); < 0 = default_memory_budget()
   /// (half the machine's or cgroup's memory); 0 = unlimited.
   double memory_budget_bytes = -1;
