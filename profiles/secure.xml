@@ -9,6 +9,9 @@
        liftmpc-client  --profile profiles/secure.xml define examples/delta_robot.json
        liftmpc-client  --profile profiles/secure.xml --participant-profile liftmpc_estimator solve ...
 
+     With ROS 2 names, add --ros2-names to the service and the clients: the test PKI grants
+     the rt/liftmpc/... topics too (docs/security.md, "ROS 2 names").
+
      ${LIFTMPC_PKI_DIR} in a property value is replaced by that environment variable
      when liftmpc creates the participant (an unset variable is an error naming it;
      Fast DDS itself expands nothing). One participant profile per identity; the
@@ -63,6 +66,26 @@
             <property><name>dds.sec.auth.builtin.PKI-DH.identity_ca</name><value>file://${LIFTMPC_PKI_DIR}/ca.pem</value></property>
             <property><name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name><value>file://${LIFTMPC_PKI_DIR}/estimator.pem</value></property>
             <property><name>dds.sec.auth.builtin.PKI-DH.private_key</name><value>file://${LIFTMPC_PKI_DIR}/estimator.key</value></property>
+            <property><name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value></property>
+            <property><name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name><value>file://${LIFTMPC_PKI_DIR}/ca.pem</value></property>
+            <property><name>dds.sec.access.builtin.Access-Permissions.governance</name><value>file://${LIFTMPC_PKI_DIR}/governance.p7s</value></property>
+            <property><name>dds.sec.access.builtin.Access-Permissions.permissions</name><value>file://${LIFTMPC_PKI_DIR}/permissions.p7s</value></property>
+            <property><name>dds.sec.crypto.plugin</name><value>builtin.AES-GCM-GMAC</value></property>
+          </properties>
+        </propertiesPolicy>
+      </rtps>
+    </participant>
+    <!-- The client's grants under the liftmpc topic names only (no rt/ grants): the
+         security tests' identity that ROS 2 names (--ros2-names) do not work with. -->
+    <participant profile_name="liftmpc_legacy">
+      <rtps>
+        <name>liftmpc-legacy</name>
+        <propertiesPolicy>
+          <properties>
+            <property><name>dds.sec.auth.plugin</name><value>builtin.PKI-DH</value></property>
+            <property><name>dds.sec.auth.builtin.PKI-DH.identity_ca</name><value>file://${LIFTMPC_PKI_DIR}/ca.pem</value></property>
+            <property><name>dds.sec.auth.builtin.PKI-DH.identity_certificate</name><value>file://${LIFTMPC_PKI_DIR}/legacy.pem</value></property>
+            <property><name>dds.sec.auth.builtin.PKI-DH.private_key</name><value>file://${LIFTMPC_PKI_DIR}/legacy.key</value></property>
             <property><name>dds.sec.access.plugin</name><value>builtin.Access-Permissions</value></property>
             <property><name>dds.sec.access.builtin.Access-Permissions.permissions_ca</name><value>file://${LIFTMPC_PKI_DIR}/ca.pem</value></property>
             <property><name>dds.sec.access.builtin.Access-Permissions.governance</name><value>file://${LIFTMPC_PKI_DIR}/governance.p7s</value></property>

@@ -3,7 +3,9 @@
 // permitted only estimates and solutions solves and subscribes through the client
 // library but cannot define; an unauthenticated participant (no security, or a
 // certificate from another CA) discovers no endpoint, defines nothing, gets no
-// answer to its estimates and reads no solution. Domain ids 40..45.
+// answer to its estimates and reads no solution; with ROS 2 names (rt/liftmpc/...)
+// the same, and an identity whose grants name only the liftmpc topics is refused
+// the rt/ endpoints. Domain ids 40..46.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -45,23 +47,42 @@ std::string test_dir() { return liftmpc::test::fresh_test_dir(LIFTMPC_TEST_TMP);
 /// it (this process and the service it starts).
 std::string make_pki(const std::string& dir, const std::string& name = "pki") {
   const std::string pki = dir + "/" + name;
-  const std::string cmd = std::string(LIFTMPC_MAKE_PKI) + " " + pki + " 40 45 > " + dir + "/" + name + ".log 2>&1";
+  const std::string cmd = std::string(LIFTMPC_MAKE_PKI) + " " + pki + " 40 49 > " + dir + "/" + name + ".log 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << liftmpc::test::read_file(dir + "/" + name + ".log");
   return pki;
 }
 
 struct SecureService : liftmpc::test::ServiceUnderTest {
-  SecureService(int domain, const std::string& dir)
+  SecureService(int domain, const std::string& dir, bool ros2_names = false)
       : ServiceUnderTest(LIFTMPC_SERVICE_PATH, domain, "udp", dir + "/service.log",
-                         {"--profile", kProfile, "--participant-profile", "liftmpc_service"}) {}
+                         ros2_names ? std::vector<std::string>{"--profile", kProfile, "--participant-profile",
+                                                               "liftmpc_service", "--ros2-names"}
+                                    : std::vector<std::string>{"--profile", kProfile, "--participant-profile",
+                                                               "liftmpc_service"}) {}
 };
 
-lc::ClientOptions secure(const std::string& participant_profile) {
+lc::ClientOptions secure(const std::string& participant_profile, bool ros2_names = false) {
   lc::ClientOptions o;
   o.transport = lc::Transport::UDP;
   o.profile_file = kProfile;
   o.participant_profile = participant_profile;
+  o.ros2_names = ros2_names;
   return o;
+}
+
+/// Runs `request` and expects an lc::Error (not a timeout) naming `topic` and the permissions.
+template <class F>
+void expect_refused(F&& request, const std::string& topic, const std::string& what) {
+  try {
+    request();
+    ADD_FAILURE() << what << ": not refused";
+  } catch (const lc::TimeoutError& e) {
+    ADD_FAILURE() << what << ": expected a permission error, got a timeout: " << e.what();
+  } catch (const lc::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(topic), std::string::npos) << what << ": " << m;
+    EXPECT_NE(m.find("permissions"), std::string::npos) << what << ": " << m;
+  }
 }
 
 liftmpc::OcpDefinition delta_robot(const std::string& id) {
@@ -76,7 +97,7 @@ TEST(SecureProfile, PkiScriptMakesSignedDocumentsAndIdentities) {
   const std::string dir = test_dir();
   const std::string pki = make_pki(dir);
   for (const char* f : {"ca.pem", "service.pem", "service.key", "client.pem", "client.key", "estimator.pem",
-                        "estimator.key", "governance.p7s", "permissions.p7s"})
+                        "estimator.key", "legacy.pem", "legacy.key", "governance.p7s", "permissions.p7s"})
     EXPECT_TRUE(fs::exists(pki + "/" + f)) << f;
   // The signatures verify against the CA, the certificates chain to it.
   for (const char* doc : {"governance", "permissions"}) {
@@ -84,7 +105,7 @@ TEST(SecureProfile, PkiScriptMakesSignedDocumentsAndIdentities) {
                             "/ca.pem -out /dev/null 2>/dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << doc;
   }
-  for (const char* who : {"service", "client", "estimator"}) {
+  for (const char* who : {"service", "client", "estimator", "legacy"}) {
     const std::string cmd = "openssl verify -CAfile " + pki + "/ca.pem " + pki + "/" + who + ".pem >/dev/null";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << who;
   }
@@ -211,4 +232,63 @@ TEST(SecureProfile, UnauthenticatedParticipantsAreShutOut) {
   EXPECT_EQ(log.find("accepted ocp 'robot'"), log.rfind("accepted ocp 'robot'")) << "redefined by an intruder:\n"
                                                                                   << log;
   raw->participant()->set_listener(nullptr);
+}
+
+// ROS 2 names (--ros2-names: topics rt/liftmpc/..., docs/dds.md "Naming") under DDS
+// Security: the script grants service, client and estimator both namings and the
+// governance protects rt/liftmpc/*. A secured service and client with ROS 2 names
+// define and solve; the estimator identity solves but cannot define; the legacy
+// identity, whose grants name only the liftmpc topics, cannot create a single
+// rt/ endpoint (refused by the permissions, named in the error) although it can with
+// the liftmpc names; an unauthenticated participant with ROS 2 names is not answered.
+TEST(SecureProfile, Ros2NamesNeedTheirGrants) {
+  const std::string dir = test_dir();
+  const std::string pki = make_pki(dir);
+  setenv("LIFTMPC_PKI_DIR", pki.c_str(), 1);
+  SecureService svc(46, dir, /*ros2_names=*/true);
+
+  lc::Client client(46, secure("liftmpc_client", true));
+  const auto st = client.define(delta_robot("robot"), 60s);
+  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message << "\n" << liftmpc::test::read_file(svc.log);
+  const auto sol = client.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 30s);
+  EXPECT_EQ(sol.status, SolveStatus::SUCCESS) << sol.message;
+  EXPECT_EQ(sol.u0.size(), 3u);
+  const std::string log = liftmpc::test::read_file(svc.log);
+  EXPECT_NE(log.find("ROS 2 names"), std::string::npos) << log;
+
+  lc::Client estimator(46, secure("liftmpc_estimator", true));
+  EXPECT_EQ(estimator.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 30s).status,
+            SolveStatus::SUCCESS);
+  expect_refused([&] { estimator.define(delta_robot("intruder"), 5s); }, "rt/liftmpc/ocp/definition",
+                 "the estimator's define under ROS 2 names");
+
+  // Without the rt/ grants: every endpoint under the ROS 2 names is refused.
+  {
+    lc::Client legacy(46, secure("liftmpc_legacy", true));
+    expect_refused([&] { legacy.define(delta_robot("legacy"), 5s); }, "rt/liftmpc/ocp/definition",
+                   "the legacy identity's define under ROS 2 names");
+    expect_refused([&] { legacy.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 5s); },
+                   "rt/liftmpc/", "the legacy identity's solve under ROS 2 names");
+    expect_refused([&] { legacy.remove("robot", 5s); }, "rt/liftmpc/", "the legacy identity's remove under ROS 2 names");
+  }
+  // ... while its liftmpc-named endpoints are allowed (they just find no liftmpc-named service).
+  {
+    lc::Client legacy(46, secure("liftmpc_legacy", false));
+    EXPECT_THROW(legacy.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 2s), lc::TimeoutError);
+  }
+  // Unauthenticated, with ROS 2 names: never answered.
+  {
+    lc::ClientOptions plain;
+    plain.transport = lc::Transport::UDP;
+    plain.ros2_names = true;
+    plain.participant_name = "intruder";
+    lc::Client intruder(46, plain);
+    EXPECT_THROW(intruder.define(delta_robot("robot"), 2s), lc::TimeoutError);
+    EXPECT_THROW(intruder.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 2s), lc::TimeoutError);
+  }
+  // The OCP is untouched and still served.
+  EXPECT_EQ(client.solve("robot", liftmpc::problems::delta_robot_equilibrium_state(), 30s).status,
+            SolveStatus::SUCCESS);
+  const std::string log2 = liftmpc::test::read_file(svc.log);
+  EXPECT_EQ(log2.find("accepted ocp 'robot'"), log2.rfind("accepted ocp 'robot'")) << log2;
 }
