@@ -1,6 +1,19 @@
 # ROS 2 naming (docs/dds.md, "Naming"): a Cyclone DDS peer (Debian cyclonedds-dev +
 # cyclonedds-tools, scripts/setup.sh) built from idl/liftmpc.idl by Cyclone's idlc at build
 # time, against liftmpc-service --ros2-names and liftmpc-client --ros2-names. Domain 77.
+# The ROS 2 message package ros2/liftmpc against idl/liftmpc.idl, field by field (types,
+# order, names, keys, constants), and mutated copies that must fail (--self-test).
+# ROS 2 is not in Debian 12: the package itself is not built here (ros2/README.md).
+find_program(LIFTMPC_PYTHON3 python3)
+if(LIFTMPC_PYTHON3)
+  add_test(NAME ros2_msgs
+    COMMAND ${LIFTMPC_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_ros2_msgs.py ${PROJECT_SOURCE_DIR}/idl/liftmpc.idl
+      ${PROJECT_SOURCE_DIR}/ros2/liftmpc --self-test)
+  set_tests_properties(ros2_msgs PROPERTIES TIMEOUT 60 ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+elseif(DEFINED ENV{CI})
+  message(FATAL_ERROR "tests/ros2: python3 not found")
+endif()
+
 if(NOT TARGET liftmpc-service OR NOT TARGET liftmpc-client)
   return()
 endif()

@@ -1,0 +1,15 @@
+# liftmpc/msg/OcpDiagnostics: mirrors struct liftmpc::msg::OcpDiagnostics of idl/liftmpc.idl field by field
+# (same order and types; names in ROS 2 style: ros2/README.md; checked by the ctest ros2_msgs).
+string ocp
+string model
+uint64 samples
+uint64 errors
+uint64 overloads
+float64 rate_hz
+float64 feedback_p50_us
+float64 feedback_p99_us
+float64 preparation_p50_us
+float64 preparation_p99_us
+float64 roundtrip_p50_us
+float64 roundtrip_p99_us
+int32 queue_depth
