@@ -76,7 +76,7 @@ TEST(MemoryEstimate, WithinTwentyPercentOfWhatTheSolverHolds) {
     defs.push_back({d, pb::chain_x0(5)});
   }
   {
-    // Beyond riccati_crossover_N: the Riccati interior point path (ExecutionOptions AUTO).
+    // Beyond riccati_crossover_N: the Riccati path (ExecutionOptions AUTO).
     OcpDefinition d = pb::delta_robot(IntegratorScheme::EXACT_LIFTED, 4, 1);
     d.N = 150;
     defs.push_back({d, delta_x0});

@@ -118,4 +118,114 @@ class RiccatiIpmSolver {
   Eigen::VectorXd wtp_, wmp_, wxp_, wpp_;
 };
 
+
+/// Options of RiccatiActiveSetSolver.
+struct RiccatiActiveSetOptions {
+  /// Working-set changes (primal-dual active set iterations) per prepare() / solve().
+  int max_changes = 30;
+  /// Refinement sweeps per working set (augmented Lagrangian / iterative refinement).
+  int max_refinements = 12;
+  /// Relative stationarity, dynamics and active-constraint residuals at the answer.
+  double tolerance = 1e-11;
+  /// Penalty of an active constraint: penalty x (largest diagonal entry of the H_k) / |c_i|^2.
+  double penalty = 1e8;
+};
+
+/// A primal-dual active-set solver for the same stage-wise QP, built for RTI:
+/// every matrix factorization happens in prepare(), the feedback solve() at the
+/// actual x0 usually costs one forward sweep (O(N nx (nx + nu))).
+///
+/// The active constraints of a working set are held as equalities by an
+/// augmented Lagrangian: the Riccati recursion factorizes
+/// H_k + sum_active sigma_i c_i c_i' (linear in N); iterative refinement on the
+/// residuals of the equality-constrained QP (stationarity, dynamics, active
+/// constraints, x_0) makes the answer exact to the tolerance; the working set
+/// then changes by the primal-dual active set rule (drop a wrong-sign
+/// multiplier, add a violated constraint; all at once) and the recursion is
+/// refactorized only from the last changed stage down to stage 0. The answer
+/// satisfies the KKT conditions to the tolerance (no wrong OPTIMAL); when the
+/// rule has not settled after max_changes, MAX_ITERATIONS (the RTI path falls
+/// back to RiccatiIpmSolver then).
+///
+/// prepare(qp, x0_guess) solves the QP at a predicted x_0 (the RTI path: the
+/// linearization point, i.e. a zero step) from the previous call's working set and keeps
+/// the factorization; solve(x0) moves the prepared solution to the actual x0
+/// along the prepared recursion (exact while the working set stays optimal),
+/// checks feasibility and the multipliers' signs, and only when they fail
+/// continues with refinement and working-set changes. The QP passed to
+/// prepare() must stay alive and unchanged until solve() returns.
+/// No allocation after construction. Thread safety: one solver per thread.
+class RiccatiActiveSetSolver {
+ public:
+  explicit RiccatiActiveSetSolver(const OcpQpDims& dims, const RiccatiActiveSetOptions& options = {});
+  ~RiccatiActiveSetSolver();
+  RiccatiActiveSetSolver(const RiccatiActiveSetSolver&) = delete;
+  RiccatiActiveSetSolver& operator=(const RiccatiActiveSetSolver&) = delete;
+
+  /// Preparation: the solution at x_0 = x0_guess (statuses as solve()).
+  QpStatus prepare(const OcpQp& qp, const Eigen::Ref<const Eigen::VectorXd>& x0_guess, QpInfo* info = nullptr);
+  /// Feedback: the solution at x_0 = x0 of the prepared QP. OPTIMAL, MAX_ITERATIONS,
+  /// INFEASIBLE (lower > upper), NOT_CONVEX (a Riccati block not positive definite),
+  /// NUMERICAL_ERROR (non-finite data, no prepared QP, or refinement breakdown).
+  QpStatus solve(const Eigen::Ref<const Eigen::VectorXd>& x0, QpInfo* info = nullptr);
+  /// prepare(qp, x0) + solve(x0).
+  QpStatus solve(const OcpQp& qp, const Eigen::Ref<const Eigen::VectorXd>& x0, QpInfo* info = nullptr);
+
+  /// Start the next prepare() from this working set: the sides with a nonzero
+  /// multiplier (the dense convention, e.g. RiccatiIpmSolver's y where |y| > threshold).
+  void set_working_set(const std::vector<Eigen::VectorXd>& y_bounds, const std::vector<Eigen::VectorXd>& y_general,
+                       double threshold);
+  /// Move the working set (and its multipliers) one stage forward, as an RTI
+  /// shift moves the trajectory: stage k takes stage k + 1's sides where the
+  /// two stages have the same side (same bounded component / row); stages
+  /// N - 1 and N keep theirs.
+  void shift_working_set();
+  /// Forget the working set (the next prepare() starts with no active constraint).
+  void clear_working_set();
+
+  const std::vector<Eigen::VectorXd>& w() const { return w_; }
+  const std::vector<Eigen::VectorXd>& y_bounds() const { return yb_; }
+  const std::vector<Eigen::VectorXd>& y_general() const { return yg_; }
+  const std::vector<Eigen::VectorXd>& pi() const { return pi_; }
+  const char* last_message() const { return message_; }
+  const RiccatiActiveSetOptions& options() const { return opt_; }
+  void set_options(const RiccatiActiveSetOptions& o) { opt_ = o; }
+  /// The last call's work: factorizations (stages refactorized / N + 1, summed),
+  /// refinement sweeps and working-set changes.
+  double last_factorizations() const { return n_fact_; }
+  int last_refinements() const { return n_ref_; }
+  int last_changes() const { return n_chg_; }
+
+ private:
+  struct Stage;
+  OcpQpDims dims_;
+  RiccatiActiveSetOptions opt_;
+  std::vector<Stage> st_;
+  std::vector<Eigen::VectorXd> w_, yb_, yg_, pi_, dpi_;
+  Eigen::VectorXd dx_, dx0_;
+  const OcpQp* qp_ = nullptr;
+  bool prepared_ = false;
+  double hscale_ = 1, bscale_ = 0, gscale_ = 0;
+  double n_fact_ = 0;
+  int n_ref_ = 0, n_chg_ = 0;
+  int ldx_ = 8, ldw_ = 8;
+  Eigen::MatrixXd wPBA_, wW_, wM_, wVt_;
+  Eigen::VectorXd wtp_, wmp_, wxp_, wpp_;
+  char message_[160] = {0};
+
+  bool load(const OcpQp& qp);            // checks, bounds, scales, padded dynamics
+  bool factorize(int from_stage);        // Riccati factors for the working set, stages from_stage..0
+  void backward();                       // gt, re -> p, kff
+  void forward(const Eigen::Ref<const Eigen::VectorXd>& dx0, bool homogeneous);  // -> dw (st.dw), dpi_
+  double residuals(const Eigen::Ref<const Eigen::VectorXd>& x0, double* rp);  // relative stationarity; *rp primal
+  void refine_step();                    // one correction from the residuals
+  int update_working_set(bool* changed, bool single_add);  // returns the last changed stage (-1 none)
+  void polish_bound_multipliers();
+  int drop_wrong_signs();               // at a stalled point; returns the last stage changed (-1 none)
+  void save_point();
+  int restore_point();                   // returns the last stage whose working set differs
+  QpStatus iterate(const Eigen::Ref<const Eigen::VectorXd>& x0, QpInfo* info, bool refine_first);
+  void publish();                        // y -> yb_, yg_
+};
+
 }  // namespace liftmpc

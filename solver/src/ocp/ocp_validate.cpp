@@ -256,13 +256,15 @@ int cost_ny_N(const CostDefinition& cost, const ModelInfo& info) {
 
 int riccati_crossover_N(int nx, int nu) {
   // Measured on the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
-  // docs/qp.md, CPU time per step): with the Riccati path's warm start the two
-  // paths tie at N = 80 and the Riccati path is 22 % faster at 100 (was 120).
-  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati
-  // path's with N (nx + nu)^3 per interior point iteration; one number for now.
+  // docs/qp.md, CPU time per step, load 6): with the Riccati active-set path
+  // (all factorizations in the preparation, one forward sweep in the feedback)
+  // the two paths tie at N = 10 and 20, the Riccati path is 20 % faster at
+  // N = 30 and 30 % at 40 (it was 100 with the interior point in the feedback).
+  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati path's
+  // with N (nx + nu)^3; one number for now.
   (void)nx;
   (void)nu;
-  return 100;
+  return 25;
 }
 
 namespace {
@@ -505,6 +507,34 @@ MemoryEstimate estimate_memory(const MemorySizes& z) {
       q.eigen(nu, c);
       q.eigen(nb, c);
       q.eigen(ng, c);
+      // RiccatiActiveSetSolver::Stage (riccati_active_set.cpp): lo, up, y, sb, sig,
+      // ra, y0 (nc), ws, ws0 (nc ints), r, gt, dw, m, w0 (n), re, p, pi0 (nx), P,
+      // [A B], [A B]' (k < N), L, K', M_xu, kff; the solver's w, yb, yg.
+      q.eigen(nc, 7 * c);
+      q.eigen(nc / 2, 2 * c);
+      q.eigen(sn, 6 * c);
+      q.eigen(nx, 3 * c);
+      q.eigen(ldx * nx, c);
+      q.eigen(ldx * nw, dyn * c);
+      q.eigen(ldw * nx, dyn * c);
+      q.eigen(nu * nu, c);
+      q.eigen(nx * nu, 2 * c);
+      q.eigen(nu, c);
+      q.eigen(nb, c);
+      q.eigen(ng, c);
+    }
+    q.vec(N + 1, 448);           // RiccatiActiveSetSolver::Stage structs (16 VectorXd, 2 VectorXi, 6 MatrixXd, 4 ints)
+    q.vec(N + 1, kVec, 3);       // its w_, yb_, yg_
+    q.vec(N, kVec, 2);           // its pi_, dpi_
+    q.eigen(nx, 2 * N + 3);      // its pi_, dpi_, dx_, dx0_; the path's zero_
+    {
+      const double ldx = pad8(std::max(nx, 1.0)), ldw = pad8(std::max(nw, 1.0));
+      q.eigen(ldx * nw);         // wPBA_
+      q.eigen(ldw * nw);         // wW_
+      q.eigen(nw * nw);          // wM_
+      q.eigen(nx * nu);          // wVt_
+      q.eigen(ldx, 3);           // wtp_, wxp_, wpp_
+      q.eigen(ldw);              // wmp_
     }
     q.vec(N + 1, 760);           // the Stage structs (36 VectorXd, 7 MatrixXd, 4 ints)
     q.vec(N + 1, kVec, 4);       // w_, wn_, yb_, yg_

@@ -1,14 +1,20 @@
-// The stage-wise QP path: the Gauss-Newton QP in ShootingMemory handed to
-// RiccatiIpmSolver as it is (no condensing), so that the cost of both phases
-// grows linearly in N. The preparation only copies the linearization (the
-// interior point's factorization depends on its iterates, so it runs in the
-// feedback); the feedback embeds x0 and the bounds and solves.
+// The stage-wise QP path: the Gauss-Newton QP in ShootingMemory solved without
+// condensing, so that the cost of both phases grows linearly in N.
 //
-// Warm start: the interior point starts from the previous sample's multipliers
-// (same stage, at least 1e-3) with the slacks at the initial point's distances to
-// the bounds (at least 1e-3), RiccatiIpmOptions::warm_start; the cold start
-// (slacks >= 1, multipliers 1) after a failed solve. With the tolerance at 1e-12
-// the delta robot's QPs take 6 iterations instead of 8 (docs/qp.md).
+// Preparation (everything but x0 is known): the linearization and the bounds
+// in step variables are copied into an OcpQp, and RiccatiActiveSetSolver
+// solves it at the predicted x0 (a zero step from the linearization point)
+// from the previous sample's working set, shifted with the trajectory: all
+// Riccati factorizations happen here. Feedback: the prepared solution moved to
+// the actual x0 by one forward sweep of the prepared recursion (exact while the
+// working set stays optimal; otherwise refinement and working-set changes).
+//
+// Fallback: when the active-set rule does not settle within a few changes
+// (typically the first sample after a large change of the reference), the
+// interior point RiccatiIpmSolver solves the QP - in the preparation at the
+// predicted x0, whose active set then seeds the active-set solver, or in the
+// feedback at the actual x0 (warm-started from the previous sample's
+// multipliers, docs/qp.md).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -44,13 +50,18 @@ OcpQpDims stage_dims(const OcpLayout& l) {
 
 class RiccatiPath final : public QpPath {
  public:
-  explicit RiccatiPath(const OcpLayout& l) : L_(l), qp_(stage_dims(l)), ipm_(qp_.dims) {
+  explicit RiccatiPath(const OcpLayout& l) : L_(l), qp_(stage_dims(l)), ipm_(qp_.dims), as_(qp_.dims) {
     RiccatiIpmOptions o;
     o.max_iterations = std::min(l.options.max_qp_iterations, 200);
     o.tolerance = 1e-12;
     o.warm_start = true;
     o.warm_floor = 1e-3;
     ipm_.set_options(o);
+    RiccatiActiveSetOptions ao;
+    // Beyond a few working-set changes the interior point (then the active
+    // set from its answer) is cheaper than one change at a time.
+    ao.max_changes = 8;
+    as_.set_options(ao);
     const int N = l.N, nx = l.nx;
     // General rows: the D rows of each stage (stage-constant matrix).
     for (int k = 0; k < N; ++k) {
@@ -67,27 +78,22 @@ class RiccatiPath final : public QpPath {
     gu_.setZero(l.nu);
     tmp_.setZero(nx);
     dx0_.setZero(nx);
+    zero_.setZero(nx);
   }
   QpSolverKind kind() const override { return QpSolverKind::RICCATI; }
 
   bool prepare(const ShootingMemory& s, const char**) override {
-    const int N = L_.N, nx = L_.nx;
+    const int N = L_.N, nx = L_.nx, nu = L_.nu;
     for (int k = 0; k < N; ++k) {
       qp_.BA[k] = s.dphi[k];
       qp_.b[k] = s.d.col(k);
       qp_.H[k] = s.Q[k];
-      qp_.H[k].diagonal().tail(L_.nu).array() += L_.options.hessian_regularization;
+      qp_.H[k].diagonal().tail(nu).array() += L_.options.hessian_regularization;
       qp_.g[k] = s.q.col(k);
     }
     qp_.H[N] = s.QN;
     qp_.g[N] = s.qN;
-    (void)nx;
-    return true;
-  }
-
-  QpPathResult solve(const double* x0p, ShootingMemory& s) override {
-    const int N = L_.N, nx = L_.nx, nu = L_.nu;
-    // Bounds in step variables.
+    // Bounds in step variables (known before x0).
     for (int k = 0; k <= N; ++k) {
       int b = 0, g = 0;
       if (k < N)
@@ -111,25 +117,61 @@ class RiccatiPath final : public QpPath {
         }
       }
     }
+    // The active-set solver at the predicted x0 (a zero step from the
+    // linearization point): every factorization happens here. Should its
+    // working set not settle, the interior point finds the active set here
+    // (still before x0 is known) and the active-set solver starts from it.
+    if (s.shifts != shifts_) {
+      as_.shift_working_set();
+      shifts_ = s.shifts;
+    }
+    use_as_ = as_.prepare(qp_, zero_) == QpStatus::OPTIMAL;
+    if (!use_as_ && ipm_.solve(qp_, zero_) == QpStatus::OPTIMAL) {
+      as_.set_working_set(ipm_.y_bounds(), ipm_.y_general(), kActiveThreshold);
+      use_as_ = as_.prepare(qp_, zero_) == QpStatus::OPTIMAL;
+    }
+    return true;
+  }
+
+  QpPathResult solve(const double* x0p, ShootingMemory& s) override {
+    const int N = L_.N, nx = L_.nx, nu = L_.nu;
     for (int i = 0; i < nx; ++i) dx0_[i] = x0p[i] - s.X(i, 0);
     QpPathResult res;
     QpInfo info;
     const auto tq = Clock::now();
-    res.status = ipm_.solve(qp_, dx0_, &info);
-    res.qp_us = std::chrono::duration<double, std::micro>(Clock::now() - tq).count();
-    res.iterations = info.iterations;
-    if (res.status != QpStatus::OPTIMAL) return res;
-    const auto& w = ipm_.w();
-    for (int k = 0; k < N; ++k) {
-      s.dX.col(k) = w[k].head(nx);
-      s.dU.col(k) = w[k].tail(nu);
+    const std::vector<VectorXd>* w = nullptr;
+    if (use_as_) {
+      res.status = as_.solve(dx0_, &info);
+      res.iterations = info.iterations;
+      if (res.status == QpStatus::OPTIMAL) {
+        w = &as_.w();
+        yb_ = &as_.y_bounds();
+        yg_ = &as_.y_general();
+      }
     }
-    s.dX.col(N) = w[N];
+    if (!w) {
+      // Fallback: the interior point (its active set seeds the next preparation).
+      const int it = res.iterations;
+      res.status = ipm_.solve(qp_, dx0_, &info);
+      res.iterations = it + info.iterations;
+      if (res.status == QpStatus::OPTIMAL) {
+        w = &ipm_.w();
+        yb_ = &ipm_.y_bounds();
+        yg_ = &ipm_.y_general();
+        as_.set_working_set(ipm_.y_bounds(), ipm_.y_general(), kActiveThreshold);
+      }
+    }
+    res.qp_us = std::chrono::duration<double, std::micro>(Clock::now() - tq).count();
+    if (res.status != QpStatus::OPTIMAL) return res;
+    for (int k = 0; k < N; ++k) {
+      s.dX.col(k) = (*w)[k].head(nx);
+      s.dU.col(k) = (*w)[k].tail(nu);
+    }
+    s.dX.col(N) = (*w)[N];
     res.stationarity = condensed_stationarity(s);
     return res;
   }
 
- private:
   /// inf-norm of the condensed QP's gradient at du = 0 plus the constraint
   /// terms with the IPM's multipliers (the quantity the condensed path reports):
   /// an adjoint sweep along the free trajectory.
@@ -140,8 +182,8 @@ class RiccatiPath final : public QpPath {
       dxf_.col(k + 1).noalias() = s.dphi[k].leftCols(nx) * dxf_.col(k);
       dxf_.col(k + 1) += s.d.col(k);
     }
-    const auto& yb = ipm_.y_bounds();
-    const auto& yg = ipm_.y_general();
+    const auto& yb = *yb_;
+    const auto& yg = *yg_;
     auto add_multipliers = [&](int k, Eigen::Ref<VectorXd> gx, Eigen::Ref<VectorXd> gu) {
       const auto& idx = qp_.dims.idxb[k];
       for (std::size_t i = 0; i < idx.size(); ++i) {
@@ -176,6 +218,13 @@ class RiccatiPath final : public QpPath {
   const OcpLayout& L_;
   OcpQp qp_;
   RiccatiIpmSolver ipm_;
+  RiccatiActiveSetSolver as_;
+  bool use_as_ = false;
+  long shifts_ = 0;
+  const std::vector<VectorXd>* yb_ = nullptr;
+  const std::vector<VectorXd>* yg_ = nullptr;
+  VectorXd zero_;
+  static constexpr double kActiveThreshold = 1e-8;
   MatrixXd dxf_, lam_;
   VectorXd gu_, tmp_, dx0_;
 };

@@ -79,6 +79,7 @@ void ShootingMemory::initialize(const double* x0) {
 
 void ShootingMemory::shift() {
   const int N = N_;
+  ++shifts;
   for (int k = 0; k < N; ++k) X.col(k) = X.col(k + 1);
   for (int k = 0; k + 1 < N; ++k) U.col(k) = U.col(k + 1);
   // Rotate the lifted memories (swaps: no allocation); the last interval

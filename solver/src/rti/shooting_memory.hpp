@@ -52,6 +52,8 @@ class ShootingMemory {
   Eigen::MatrixXd dU;  ///< nu x N
   bool pending_lift = false;
   bool have_trajectory = false;
+  /// Incremented by every shift() (a QP path's warm start follows the shift).
+  long shifts = 0;
 
   int N() const { return N_; }
   int nx() const { return nx_; }
