@@ -170,6 +170,15 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <!-- EXCLUSIVE ownership, MANUAL_BY_TOPIC liveliness: one stream per OCP, the hot
+             standby's after the primary's lease (docs/scale-out.md); liftmpc-service sets its
+             own writers' ownership, strength and lease (--solution-lease-ms) over this. -->
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>20000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>5000000</nanosec></announcement_period>
+        </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
@@ -187,6 +196,14 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <!-- EXCLUSIVE ownership, MANUAL_BY_TOPIC liveliness: one stream per OCP, the hot
+             standby's after the primary's lease (docs/scale-out.md); liftmpc-service sets its
+             own writers' ownership, strength and lease (--solution-lease-ms) over this. -->
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>25000000</nanosec></lease_duration>
+        </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>

@@ -25,8 +25,10 @@
 #include "liftmpc/client.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -140,6 +142,29 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   std::map<std::pair<std::string, uint64_t>, PendingSolve> pending;
   std::vector<StatusWaiter*> status_waiters;
   std::map<std::string, uint64_t> next_seq;  // next automatic sequence per OCP
+  // The last sequences delivered per OCP (mu): an answer repeated by another
+  // service (an EXCLUSIVE-ownership switch between a primary and its hot
+  // standby while both answered the same estimate, docs/scale-out.md) is
+  // dropped, so every estimate gets exactly one answer here.
+  struct RecentAnswers {
+    std::array<uint64_t, 16> seq{}, from{};  // sequence, hash of the answering service
+    std::array<bool, 16> used{};
+    std::size_t next = 0;
+    // True when `s` was delivered from another service (a repeat by the same
+    // service, e.g. a retried request, is delivered).
+    bool repeated(uint64_t s, uint64_t service) const {
+      for (std::size_t i = 0; i < seq.size(); ++i)
+        if (used[i] && seq[i] == s && from[i] != service) return true;
+      return false;
+    }
+    void add(uint64_t s, uint64_t service) {
+      seq[next] = s;
+      from[next] = service;
+      used[next] = true;
+      next = (next + 1) % seq.size();
+    }
+  };
+  std::map<std::string, RecentAnswers> recent_answers;
   int matched_def = 0, matched_rem = 0, matched_est = 0, matched_status = 0, matched_sol = 0;
   bool stopping = false;
   // Probe handshake (mu): the solve path is confirmed once a probe is answered;
@@ -336,6 +361,10 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       }
       {
         std::lock_guard<std::mutex> lk(mu);
+        RecentAnswers& ra = recent_answers[sol.ocp_id];
+        const uint64_t from = std::hash<std::string>{}(sol.service);
+        if (ra.repeated(sol.sequence, from)) continue;  // answered already, by the other stream
+        ra.add(sol.sequence, from);
         uint64_t& nx = next_seq[sol.ocp_id];
         nx = std::max(nx, sol.sequence + 1);
         auto it = pending.find({sol.ocp_id, sol.sequence});
@@ -408,6 +437,25 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     }
     return *slot;
   }
+  /// liftmpc/solution: EXCLUSIVE ownership with a finite MANUAL_BY_TOPIC
+  /// liveliness lease (docs/scale-out.md, "Hot standby"): this reader takes
+  /// each OCP's answers from one service, the primary, and from its hot
+  /// standby kSolutionLeaseMs after the primary's last assertion. A loaded
+  /// XML profile whose liftmpc/solution reader already asks for EXCLUSIVE
+  /// ownership with a finite lease keeps its values.
+  static constexpr double kSolutionLeaseMs = 25;
+  fdds::DataReaderQos solution_reader_qos() const {
+    fdds::DataReaderQos q = part->reader_qos(dds::TopicId::SOLUTION);
+    const bool from_profile = q.ownership().kind == fdds::EXCLUSIVE_OWNERSHIP_QOS &&
+                              q.liveliness().kind == fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS &&
+                              q.liveliness().lease_duration != eprosima::fastrtps::c_TimeInfinite;
+    if (!from_profile) {
+      q.ownership().kind = fdds::EXCLUSIVE_OWNERSHIP_QOS;
+      q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+      q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kSolutionLeaseMs * 1e-3);
+    }
+    return q;
+  }
   fdds::DataReader* reader(dds::TopicId t) {
     std::lock_guard<std::mutex> g(ep_mu);
     fdds::DataReader** slot = t == dds::TopicId::STATUS        ? &status_r
@@ -416,7 +464,12 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     if (*slot == nullptr) {
       std::string err;
       const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched();
-      *slot = part->create_reader(t, this, mask, &err);
+      if (t == dds::TopicId::SOLUTION) {
+        *slot = part->subscriber()->create_datareader(part->topic(t), solution_reader_qos(), this, mask);
+        if (*slot == nullptr) err = "QoS inconsistent?";
+      } else {
+        *slot = part->create_reader(t, this, mask, &err);
+      }
       if (*slot == nullptr) throw Error(std::string("cannot create the DDS reader on ") + part->topic_name(t) + ": " +
                                         err + "; with DDS Security, the permissions must allow subscribing to it (" +
                                         where() + ")");

@@ -1,6 +1,9 @@
 #include "dds_endpoints.hpp"
 
 #include <array>
+#include <atomic>
+#include <pthread.h>
+#include <sched.h>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -63,7 +66,12 @@ struct DdsEndpoints::Impl {
   Inbox* inbox = nullptr;
   std::unique_ptr<dds::Participant> participant;
   fdds::DataWriter* status_writer = nullptr;
-  fdds::DataWriter* solution_writer = nullptr;
+  fdds::DataWriter* solution_writer = nullptr;   // SHARED (header comment)
+  // EXCLUSIVE writers: [0] primary stream, [1] hot standby stream.
+  std::array<fdds::DataWriter*, 2> owned_writer{nullptr, nullptr};
+  std::atomic<int> shared_matched{0};
+  std::array<std::atomic<int>, 2> owned_matched{};
+  std::array<std::atomic<double>, 2> owned_last_write{};  // steady us
   fdds::DataWriter* diagnostics_writer = nullptr;
   fdds::DataReader* definition_reader = nullptr;
   fdds::DataReader* removal_reader = nullptr;
@@ -182,6 +190,7 @@ struct DdsEndpoints::Impl {
         msg::RtiSolution key;
         key.ocp_id(id);
         (void)solution_writer->unregister_instance(&key, fdds::HANDLE_NIL);
+        for (fdds::DataWriter* w : owned_writer) (void)w->unregister_instance(&key, fdds::HANDLE_NIL);
       }
       if (status_too) {
         msg::OcpStatus key;
@@ -257,6 +266,154 @@ struct DdsEndpoints::Impl {
     }
   };
   ParticipantListener participant_listener{this};
+
+  // Matched readers per solution writer: a writer without readers is not
+  // written (its answers would reach nobody; that saves a serialization).
+  // One listener per writer, told apart by its stream (not by the writer's
+  // pointer: a writer created after a reader was discovered is matched inside
+  // create_datawriter, before the pointer is stored).
+  struct SolutionWriterListener : fdds::DataWriterListener {
+    Impl* s;
+    int stream;  // -1 SHARED, 0 primary, 1 standby
+    SolutionWriterListener(Impl* i, int st) : s(i), stream(st) {}
+    void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& st) override {
+      if (stream < 0)
+        s->shared_matched.store(st.current_count);
+      else
+        s->owned_matched[static_cast<std::size_t>(stream)].store(st.current_count);
+    }
+    void on_offered_incompatible_qos(fdds::DataWriter*, const fdds::OfferedIncompatibleQosStatus& st) override {
+      if (stream < 0) return;  // EXCLUSIVE readers do not match the SHARED writer, by design
+      if (st.last_policy_id == fdds::LIVELINESS_QOS_POLICY_ID)
+        s->log("warning: a reader of liftmpc/solution requested a liveliness lease shorter than this service's "
+               "--solution-lease-ms (or a kind above MANUAL_BY_TOPIC): it gets no answers from this service");
+    }
+  };
+  std::array<SolutionWriterListener, 3> solution_writer_listener{
+      {SolutionWriterListener{this, -1}, SolutionWriterListener{this, 0}, SolutionWriterListener{this, 1}}};
+
+  fdds::DataWriter* make_solution_writer(int stream, std::string* error) {
+    fdds::DataWriterQos q = participant->writer_qos(TopicId::SOLUTION);
+    auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
+    if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod) hb = kWriterHeartbeat;
+    q.writer_data_lifecycle().autodispose_unregistered_instances = false;
+    if (stream < 0) {  // SHARED, whatever a profile says
+      q.ownership().kind = fdds::SHARED_OWNERSHIP_QOS;
+      q.liveliness() = fdds::LivelinessQosPolicy();
+      q.writer_data_lifecycle().autodispose_unregistered_instances = true;  // as before (retirement)
+    } else {
+      q.ownership().kind = fdds::EXCLUSIVE_OWNERSHIP_QOS;
+      q.ownership_strength().value = stream == 0 ? DdsEndpoints::kPrimaryStrength : DdsEndpoints::kStandbyStrength;
+      q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+      q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(opts.solution_lease_ms * 1e-3);
+      q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(opts.solution_lease_ms * 0.25e-3);
+    }
+    fdds::DataWriter* w = participant->publisher()->create_datawriter(
+        participant->topic(TopicId::SOLUTION), q, &solution_writer_listener[static_cast<std::size_t>(stream + 1)],
+        fdds::StatusMask::publication_matched() << fdds::StatusMask::offered_incompatible_qos());
+    if (!w && error) *error = "writer: cannot create a writer on liftmpc/solution";
+    return w;
+  }
+
+  // Writes solution_out (solution_m held) on the primary stream (stream 0:
+  // SHARED + primary EXCLUSIVE) or the standby stream (1).
+  bool write_streams(int stream) {
+    bool ok = true;
+    if (stream == 0 && shared_matched.load(std::memory_order_relaxed) > 0)
+      ok = participant->write(solution_writer, &solution_out) && ok;
+    const auto i = static_cast<std::size_t>(stream);
+    if (owned_matched[i].load(std::memory_order_relaxed) > 0) {
+      owned_last_write[i].store(now_us(), std::memory_order_relaxed);
+      ok = participant->write(owned_writer[i], &solution_out) && ok;
+    }
+    return ok;
+  }
+  // After an answer for an id without an OCP (UNKNOWN_OCP: probes, typos,
+  // removed ids): its EXCLUSIVE instance is unregistered at once, so that the
+  // readers take the next answer for it from whichever service is its primary
+  // then (a placement change never leaves a reader owned by this writer).
+  void release_unknown(int stream) {  // solution_m held
+    const auto i = static_cast<std::size_t>(stream);
+    if (owned_matched[i].load(std::memory_order_relaxed) > 0)
+      (void)owned_writer[i]->unregister_instance(&solution_out, fdds::HANDLE_NIL);
+  }
+
+  void write_solution(int stream, const RtiSolution& x) {
+    std::lock_guard<std::mutex> l(solution_m);
+    dds::to_msg(x, solution_out);  // capacity reused: no allocation in steady state
+    solution_out.service().assign(opts.service_name);
+    if (!write_streams(stream)) log("warning: could not publish the solution of ocp '" + x.ocp_id + "'");
+  }
+  void write_error(int stream, const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
+                   const std::string& message) {
+    std::lock_guard<std::mutex> l(solution_m);
+    msg::RtiSolution& o = solution_out;
+    o.ocp_id().assign(ocp_id);
+    o.sequence(sequence);
+    o.stamp_ns(stamp_ns);
+    o.status(static_cast<int32_t>(status));
+    o.message().assign(message);
+    o.u0().clear();
+    o.U().clear();
+    o.X().clear();
+    dds::to_msg(SolveStatistics{}, o.stats());
+    o.service().assign(opts.service_name);
+    if (!write_streams(stream)) log("warning: could not publish the error answer of ocp '" + ocp_id + "'");
+    if (status == SolveStatus::UNKNOWN_OCP) {
+      release_unknown(stream);
+      note_unknown(ocp_id);
+    }
+  }
+
+  // The hot standby's sink (DdsEndpoints::standby_sink).
+  struct StandbySink : SolutionSink {
+    Impl* s;
+    explicit StandbySink(Impl* i) : s(i) {}
+    void publish_solution(const RtiSolution& x) override { s->write_solution(1, x); }
+    void publish_error(const std::string& id, uint64_t seq, int64_t stamp, SolveStatus st,
+                       const std::string& message) override {
+      s->write_error(1, id, seq, stamp, st, message);
+    }
+    void publish_failure(const std::string& id, const std::string& why, const OcpDimensions&) override {
+      s->log("standby of ocp '" + id + "' failed: " + why);
+    }
+    void log(const std::string& line) override { s->log(line); }
+  };
+  StandbySink standby{this};
+
+  // Liveliness of the EXCLUSIVE writers (header comment): every lease / 4,
+  // unless the writer wrote meanwhile. Runs at SCHED_FIFO 1 when allowed (a
+  // starved assertion makes readers switch to the standby stream for nothing).
+  std::mutex assert_m;
+  std::condition_variable assert_cv;
+  bool assert_stop = false;
+  std::thread assert_thread;
+  void assert_loop() {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    const bool rt = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+    if (!rt) log("note: solution liveliness thread runs without real-time priority (SCHED_FIFO refused)");
+    const double period_us = opts.solution_lease_ms * 250.0;
+    std::unique_lock<std::mutex> l(assert_m);
+    while (!assert_stop) {
+      assert_cv.wait_for(l, std::chrono::microseconds(static_cast<long long>(period_us)));
+      if (assert_stop) break;
+      const double now = now_us();
+      for (std::size_t i = 0; i < 2; ++i) {
+        if (owned_matched[i].load(std::memory_order_relaxed) <= 0) continue;
+        if (now - owned_last_write[i].load(std::memory_order_relaxed) < period_us * 0.75) continue;
+        (void)owned_writer[i]->assert_liveliness();
+      }
+    }
+  }
+  void stop_asserting() {
+    {
+      std::lock_guard<std::mutex> l(assert_m);
+      assert_stop = true;
+    }
+    assert_cv.notify_all();
+    if (assert_thread.joinable()) assert_thread.join();
+  }
 
   void log(const std::string& line) {
     try {
@@ -418,6 +575,7 @@ DdsEndpoints::DdsEndpoints(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) 
 
 DdsEndpoints::~DdsEndpoints() {
   stop();
+  impl_->stop_asserting();
   impl_->participant.reset();
 }
 
@@ -433,8 +591,15 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   // A status this service stops serving is unregistered, not disposed: the
   // serving service's status of the same OCP stays alive (docs/scale-out.md).
   impl->status_writer = impl->make_writer(TopicId::STATUS, error, /*autodispose=*/false);
-  impl->solution_writer = impl->make_writer(TopicId::SOLUTION, error);
-  if (!impl->status_writer || !impl->solution_writer) return nullptr;
+  impl->solution_writer = impl->make_solution_writer(-1, error);
+  impl->owned_writer[0] = impl->make_solution_writer(0, error);
+  impl->owned_writer[1] = impl->make_solution_writer(1, error);
+  if (!impl->status_writer || !impl->solution_writer || !impl->owned_writer[0] || !impl->owned_writer[1])
+    return nullptr;
+  {
+    Impl* m = impl.get();
+    impl->assert_thread = std::thread([m] { m->assert_loop(); });
+  }
   impl->inbox = &inbox;
   // Diagnostics are optional: without the writer (e.g. DDS Security permissions
   // that do not allow liftmpc/diagnostics) the service runs without them.
@@ -501,33 +666,26 @@ void DdsEndpoints::publish_diagnostics(const ServiceDiagnostics& d) {
     m.log("warning: could not publish the diagnostics");
 }
 
-void DdsEndpoints::publish_solution(const RtiSolution& s) {
-  Impl& m = *impl_;
-  std::lock_guard<std::mutex> l(m.solution_m);
-  dds::to_msg(s, m.solution_out);  // capacity reused: no allocation in steady state
-  m.solution_out.service().assign(m.opts.service_name);
-  if (!m.participant->write(m.solution_writer, &m.solution_out))
-    m.log("warning: could not publish the solution of ocp '" + s.ocp_id + "'");
-}
+void DdsEndpoints::publish_solution(const RtiSolution& s) { impl_->write_solution(0, s); }
 
 void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
                                  const std::string& message) {
+  impl_->write_error(0, ocp_id, sequence, stamp_ns, status, message);
+}
+
+SolutionSink& DdsEndpoints::standby_sink() { return impl_->standby; }
+
+void DdsEndpoints::release_solution(const std::string& id, bool primary, bool standby) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> l(m.solution_m);
-  msg::RtiSolution& o = m.solution_out;
-  o.ocp_id().assign(ocp_id);
-  o.sequence(sequence);
-  o.stamp_ns(stamp_ns);
-  o.status(static_cast<int32_t>(status));
-  o.message().assign(message);
-  o.u0().clear();
-  o.U().clear();
-  o.X().clear();
-  dds::to_msg(SolveStatistics{}, o.stats());
-  o.service().assign(m.opts.service_name);
-  if (!m.participant->write(m.solution_writer, &o))
-    m.log("warning: could not publish the error answer of ocp '" + ocp_id + "'");
-  if (status == SolveStatus::UNKNOWN_OCP) m.note_unknown(ocp_id);
+  msg::RtiSolution key;
+  key.ocp_id(id);
+  for (std::size_t i = 0; i < 2; ++i) {
+    if (!(i == 0 ? primary : standby)) continue;
+    fdds::DataWriter* w = m.owned_writer[i];
+    const auto h = w->lookup_instance(&key);
+    if (h.isDefined()) (void)w->unregister_instance(&key, h);
+  }
 }
 
 void DdsEndpoints::publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) {

@@ -26,6 +26,18 @@
 // limit samples of new ids are dropped (logged) until writers unregister ids
 // or leave (docs/dds.md "Removed ids").
 //
+// Solutions go out on three writers of liftmpc/solution (docs/scale-out.md,
+// "Hot standby"): the SHARED writer (what every reader with the default QoS
+// matches: raw DDS, Cyclone, older clients) and two EXCLUSIVE writers with
+// liveliness MANUAL_BY_TOPIC (lease `solution_lease_ms`): the primary stream
+// (strength kPrimaryStrength) and the hot standby's (kStandbyStrength). A
+// reader matches the writers of its own ownership kind only (the kind is
+// request/offered), so each reader sees one stream. The primary's answers are
+// written on the SHARED and the primary EXCLUSIVE writer, each only while it
+// has a matched reader; a standby's only on the standby writer. The assertion
+// thread asserts the liveliness of each EXCLUSIVE writer with matched readers
+// every lease / 4 unless it wrote meanwhile (a write asserts it too).
+//
 // Thread safety: Fast DDS calls the listeners from its threads (one per
 // reader at a time); the publish_* members may be called from any thread
 // (one mutex per outgoing topic guards its conversion buffer).
@@ -33,6 +45,7 @@
 // the destructor deletes the participant.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -81,6 +94,9 @@ struct EndpointOptions {
   int max_ids = 0;
   /// This service's name: the `service` field of every status and solution.
   std::string service_name;
+  /// Liveliness lease (MANUAL_BY_TOPIC) offered by the EXCLUSIVE solution
+  /// writers; readers must request at least this much (docs/scale-out.md).
+  double solution_lease_ms = 20;
 };
 
 class DdsEndpoints : public SolutionSink {
@@ -111,6 +127,15 @@ class DdsEndpoints : public SolutionSink {
   void publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) override;
   void log(const std::string& line) override;
 
+  /// The hot standby's stream (docs/scale-out.md): solutions and error
+  /// answers on the standby EXCLUSIVE writer only; failures are only logged
+  /// (a standby publishes no status).
+  SolutionSink& standby_sink();
+  static constexpr int32_t kPrimaryStrength = 100, kStandbyStrength = 10;
+  /// Unregisters `id` on the primary and/or standby EXCLUSIVE writer (without
+  /// disposing): the readers' ownership of the instance passes at once to the
+  /// next writer that writes it (a handover, a removal).
+  void release_solution(const std::string& id, bool primary, bool standby);
   /// Unregisters `id` on the status writer (this service no longer serves it:
   /// a consumer started later sees only the serving service's status).
   void release_status(const std::string& id);

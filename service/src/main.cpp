@@ -164,6 +164,11 @@ int main(int argc, char** argv) {
                  "liveliness lease of the group announcement: a killed service's OCPs are taken over this long "
                  "after its last assertion")
       ->check(CLI::Range(10.0, 3.6e6));
+  app.add_option("--solution-lease-ms", opts.solution_lease_ms,
+                 "liveliness lease (MANUAL_BY_TOPIC) offered by the EXCLUSIVE solution writers: clients switch "
+                 "to a hot standby's answers this long after the primary's last assertion; readers must request "
+                 "at least this lease (liftmpc::client: 25 ms)")
+      ->check(CLI::Range(1.0, 3.6e6));
   app.add_option("--group-settle-ms", opts.group_settle_ms,
                  "listen this long after start before serving (learn the group first)")
       ->check(CLI::Range(0.0, 600000.0));

@@ -25,7 +25,7 @@ OcpRunner::OcpRunner(std::unique_ptr<OcpSolver> solver, const RunnerOptions& opt
       dims_(solver->dims()),
       sqp_(solver->definition().options.mode == SolverMode::SQP),
       opts_(options),
-      sink_(sink),
+      sink_(&sink),
       solver_(std::move(solver)),
       lease_(std::move(lease)) {
   ring_.resize(std::max<std::size_t>(1, opts_.queue_capacity));
@@ -56,7 +56,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
   {
     const std::vector<ValidationError> errs = validate_estimate(in, dims_);
     if (!errs.empty()) {
-      sink_.publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::INVALID_INPUT, format_errors(errs));
+      sink()->publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::INVALID_INPUT, format_errors(errs));
       stats_.error();
       return false;
     }
@@ -65,7 +65,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
   if (failed_) {
     const std::string why = "ocp '" + id_ + "' failed: " + failure_;
     l.unlock();
-    sink_.publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::NOT_READY, why);
+    sink()->publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::NOT_READY, why);
     stats_.error();
     return false;
   }
@@ -85,7 +85,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
   // 3. Queue.
   if (count_ == ring_.size()) {
     l.unlock();
-    sink_.publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::NOT_READY,
+    sink()->publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::NOT_READY,
                         "ocp '" + id_ + "': " + std::to_string(ring_.size()) +
                             " estimates already pending (the service is overloaded: the solver is slower than the "
                             "estimate rate)");
@@ -113,7 +113,7 @@ void OcpRunner::run() noexcept {
         --count_;
         l.unlock();
         try {
-          sink_.publish_error(id_, seq, stamp, SolveStatus::NOT_READY, "ocp '" + id_ + "' failed: " + failure_);
+          sink()->publish_error(id_, seq, stamp, SolveStatus::NOT_READY, "ocp '" + id_ + "' failed: " + failure_);
         } catch (...) {
         }
         stats_.error();
@@ -142,7 +142,7 @@ void OcpRunner::run() noexcept {
           std::snprintf(buf, sizeof buf,
                         "': waited %.0f ms in the queue (limit %.0f ms): the service is overloaded", waited * 1e-3,
                         opts_.max_wait_us * 1e-3);
-          sink_.publish_error(id_, est_.sequence, est_.stamp_ns, SolveStatus::NOT_READY, "ocp '" + id_ + buf);
+          sink()->publish_error(id_, est_.sequence, est_.stamp_ns, SolveStatus::NOT_READY, "ocp '" + id_ + buf);
         } catch (...) {
         }
         stats_.overload();
@@ -172,7 +172,7 @@ void OcpRunner::feedback(bool in_listener) {
       sol_.X.clear();
     }
     answered = true;
-    sink_.publish_solution(sol_);
+    sink()->publish_solution(sol_);
     const double done = now_us();
     roundtrip = done - est_arrival_us_;
     if (st == SolveStatus::SUCCESS && first_success_us_.load(std::memory_order_relaxed) == 0)
@@ -181,7 +181,7 @@ void OcpRunner::feedback(bool in_listener) {
     if (!answered) {
       st = SolveStatus::NUMERICAL_ERROR;
       try {
-        sink_.publish_error(id_, est_.sequence, est_.stamp_ns, st, std::string("internal error in feedback: ") + ex.what());
+        sink()->publish_error(id_, est_.sequence, est_.stamp_ns, st, std::string("internal error in feedback: ") + ex.what());
       } catch (...) {
       }
     }
@@ -189,7 +189,7 @@ void OcpRunner::feedback(bool in_listener) {
     if (!answered) {
       st = SolveStatus::NUMERICAL_ERROR;
       try {
-        sink_.publish_error(id_, est_.sequence, est_.stamp_ns, st, "internal error in feedback (unknown exception)");
+        sink()->publish_error(id_, est_.sequence, est_.stamp_ns, st, "internal error in feedback (unknown exception)");
       } catch (...) {
       }
     }
@@ -220,8 +220,8 @@ void OcpRunner::fail(const std::string& why) {
     failure_ = why;
   }
   try {
-    sink_.log("FAILED ocp '" + id_ + "': " + why);
-    sink_.publish_failure(id_, why, dims_);
+    sink()->log("FAILED ocp '" + id_ + "': " + why);
+    sink()->publish_failure(id_, why, dims_);
   } catch (...) {
   }
 }

@@ -75,6 +75,9 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   const OcpDimensions& dims() const { return dims_; }
   bool sqp() const { return sqp_; }
   double lease_bytes() const { return lease_ ? lease_->bytes() : 0; }
+  /// Where the answers go from now on (a hot standby answers into the
+  /// standby stream, docs/scale-out.md); any thread.
+  void set_sink(SolutionSink& sink) { sink_.store(&sink, std::memory_order_release); }
 
   /// See the header comment. `now_us`: the caller's clock (steady, us).
   /// Returns true when the caller must schedule this runner on the pool.
@@ -104,7 +107,8 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   const OcpDimensions dims_;
   const bool sqp_;
   const RunnerOptions opts_;
-  SolutionSink& sink_;
+  std::atomic<SolutionSink*> sink_;
+  SolutionSink* sink() const { return sink_.load(std::memory_order_acquire); }
   std::unique_ptr<OcpSolver> solver_;
   std::unique_ptr<MemoryBudget::Lease> lease_;
 

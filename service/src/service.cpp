@@ -124,7 +124,7 @@ struct Service::Impl : Inbox {
 
   // ------------------------------------------------------------ group
   Role role_of(const OcpDefinition& d) const {
-    return settled ? view->role(d.id, d.service, false) : Role::NONE;
+    return settled ? view->role(d.id, d.service, d.hot_standby == 1) : Role::NONE;
   }
   // For an id without a held definition (estimates/removals of unknown ids).
   Role role_of_unknown(const std::string& id) const {
@@ -279,7 +279,7 @@ struct Service::Impl : Inbox {
       std::lock_guard<std::mutex> g(group_m);
       for (auto& [id, h] : held) {
         std::string primary;
-        const Role r = settled ? view->role(id, h.def->service, false, &primary) : Role::NONE;
+        const Role r = settled ? view->role(id, h.def->service, h.def->hot_standby == 1, &primary) : Role::NONE;
         auto rit = roles.find(id);
         const Role was = rit != roles.end() ? rit->second : Role::NONE;
         if (rit != roles.end() && r == was) continue;
@@ -288,6 +288,7 @@ struct Service::Impl : Inbox {
         if (r == Role::NONE) {
           dropped.push_back(table.remove(id, nullptr));
           dds->release_status(id);
+          dds->release_solution(id, true, true);
           log("handed over ocp '" + id + "' to " +
               (primary.empty() ? "nobody (service '" + h.def->service + "' is not live)" : "'" + primary + "'"));
         } else if (was == Role::NONE) {
@@ -308,7 +309,28 @@ struct Service::Impl : Inbox {
             log("taking over ocp '" + id + "' (" + to_string(r) + ")");
           }
           start_build(h);
+        } else if (auto runner = table.find(id)) {
+          // PRIMARY <-> STANDBY with the solver installed: it stays warm, only
+          // the stream its answers go to changes (docs/scale-out.md).
+          if (r == Role::PRIMARY) {
+            runner->set_sink(*dds);
+            dds->release_solution(id, false, true);
+            const Placement prev = place(before, id, h.def->service, true);
+            const std::string from = prev.primary && *prev.primary != view->self() ? *prev.primary : std::string();
+            const std::string note =
+                (from.empty() ? std::string("standby promoted") : "taken over from '" + from + "'") +
+                " (hot standby, warm solver: no set-up)";
+            dds->publish_status(id, OcpStatusCode::ACCEPTED, note, runner->dims());
+            takeovers.erase(id);
+            log("ocp '" + id + "': " + note);
+          } else {
+            runner->set_sink(dds->standby_sink());
+            dds->release_solution(id, true, false);
+            dds->release_status(id);
+            log("ocp '" + id + "': standby now (primary '" + primary + "')");
+          }
         }
+        // (PRIMARY <-> STANDBY while the set-up runs: build() picks the sink.)
       }
     } catch (const std::exception& ex) {
       log(std::string("error: group recompute: ") + ex.what());
@@ -393,16 +415,24 @@ struct Service::Impl : Inbox {
     h.def = std::move(def);
     h.wire_errors = std::move(wire_errors);
     std::string primary;
-    const Role r = settled ? view->role(id, h.def->service, false, &primary) : Role::NONE;
+    const Role r = settled ? view->role(id, h.def->service, h.def->hot_standby == 1, &primary) : Role::NONE;
     auto rit = roles.find(id);
     const Role was = rit != roles.end() ? rit->second : Role::NONE;
     set_role(id, r);
+    if (was == Role::PRIMARY && r == Role::STANDBY) {
+      // A redefinition moved the primary elsewhere: the old solver answers on
+      // the standby stream until the new one is installed.
+      if (auto runner = table.find(id)) runner->set_sink(dds->standby_sink());
+      dds->release_solution(id, true, false);
+      dds->release_status(id);
+    }
     if (r != Role::NONE) {
       start_build(h);
     } else {
       if (was != Role::NONE) {  // the new definition names another service
         dropped.push_back(table.remove(id, nullptr));
         dds->release_status(id);
+        dds->release_solution(id, true, true);
       }
       log("holding ocp '" + id + "' (" +
           (!settled ? std::string("joining the group")
@@ -453,6 +483,7 @@ struct Service::Impl : Inbox {
     std::unique_lock<std::mutex> own(own_m);
     auto rit = roles.find(def.id);
     const bool primary = rit != roles.end() && rit->second == Role::PRIMARY;
+    if (runner && !primary) runner->set_sink(dds->standby_sink());  // a hot standby answers on its stream
     std::shared_ptr<OcpRunner> old =
         table.finish_setup(def.id, gen, runner, err, [&](const D& d) {
           // Under the table's control lock: statuses of one id keep their order.
@@ -497,6 +528,7 @@ struct Service::Impl : Inbox {
       log("definition of ocp '" + def.id + "' superseded by a newer definition or removal; dropped");
     } else if (accepted) {
       std::ostringstream s;
+ if (!primary) s << "standby of ocp '" << def.id << "' warm, ";
       s << (replaced ? "replaced" : "accepted") << " ocp '" << def.id << "': model " << def.model << ", "
         << format_dims(runner->dims()) << ", Ts=" << def.Ts << ", integrator " << to_string(def.integrator.scheme)
         << " S=" << def.integrator.stages << " Ns=" << def.integrator.steps
@@ -534,6 +566,9 @@ struct Service::Impl : Inbox {
     const bool was_held = held.erase(id) > 0;
     takeovers.erase(id);
     if (rit != roles.end()) erase_role(id);
+    // Before the REMOVED status: the id's later (UNKNOWN_OCP) answers may come
+    // from another service, which the readers must not drop for this one.
+    dds->release_solution(id, true, true);
     old = table.remove(id, [&](const D& d) {
       existed = d.had_old;
       if (role != Role::PRIMARY) return;
@@ -626,6 +661,9 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   eo.retire_after_us = options.retire_after_ms * 1e3;
   eo.max_ids = options.max_ids;
   eo.service_name = impl->opts.name;
+  if (!(options.solution_lease_ms >= 1 && options.solution_lease_ms <= 3.6e6))
+    return fail("solution_lease_ms: " + std::to_string(options.solution_lease_ms) + " is outside 1..3600000");
+  eo.solution_lease_ms = options.solution_lease_ms;
   impl->dds = DdsEndpoints::create(eo, *impl, error);
   if (!impl->dds) return nullptr;
   impl->pool = std::make_unique<WorkerPool>(n_threads, options.worker_nice);

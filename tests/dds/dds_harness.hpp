@@ -195,7 +195,11 @@ inline StateEstimate delta_robot_estimate(const std::string& id, uint64_t seq) {
 // into members already destroyed.
 class RawClient : public fdds::DataReaderListener {
  public:
-  RawClient(const std::string& name, int domain, dds::Transport transport, const std::string& profile) {
+  /// `exclusive_lease_ms` > 0: the solution reader asks for EXCLUSIVE ownership
+  /// and liveliness MANUAL_BY_TOPIC with that lease, as liftmpc::client does
+  /// (docs/scale-out.md); else the topic's default QoS (SHARED).
+  RawClient(const std::string& name, int domain, dds::Transport transport, const std::string& profile,
+            double exclusive_lease_ms = 0) {
     dds::ParticipantOptions o;
     o.domain_id = domain;
     o.transport = transport;
@@ -208,7 +212,17 @@ class RawClient : public fdds::DataReaderListener {
     rem_w_ = part_->create_writer(dds::TopicId::REMOVAL);
     est_w_ = part_->create_writer(dds::TopicId::ESTIMATE);
     status_r_ = part_->create_reader(dds::TopicId::STATUS, this);
-    sol_r_ = part_->create_reader(dds::TopicId::SOLUTION, this);
+    if (exclusive_lease_ms > 0) {
+      fdds::DataReaderQos q = part_->reader_qos(dds::TopicId::SOLUTION);
+      q.ownership().kind = fdds::EXCLUSIVE_OWNERSHIP_QOS;
+      q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+      q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(exclusive_lease_ms * 1e-3);
+      sol_r_ = part_->subscriber()->create_datareader(
+          part_->topic(dds::TopicId::SOLUTION), q, this,
+          fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed());
+    } else {
+      sol_r_ = part_->create_reader(dds::TopicId::SOLUTION, this);
+    }
     if (!def_w_ || !rem_w_ || !est_w_ || !status_r_ || !sol_r_) throw std::runtime_error(name + ": endpoints");
   }
   RawClient(const RawClient&) = delete;

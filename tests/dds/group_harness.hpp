@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <ctime>
 #include <map>
@@ -39,9 +40,14 @@ struct Answer {
 
 class GroupClient : public ddstest::RawClient {
  public:
+  /// `exclusive`: the solution reader asks for EXCLUSIVE ownership and a
+  /// MANUAL_BY_TOPIC lease of `lease_ms`, as liftmpc::client does (it then
+  /// matches the services' EXCLUSIVE writers and sees one stream per OCP);
+  /// else the default QoS (SHARED: the primaries' answers only).
   explicit GroupClient(int domain, const std::string& profile = "",
-                       dds::Transport transport = dds::Transport::BOTH)
-      : RawClient("liftmpc-group-test-client", domain, transport, profile) {}
+                       dds::Transport transport = dds::Transport::BOTH, bool exclusive = false,
+                       double lease_ms = 25)
+      : RawClient("liftmpc-group-test-client", domain, transport, profile, exclusive ? lease_ms : 0) {}
   ~GroupClient() override { close(); }
 
   /// Removal as liftmpc::client does it: the removal sample, then the
@@ -105,6 +111,14 @@ class GroupClient : public ddstest::RawClient {
     return arrivals_[id];
   }
 
+  /// Liveliness losses of solution writers seen by an `exclusive` reader
+  /// (a writer alive before, not alive after: a killed service, or a
+  /// starved one whose assertion came late).
+  int liveliness_lost() const { return lost_.load(); }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& st) override {
+    if (st.not_alive_count_change > 0) lost_ += st.not_alive_count_change;
+  }
+
  protected:
   void on_solution(RtiSolution&& s) override {
     const auto now = Clock::now();
@@ -128,6 +142,7 @@ class GroupClient : public ddstest::RawClient {
   std::map<std::pair<std::string, uint64_t>, Answer> answers_;
   std::map<std::string, std::vector<std::pair<Clock::time_point, std::string>>> arrivals_;
   uint64_t ping_seq_ = 1000000;
+  std::atomic<int> lost_{0};
 };
 
 /// The expected primary of `id` over the live service names.

@@ -88,6 +88,11 @@ struct ServiceOptions {
   /// Liveliness lease of the group announcement (ms): a killed service's OCPs
   /// are taken over this long after its last assertion.
   double group_lease_ms = 1000;
+  /// Liveliness lease (MANUAL_BY_TOPIC) of the EXCLUSIVE solution writers:
+  /// readers with EXCLUSIVE ownership (liftmpc::client) switch to a hot
+  /// standby's answers this long after the primary's last assertion; they
+  /// must request a lease at least this long (docs/scale-out.md).
+  double solution_lease_ms = 20;
   /// After start, the service only listens this long (ms) before it serves,
   /// so that it knows the group first (no OCP served twice at start).
   double group_settle_ms = 1000;
