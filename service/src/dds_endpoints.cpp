@@ -190,7 +190,10 @@ struct DdsEndpoints::Impl {
         msg::RtiSolution key;
         key.ocp_id(id);
         (void)solution_writer->unregister_instance(&key, fdds::HANDLE_NIL);
-        for (fdds::DataWriter* w : owned_writer) (void)w->unregister_instance(&key, fdds::HANDLE_NIL);
+        for (fdds::DataWriter* w : owned_writer) {  // registered only while an EXCLUSIVE reader was matched
+          const auto h = w->lookup_instance(&key);
+          if (h.isDefined()) (void)w->unregister_instance(&key, h);
+        }
       }
       if (status_too) {
         msg::OcpStatus key;
