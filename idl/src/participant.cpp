@@ -16,6 +16,7 @@
 #include <set>
 
 #include "liftmpc/dds/safe_type_support.hpp"
+#include "liftmpc/dds/shm_linger.hpp"
 
 namespace liftmpc::dds {
 
@@ -244,6 +245,8 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
   if (options.domain_id < 0 || options.domain_id > kMaxDomainId) {
     return fail("domain_id: " + std::to_string(options.domain_id) + " is outside 0.." + std::to_string(kMaxDomainId));
   }
+  // Segments of participants deleted earlier on this host whose linger time is over.
+  (void)shm_linger::sweep_expired();
   if (options.history_depth < 1) {
     return fail("history_depth: " + std::to_string(options.history_depth) + " must be >= 1");
   }
@@ -408,8 +411,18 @@ Participant::~Participant() {
     for (auto* r : readers) r->set_listener(nullptr);
   }
   participant_->delete_contained_entities();
+  // Fast DDS 2.9 unlinks this participant's shared-memory segment as it deletes
+  // it, and a peer that had not yet read our last messages would then stall
+  // (shm_linger.hpp): keep the segment readable for linger_time().
+  const auto linger = shm_linger::linger_time();
+  shm_linger::Hold hold;
+  if (linger.count() > 0) hold = shm_linger::hold_own_segments();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;
+  if (linger.count() > 0) {
+    (void)shm_linger::release(hold, linger);
+    (void)shm_linger::sweep_expired();
+  }
 }
 
 fdds::DataWriterQos Participant::writer_qos(TopicId t) const {

@@ -49,3 +49,14 @@ if(TARGET liftmpc-service AND TARGET liftmpc-client AND TARGET liftmpc_ocp AND T
     LIFTMPC_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   add_dependencies(test_client_fresh liftmpc-service liftmpc-client)
 endif()
+
+# A deleted participant's shared-memory segment lingers (idl/src/shm_linger.cpp;
+# domains 190-191). RUN_SERIAL: the tests compare the host's lingering segments
+# before and after one process exits, which other tests' processes would change.
+if(TARGET liftmpc-client AND TARGET liftmpc_dds)
+  add_executable(test_shm_linger test_shm_linger.cpp)
+  target_link_libraries(test_shm_linger PRIVATE liftmpc_dds liftmpc_test_process GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_shm_linger DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+  target_compile_definitions(test_shm_linger PRIVATE LIFTMPC_CLIENT_PATH="$<TARGET_FILE:liftmpc-client>")
+  add_dependencies(test_shm_linger liftmpc-client)
+endif()
