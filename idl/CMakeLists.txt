@@ -26,7 +26,7 @@ add_custom_command(
 
 # fastddsgen's output is not our code: none of the project's extra warnings, never -Werror.
 set_source_files_properties(${_gen_src} PROPERTIES COMPILE_OPTIONS "-Wno-shadow;-Wno-conversion;-Wno-error")
-add_library(liftmpc_dds STATIC ${_gen_src} ${_gen_hdr} src/convert.cpp src/participant.cpp src/safe_type_support.cpp src/shm_linger.cpp)
+add_library(liftmpc_dds STATIC ${_gen_src} ${_gen_hdr} src/convert.cpp src/participant.cpp src/safe_type_support.cpp src/shm_linger.cpp src/participant_ids.cpp)
 add_library(liftmpc::dds ALIAS liftmpc_dds)
 target_include_directories(liftmpc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(liftmpc_dds SYSTEM PUBLIC ${_gen_root})

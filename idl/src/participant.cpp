@@ -135,34 +135,6 @@ bool expand_env(std::string& value, std::string* why) {
   return true;
 }
 
-// Participant ids whose shared-memory port files are absent from /dev/shm, lowest first.
-//
-// Why: a SIGKILLed Fast DDS 2.9 process leaves its port segments behind. A new
-// participant that takes the same participant id (the automatic choice does:
-// the lowest id whose UDP ports are free, and the dead process freed them)
-// reopens those ports, finds them "zombie" and recreates the segments, while
-// the peers that talked to the dead process keep writing into the removed
-// segment they still have mapped: the new participant never receives their
-// shared-memory traffic (a service restarted after a crash stays silent to its
-// clients; seen as a flaky restart test). Later Fast DDS versions mark such
-// ports as bad before removing them (eProsima/Fast-DDS PR #4728); with 2.9 the
-// way out is to never reuse a port whose files still exist. Ports follow the
-// RTPS formula: 7400 + 250 * domain + 10 + 2 * id (metatraffic) and + 11 (user).
-std::vector<int> participant_ids_with_fresh_ports(int domain) {
-  std::vector<int> ids;
-  std::error_code ec;
-  if (!std::filesystem::is_directory("/dev/shm", ec)) return ids;
-  for (int id = 0; id < static_cast<int>(kInitialPeersRange); ++id) {
-    const int meta = 7400 + 250 * domain + 10 + 2 * id;
-    bool used = false;
-    for (int port : {meta, meta + 1}) {
-      used = used || std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(port), ec);
-    }
-    if (!used) ids.push_back(id);
-  }
-  return ids;
-}
-
 }  // namespace
 
 const char* topic_name(TopicId t, Naming naming) {
@@ -356,23 +328,25 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
     }
   }
 
-  // With shared memory: the lowest participant id whose port files do not
-  // exist (see participant_ids_with_fresh_ports); when there is none, or Fast
-  // DDS refuses it (a UDP-only peer holds its ports), Fast DDS's automatic choice.
-  // Only for the service (service_limits): clients start concurrently (five
-  // fresh processes at once), all saw the same lowest fresh id before any had
-  // created its files, and one of them then never discovered the service on
-  // shared memory (ClientFresh: 1 of 17 shm clients in 1 run of 5 under load;
-  // 8 of 8 runs passed with Fast DDS's own choice, which locks the port as it
-  // picks it). A restarted service is the case this rule is for.
+  // With shared memory: a participant id claimed atomically among liftmpc
+  // processes, whose port files do not exist (participant_ids.hpp); services
+  // in 0..15, clients in 16..119. When none is free, or Fast DDS refuses the
+  // id (a UDP-only peer holds its UDP ports), the next one, then Fast DDS's
+  // automatic choice.
   const bool uses_shm = options.transport == Transport::BOTH || options.transport == Transport::SHM;
-  if (uses_shm && options.service_limits && qos.wire_protocol().participant_id < 0) {
-    const std::vector<int> fresh = participant_ids_with_fresh_ports(options.domain_id);
-    if (!fresh.empty()) {
-      qos.wire_protocol().participant_id = fresh.front();
+  if (uses_shm && qos.wire_protocol().participant_id < 0) {
+    const bool service = options.service_limits;
+    int first = service ? kServiceParticipantIdFirst : kClientParticipantIdFirst;
+    const int last = service ? kServiceParticipantIdLast : kClientParticipantIdLast;
+    for (int attempt = 0; attempt < 3 && p->participant_ == nullptr && first <= last; ++attempt) {
+      ParticipantIdClaim claim = ParticipantIdClaim::claim(options.domain_id, first, last);
+      if (!claim) break;
+      first = claim.id() + 1;
+      qos.wire_protocol().participant_id = claim.id();
       p->participant_ = factory->create_participant(options.domain_id, qos);
-      qos.wire_protocol().participant_id = -1;
+      if (p->participant_ != nullptr) p->id_claim_ = std::move(claim);
     }
+    qos.wire_protocol().participant_id = -1;
   }
   if (p->participant_ == nullptr) p->participant_ = factory->create_participant(options.domain_id, qos);
   if (p->participant_ == nullptr) {

@@ -59,6 +59,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include "liftmpc/dds/participant_options.hpp"
+#include "liftmpc/dds/participant_ids.hpp"
 
 namespace liftmpc::msg {
 class OcpDefinition;
@@ -173,6 +174,7 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::array<eprosima::fastdds::dds::Topic*, kTopicCount> topics_{};
   std::array<std::mutex, kTopicCount> write_mutex_;
+  ParticipantIdClaim id_claim_;  // the shared-memory participant id held (participant_ids.hpp); released after the participant
   bool write_on(TopicId t, eprosima::fastdds::dds::DataWriter* writer, const void* sample);
 };
 
