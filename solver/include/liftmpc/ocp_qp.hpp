@@ -205,6 +205,7 @@ class RiccatiActiveSetSolver {
   Eigen::VectorXd dx_, dx0_;
   const OcpQp* qp_ = nullptr;
   bool prepared_ = false;
+  bool at_zero_ = false;  // w = 0, pi = 0: the next residuals() skips the products
   double hscale_ = 1, bscale_ = 0, gscale_ = 0;
   double n_fact_ = 0;
   int n_ref_ = 0, n_chg_ = 0;

@@ -176,8 +176,10 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
   double hs = 0, gmax = 0, bmax = 0;
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
-    if (!qp.H[k].allFinite() || !qp.g[k].allFinite() || (k < N && (!qp.BA[k].allFinite() || !qp.b[k].allFinite())) ||
-        !qp.C[k].allFinite()) {
+    // x * 0 is 0 for every finite x and NaN otherwise: one vectorized pass per matrix.
+    auto finite = [](const auto& M) { return M.size() == 0 || (M.array() * 0.0).sum() == 0.0; };
+    if (!finite(qp.H[k]) || !finite(qp.g[k]) || (k < N && (!finite(qp.BA[k]) || !finite(qp.b[k]))) ||
+        !finite(qp.C[k])) {
       std::snprintf(message_, sizeof(message_), "stage %d: non-finite H, g, A, B, b or C", k);
       return false;
     }
@@ -363,9 +365,13 @@ double RiccatiActiveSetSolver::residuals(const Eigen::Ref<const VectorXd>& x0, d
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
     const int from = k == 0 ? nx : 0;  // x_0 is fixed
-    s.r.noalias() = qp.H[k] * w_[k];
-    for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(s.r[i]));
-    s.r += qp.g[k];
+    if (at_zero_) {
+      s.r = qp.g[k];  // w = 0, pi = 0 (the start of prepare())
+    } else {
+      s.r.noalias() = qp.H[k] * w_[k];
+      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(s.r[i]));
+      s.r += qp.g[k];
+    }
     const auto& idx = dims_.idxb[k];
     for (int i = 0; i < s.nc; ++i) {
       const double y = s.y[i];
@@ -387,7 +393,10 @@ double RiccatiActiveSetSolver::residuals(const Eigen::Ref<const VectorXd>& x0, d
         s.ra[i] = 0;
       }
     }
-    if (k < N) {
+    if (k < N && at_zero_) {
+      s.re = qp.b[k];
+      rp = std::max(rp, s.re.lpNorm<Eigen::Infinity>());
+    } else if (k < N) {
       kern::gemm(kern::SET, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, pi_[k].data(), nx, wmp_.data(), ldw_);
       for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(wmp_[i]));
       s.r += wmp_.head(s.n);
@@ -402,6 +411,7 @@ double RiccatiActiveSetSolver::residuals(const Eigen::Ref<const VectorXd>& x0, d
   dx0_ = x0 - w_[0].head(nx);
   rp = std::max(rp, dx0_.lpNorm<Eigen::Infinity>());
   *rp_out = rp;
+  at_zero_ = false;
   return rd / (1 + std::max(scale, gscale_));
 }
 
@@ -655,6 +665,7 @@ QpStatus RiccatiActiveSetSolver::prepare(const OcpQp& qp, const Eigen::Ref<const
     w_[k].setZero();
     if (k < N) pi_[k].setZero();
   }
+  at_zero_ = true;
   if (!factorize(N)) {
     clear_working_set();
     return QpStatus::NOT_CONVEX;
