@@ -255,16 +255,17 @@ int cost_ny_N(const CostDefinition& cost, const ModelInfo& info) {
 }
 
 int riccati_crossover_N(int nx, int nu) {
-  // Measured on the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
-  // docs/qp.md, CPU time per step, load 6): with the Riccati active-set path
-  // (all factorizations in the preparation, one forward sweep in the feedback)
-  // the two paths tie at N = 10 and 20, the Riccati path is 20 % faster at
-  // N = 30 and 30 % at 40 (it was 100 with the interior point in the feedback).
-  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati path's
-  // with N (nx + nu)^3; one number for now.
+  // Measured (CPU time per step, load 6-9; docs/qp.md): with the Riccati
+  // active-set path (all factorizations in the preparation, one forward sweep
+  // in the feedback) the delta robot (nx = 18, nu = 3; liftmpc-bench horizon,
+  // table2 --qp) ties at N = 10 and the Riccati path is ~10 % faster at N = 20,
+  // 20 % at 30, 45 % at 80; the chain (nx = 18, nu = 3, N = 15; chain --qp)
+  // 0-10 % faster. (With the interior point in the feedback it was N = 100.)
+  // The dense path's cost grows with N^2 nx^2 nu + (N nu)^3, the Riccati
+  // path's with N (nx + nu)^3; one number for now.
   (void)nx;
   (void)nu;
-  return 25;
+  return 12;
 }
 
 namespace {
