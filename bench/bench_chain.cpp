@@ -56,8 +56,8 @@ int liftmpc_bench_chain(int argc, char** argv) {
   cli.add_option("--iterations", iterations, "iterations")->capture_default_str()->check(CLI::Range(2, 1000000));
   cli.add_option("--reps", reps, "repetitions")->capture_default_str()->check(CLI::Range(1, 1000000));
   cli.add_option("--scheme", only, "run one scheme only; default: all");
-  std::string qp = "auto";
-  cli.add_option("--qp", qp, "QP path: auto (the solver's choice by N), dense or riccati")
+  std::string qp_path_option = "auto";
+  cli.add_option("--qp", qp_path_option, "QP path: auto (the solver's choice by N), dense or riccati")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "dense", "riccati"}));
   cli.add_option("--threads", threads, "solver threads")->capture_default_str()->check(CLI::Range(1, 256));
@@ -89,7 +89,7 @@ int liftmpc_bench_chain(int argc, char** argv) {
       std::string err;
       ExecutionOptions exec;
       exec.threads = threads;
-      exec.qp_solver = qp == "dense" ? QpSolverKind::DENSE : (qp == "riccati" ? QpSolverKind::RICCATI : QpSolverKind::AUTO);
+      exec.qp_solver = qp_path_option == "dense" ? QpSolverKind::DENSE : (qp_path_option == "riccati" ? QpSolverKind::RICCATI : QpSolverKind::AUTO);
       auto solver = OcpSolver::create(def, exec, &err);
       if (!solver) {
         std::fprintf(stderr, "chain: %s: %s\n", r.name, err.c_str());

@@ -43,8 +43,8 @@ int liftmpc_bench_table2(int argc, char** argv) {
   auto cli = liftmpc::bench::make_subcommand("table2", "The seed paper's Table 2: delta-robot closed loop per scheme");
   auto* json_opt = liftmpc::bench::add_json_option(cli, json_path);
   cli.add_option("--reps", reps, "repetitions (interleaved)")->capture_default_str()->check(CLI::Range(1, 100000));
-  std::string qp = "auto";
-  cli.add_option("--qp", qp, "QP path: auto (the solver's choice by N), dense or riccati")
+  std::string qp_path_option = "auto";
+  cli.add_option("--qp", qp_path_option, "QP path: auto (the solver's choice by N), dense or riccati")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "dense", "riccati"}));
   cli.add_option("--only", only, "one row only, SCHEME:S:NS (e.g. single:4:1; profiling); default: empty, all rows");
@@ -80,7 +80,7 @@ int liftmpc_bench_table2(int argc, char** argv) {
     rows = kept;
   }
   ClosedLoopOptions opt;
-  opt.exec.qp_solver = qp == "dense" ? QpSolverKind::DENSE : (qp == "riccati" ? QpSolverKind::RICCATI : QpSolverKind::AUTO);
+  opt.exec.qp_solver = qp_path_option == "dense" ? QpSolverKind::DENSE : (qp_path_option == "riccati" ? QpSolverKind::RICCATI : QpSolverKind::AUTO);
   for (int rep = 0; rep < reps; ++rep) {
     for (Row& r : rows) {
       const OcpDefinition def = problems::delta_robot(r.scheme, r.S, r.Ns);

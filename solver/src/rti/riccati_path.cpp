@@ -83,7 +83,7 @@ class RiccatiPath final : public QpPath {
   QpSolverKind kind() const override { return QpSolverKind::RICCATI; }
 
   bool prepare(const ShootingMemory& s, const char**) override {
-    const int N = L_.N, nx = L_.nx, nu = L_.nu;
+    const int N = L_.N, nu = L_.nu;
     for (int k = 0; k < N; ++k) {
       qp_.BA[k] = s.dphi[k];
       qp_.b[k] = s.d.col(k);
