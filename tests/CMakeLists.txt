@@ -1,5 +1,15 @@
 # One folder per component, each with its own CMakeLists.txt.
 include(GoogleTest)
+# liftmpc_test_dependency_missing(WHAT SKIPPED): something a test needs is not there: an
+# error in CI (environment variable CI set, as .ci/run does: scripts/setup.sh installs
+# every dependency, so nothing is skipped there), else a warning saying what is skipped.
+# The caller returns.
+function(liftmpc_test_dependency_missing what skipped)
+  if(DEFINED ENV{CI})
+    message(FATAL_ERROR "${what}")
+  endif()
+  message(WARNING "${what}; ${skipped} skipped")
+endfunction()
 # liftmpc_add_test(NAME SOURCES... LIBS ...): a GoogleTest executable registered with ctest.
 function(liftmpc_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -7,10 +17,7 @@ function(liftmpc_add_test name)
   # yet is skipped with a warning locally, and is an error in CI.
   foreach(src ${T_SOURCES})
     if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT EXISTS ${src})
-      if(DEFINED ENV{CI})
-        message(FATAL_ERROR "test ${name}: source ${src} is missing")
-      endif()
-      message(WARNING "test ${name}: source ${src} is missing; skipped")
+      liftmpc_test_dependency_missing("test ${name}: source ${src} is missing" "the test")
       return()
     endif()
   endforeach()

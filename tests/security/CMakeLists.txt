@@ -19,10 +19,8 @@ add_dependencies(test_ownership_service liftmpc-service)
 # (openssl), against a real liftmpc-service. Domain ids 40..45.
 find_program(LIFTMPC_OPENSSL openssl)
 if(NOT LIFTMPC_OPENSSL)
-  if(DEFINED ENV{CI})
-    message(FATAL_ERROR "tests/security: openssl not found (scripts/setup.sh installs it)")
-  endif()
-  message(WARNING "tests/security: openssl not found; the DDS Security tests are skipped")
+  liftmpc_test_dependency_missing("tests/security: openssl not found (scripts/setup.sh installs it)"
+                                  "the DDS Security tests")
   return()
 endif()
 liftmpc_add_test(test_security SOURCES test_security.cpp LIBS liftmpc_client liftmpc_dds liftmpc_ocp)
