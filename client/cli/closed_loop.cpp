@@ -198,6 +198,27 @@ double control_step(spdlog::logger& log, client::Client& client, const StateEsti
   return rt;
 }
 
+/// The last lines of both loops' summary: the timing medians, the failures and the files.
+void print_summary_tail(const std::vector<double>& fb, const std::vector<double>& pr, const std::vector<double>& rtt,
+                        int not_success, const std::string& csv, const std::string& png_msg) {
+  std::cout << "  median feedback " << fmt("%.1f", median(fb)) << " us, median preparation "
+            << fmt("%.1f", median(pr)) << " us (service); median round trip " << fmt("%.1f", median(rtt))
+            << " us (client)\n"
+            << "  solutions not SUCCESS: " << not_success << "\n"
+            << "  CSV: " << csv << "\n  PNG: " << png_msg << std::endl;
+}
+
+/// Removes the OCP at the end unless --keep-ocp (a failure is a warning, not an error).
+void remove_unless_kept(spdlog::logger& log, client::Client& client, const ClosedLoopOptions& opt,
+                        const std::string& id, client::Milliseconds timeout) {
+  if (opt.keep_ocp) return;
+  try {
+    client.remove(id, timeout);
+  } catch (const client::Error& e) {
+    LogLine(log, spdlog::level::warn) << "closed-loop: remove: " << e.what() << "\n";
+  }
+}
+
 }  // namespace
 
 int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt);
@@ -436,20 +457,9 @@ int run_closed_loop(client::Client& client, const ClosedLoopOptions& opt) {
   }
   std::cout << "  max |T| = " << fmt("%.4f", max_T) << " N m (bound " << torque_bound
             << "); torque bound active in " << plant_active << " samples (plant), " << pred_active
-            << " samples (predicted trajectory)\n"
-            << "  median feedback " << fmt("%.1f", median(fb)) << " us, median preparation "
-            << fmt("%.1f", median(pr)) << " us (service); median round trip " << fmt("%.1f", median(rtt))
-            << " us (client)\n"
-            << "  solutions not SUCCESS: " << not_success << "\n"
-            << "  CSV: " << csv << "\n  PNG: " << png_msg << std::endl;
-
-  if (!opt.keep_ocp) {
-    try {
-      client.remove(def.id, timeout);
-    } catch (const client::Error& e) {
-      LogLine(log, spdlog::level::warn) << "closed-loop: remove: " << e.what() << "\n";
-    }
-  }
+            << " samples (predicted trajectory)\n";
+  print_summary_tail(fb, pr, rtt, not_success, csv, png_msg);
+  remove_unless_kept(log, client, opt, def.id, timeout);
   return exit_code;
 }
 
@@ -919,19 +929,9 @@ int run_closed_loop_file(client::Client& client, const ClosedLoopOptions& opt) {
     png_msg = perr.empty() ? (fs::path(opt.out_dir) / "closed_loop.png").string() : "not written: " + perr;
   }
   std::cout << "[closed-loop] summary: " << samples << " samples of " << n << " (Ts = " << def.Ts
-            << " s), stage cost " << fmt("%.4g", cost_first) << " -> " << fmt("%.4g", cost_last) << "\n"
-            << "  median feedback " << fmt("%.1f", median(fb)) << " us, median preparation "
-            << fmt("%.1f", median(pr)) << " us (service); median round trip " << fmt("%.1f", median(rtt))
-            << " us (client)\n"
-            << "  solutions not SUCCESS: " << not_success << "\n"
-            << "  CSV: " << csv << "\n  PNG: " << png_msg << std::endl;
-  if (!opt.keep_ocp) {
-    try {
-      client.remove(def.id, timeout);
-    } catch (const client::Error& e) {
-      LogLine(log, spdlog::level::warn) << "closed-loop: remove: " << e.what() << "\n";
-    }
-  }
+            << " s), stage cost " << fmt("%.4g", cost_first) << " -> " << fmt("%.4g", cost_last) << "\n";
+  print_summary_tail(fb, pr, rtt, not_success, csv, png_msg);
+  remove_unless_kept(log, client, opt, def.id, timeout);
   return exit_code;
 }
 
