@@ -13,6 +13,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "liftmpc/client.hpp"
@@ -51,6 +52,19 @@ py::array_t<double> to_array(const std::vector<double>& v, py::ssize_t rows, py:
   return a;
 }
 
+/// {field name: value} of a described struct whose fields are all numbers
+/// (SolveStatistics, OcpDimensions): its fields() list (types.hpp), so a new field
+/// appears here without an edit.
+template <class T>
+py::dict fields_dict(const T& s) {
+  py::dict d;
+  liftmpc::visit_fields(s, [&](const char* name, const auto& member, auto) {
+    static_assert(std::is_arithmetic_v<std::remove_cvref_t<decltype(member)>>, "numbers only");
+    d[name] = member;
+  });
+  return d;
+}
+
 py::dict solution_dict(const liftmpc::RtiSolution& s) {
   py::dict d;
   d["ocp_id"] = s.ocp_id;
@@ -64,18 +78,7 @@ py::dict solution_dict(const liftmpc::RtiSolution& s) {
   d["U"] = to_array(s.U, N, nu);
   const py::ssize_t nx = N > 0 ? static_cast<py::ssize_t>(s.X.size()) / (N + 1) : 0;
   d["X"] = to_array(s.X, N + 1, nx);
-  py::dict st;
-  st["feedback_us"] = s.stats.feedback_us;
-  st["preparation_us"] = s.stats.preparation_us;
-  st["integration_us"] = s.stats.integration_us;
-  st["condensing_us"] = s.stats.condensing_us;
-  st["qp_us"] = s.stats.qp_us;
-  st["total_us"] = s.stats.total_us;
-  st["qp_iterations"] = s.stats.qp_iterations;
-  st["sqp_iterations"] = s.stats.sqp_iterations;
-  st["kkt_residual"] = s.stats.kkt_residual;
-  st["cost"] = s.stats.cost;
-  d["stats"] = st;
+  d["stats"] = fields_dict(s.stats);
   return d;
 }
 
@@ -84,15 +87,7 @@ py::dict status_dict(const liftmpc::OcpStatus& s) {
   d["ocp_id"] = s.ocp_id;
   d["code"] = std::string(liftmpc::to_string(s.code));
   d["message"] = s.message;
-  py::dict dims;
-  dims["nx"] = s.dims.nx;
-  dims["nz"] = s.dims.nz;
-  dims["nu"] = s.dims.nu;
-  dims["np"] = s.dims.np;
-  dims["ny"] = s.dims.ny;
-  dims["ny_N"] = s.dims.ny_N;
-  dims["N"] = s.dims.N;
-  d["dims"] = dims;
+  d["dims"] = fields_dict(s.dims);
   return d;
 }
 
