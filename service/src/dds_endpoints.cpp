@@ -221,10 +221,26 @@ struct DdsEndpoints::Impl {
     void (Impl::*fn)(fdds::DataReader*);
     Listener(Impl* i, void (Impl::*f)(fdds::DataReader*)) : s(i), fn(f) {}
     void on_data_available(fdds::DataReader* r) override { (s->*fn)(r); }
+    // Samples the reader will never see: larger than the topic's maximum
+    // sample size, or replaced in the writer's KEEP_LAST history before this
+    // reader received them (the service's receive thread was behind: overload,
+    // or a CPU-starved machine). They get no answer. Logged at most once per
+    // second, with the count (a burst of losses must not add a burst of log lines).
     void on_sample_lost(fdds::DataReader* r, const fdds::SampleLostStatus& st) override {
-      s->log(std::string("warning: ") + std::to_string(st.total_count_change) + " sample(s) lost on " +
-             r->get_topicdescription()->get_name() + " (larger than the topic's maximum sample size, or history full)");
+      lost_since_log += st.total_count_change;
+      const double now = now_us();
+      if (now - last_lost_log_us < 1e6) return;
+      last_lost_log_us = now;
+      const uint64_t n = lost_since_log;
+      lost_since_log = 0;
+      s->log(std::string("warning: ") + std::to_string(n) + " sample(s) lost on " +
+             r->get_topicdescription()->get_name() +
+             " before the service received them (total " + std::to_string(st.total_count) +
+             "): larger than the topic's maximum sample size, or replaced in the writer's KEEP_LAST history "
+             "while the service was behind (overloaded or starved of CPU); they get no answer");
     }
+    uint64_t lost_since_log = 0;  // one reader's listener runs at a time
+    double last_lost_log_us = -1e300;
     // The reader's instance limit (--max-ids): Fast DDS drops samples of new
     // ids while that many ids are registered by live writers. Logged at most
     // once per second (a flood must not flood the log), with the count.
