@@ -3,6 +3,7 @@
 // Each test uses its own domain id (10..29).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <ctime>
@@ -353,13 +354,20 @@ TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   EXPECT_EQ(unknown, rejected);
   std::string trace;
   for (long r : rss) trace += " " + std::to_string(r);
-  // Per bogus id = one rejected definition + one unknown estimate.
-  const double per_id = static_cast<double>(rss.back() - rss.front()) * 1024.0 / (kBatch * kBatches);
+  // Per bogus id = one rejected definition + one unknown estimate: the median of
+  // the three batches' growth. The heap can grow once by 1.2-1.5 MB in one batch
+  // (seen in batch 1 and in batch 2 under a full parallel suite run, the other
+  // batches -36..+0 kB: a new malloc arena or the retirement's tables reaching
+  // their peak size at that load); a per-id cost grows every batch.
+  std::vector<long> growth;
+  for (std::size_t k = 1; k < rss.size(); ++k) growth.push_back(rss[k] - rss[k - 1]);
+  std::sort(growth.begin(), growth.end());
+  const double per_id = static_cast<double>(growth[growth.size() / 2]) * 1024.0 / kBatch;
   std::cerr << "service RSS (kB) after the warm-up and after each batch of " << kBatch << " bogus ids:" << trace
             << " (" << per_id << " bytes per id)\n";
   // Before: every rejected id kept its REJECTED status in the status writer and
   // its definition in the service (measured: see docs/dds.md "Removed ids").
-  // Measured now: -26 bytes per id (load 6). Before: 12.4 KB per id.
+  // Measured now: -26 to -37 bytes per id (load 6-9). Before: 12.4 KB per id (every batch).
   EXPECT_LT(per_id, 384.0) << "the service keeps memory per rejected id:" << trace;
   // A late joiner is not given the REJECTED statuses of the retired ids.
   TestClient late(19);
@@ -374,6 +382,15 @@ TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   good.N = 5;
   ASSERT_EQ(define_and_wait(c, good).code, OcpStatusCode::ACCEPTED);
   EXPECT_EQ(c.solve(ddstest::delta_robot_estimate("good", 1)).status, SolveStatus::SUCCESS);
+  // Leave the clients' writer histories empty before they are destroyed: Fast DDS
+  // 2.9 releases a writer's samples on deletion without its lock while the
+  // periodic heartbeat may still walk the history (upstream fix eProsima/Fast-DDS
+  // #4076, 2.13); with holes in the history (thousands of unregistered ids) that
+  // walk never ended once here (docs/dds.md "Removed ids").
+  c.forget("good");
+  c.forget(TestClient::kPing);
+  late.forget(TestClient::kPing);
+  std::this_thread::sleep_for(1500ms);  // the unregistrations acknowledged: the histories are empty
 }
 
 TEST_F(Hardening, APeerThatNeverUnregistersIsBoundedByMaxIds) {
