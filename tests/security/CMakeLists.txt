@@ -16,7 +16,7 @@ target_compile_definitions(test_ownership_service PRIVATE
 add_dependencies(test_ownership_service liftmpc-service)
 
 # DDS Security: profiles/secure.xml with a test PKI from scripts/make_test_pki.sh
-# (openssl), against a real liftmpc-service. Domain ids 40..45.
+# (openssl), against a real liftmpc-service. Domain ids 40..46.
 find_program(LIFTMPC_OPENSSL openssl)
 if(NOT LIFTMPC_OPENSSL)
   liftmpc_test_dependency_missing("tests/security: openssl not found (scripts/setup.sh installs it)"
