@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <iostream>
 #include <mutex>
 #include <shared_mutex>
@@ -109,6 +110,18 @@ struct Service::Impl : Inbox {
     std::shared_ptr<OcpRunner> runner;  // once accepted: watched for its first answer
   };
   std::unordered_map<std::string, Takeover> takeovers;
+  // Removals this service took while another member was the id's primary
+  // (group_m): if that member is found gone (it died before or while the
+  // removal arrived, so perhaps never answered it), the id's new primary
+  // publishes the REMOVED status, so the removal is answered. Kept for three
+  // group leases; at most kMaxRemovedElsewhere (the oldest dropped).
+  struct RemovedElsewhere {
+    std::string id, primary, required;
+    bool hot_standby = false;
+    double at_us = 0;
+  };
+  std::deque<RemovedElsewhere> removed_elsewhere;
+  static constexpr std::size_t kMaxRemovedElsewhere = 1024;
   std::mutex group_thread_m;
   std::condition_variable group_cv;
   bool group_dirty = false, group_quit = false;
@@ -332,10 +345,37 @@ struct Service::Impl : Inbox {
         }
         // (PRIMARY <-> STANDBY while the set-up runs: build() picks the sink.)
       }
+      answer_removals_of_gone_primaries();
     } catch (const std::exception& ex) {
       log(std::string("error: group recompute: ") + ex.what());
     } catch (...) {
       log("error: group recompute: unknown exception");
+    }
+  }
+
+  // Under group_m (recompute): see removed_elsewhere.
+  void answer_removals_of_gone_primaries() {
+    if (removed_elsewhere.empty()) return;
+    const double now = now_us();
+    const std::vector<std::string> live = view->members();
+    for (auto it = removed_elsewhere.begin(); it != removed_elsewhere.end();) {
+      if (now - it->at_us > 3e3 * opts.group_lease_ms) {
+        it = removed_elsewhere.erase(it);
+        continue;
+      }
+      if (std::find(live.begin(), live.end(), it->primary) != live.end() || held.count(it->id)) {
+        ++it;  // its primary is live (it answers), or the id was defined again
+        continue;
+      }
+      std::string primary;
+      if (view->role(it->id, it->required, it->hot_standby, &primary) == Role::PRIMARY) {
+        dds->publish_status(it->id, OcpStatusCode::REMOVED,
+                            "removed while its primary '" + it->primary + "' left the group; answered by '" +
+                                view->self() + "'",
+                            OcpDimensions{});
+        log("answered the removal of ocp '" + it->id + "' for '" + it->primary + "', which left the group");
+      }
+      it = removed_elsewhere.erase(it);  // answered here, or by the new primary
     }
   }
 
@@ -562,6 +602,22 @@ struct Service::Impl : Inbox {
       dds->publish_status(id, OcpStatusCode::REJECTED, active ? od.reason + " (the OCP stays active)" : od.reason,
                           OcpDimensions{}, /*no_ocp=*/!active);
       return false;
+    }
+    if (role != Role::PRIMARY && settled) {
+      // Remember who should answer it (docs/scale-out.md, "Definitions and removals during a handover").
+      RemovedElsewhere r;
+      r.id = id;
+      auto hit = held.find(id);
+      if (hit != held.end()) {
+        r.required = hit->second.def->service;
+        r.hot_standby = hit->second.def->hot_standby == 1;
+      }
+      view->role(id, r.required, r.hot_standby, &r.primary);
+      r.at_us = now_us();
+      if (!r.primary.empty()) {
+        if (removed_elsewhere.size() >= kMaxRemovedElsewhere) removed_elsewhere.pop_front();
+        removed_elsewhere.push_back(std::move(r));
+      }
     }
     const bool was_held = held.erase(id) > 0;
     takeovers.erase(id);

@@ -11,6 +11,7 @@
 // measured numbers are printed (the machine load matters).
 #include <atomic>
 #include <cstdio>
+#include <future>
 
 #include "group_harness.hpp"
 #include "liftmpc/client.hpp"
@@ -285,5 +286,115 @@ TEST_F(Failover, HotStandbyTakesOverWithinTheLivelinessLeaseAndEachEstimateIsAns
       },
       10s))
       << "latest status: " << raw.latest("arm").service << ": " << raw.latest("arm").message;
+  ddstest::cleanup_shm(domain, start_time_);
+}
+
+// Definitions and removals during a failover (SIGKILL) handover are not lost
+// (docs/scale-out.md): three services with hot standbys; right after the SIGKILL
+// of 'a', while the others still count it live (the group lease), a client
+// defines new OCPs, removes some (among them OCPs 'a' served) and redefines one
+// 'a' served. Every call is answered (ACCEPTED by the primary over {b, c}; the
+// REMOVED of an OCP whose primary died is published by its new primary), the
+// redefinition's dimensions win, every remaining OCP is served once with a warm
+// standby, the removed ids answer UNKNOWN_OCP. Domain 87.
+TEST_F(Failover, DefinitionsAndRemovalsDuringAFailoverAreAnswered) {
+  const int domain = 87;
+  for (const char* n : {"a", "b", "c"}) start(n, domain, {"--group-lease-ms", "500"});
+  ASSERT_TRUE(wait_view({"a", "b", "c"}));
+  client::Client cl(domain);
+  GroupClient raw(domain);  // SHARED solution reader: the primaries' answers
+  ASSERT_TRUE(cl.wait_for_service(20s));
+  ASSERT_TRUE(raw.ping("__ping__"));
+  std::vector<std::string> ids, of_a, not_a;
+  for (int i = 0; i < 9; ++i) ids.push_back("robot" + std::to_string(i));
+  for (const auto& id : ids) {
+    OcpDefinition d = robot(id);
+    d.hot_standby = 1;
+    const OcpStatus st = cl.define(d, 20s);
+    ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << id << ": " << st.message;
+    (expected_primary({"a", "b", "c"}, id) == "a" ? of_a : not_a).push_back(id);
+  }
+  ASSERT_GE(of_a.size(), 2u) << "the test needs two OCPs served by 'a' (rendezvous over a, b, c)";
+  ASSERT_GE(not_a.size(), 1u);
+  const std::vector<std::string> removed = {of_a[0], not_a[0]};
+  const std::string redefined = of_a[1];
+  const std::vector<std::string> fresh = {"late0", "late1", "late2"};
+
+  proc("a").kill9();
+  const auto killed = Clock::now();
+  std::vector<std::future<OcpStatus>> defs, rems;
+  for (const auto& id : fresh)
+    defs.push_back(std::async(std::launch::async, [&cl, id] {
+      OcpDefinition d = robot(id);
+      d.hot_standby = 1;
+      return cl.define(d, 15s);
+    }));
+  defs.push_back(std::async(std::launch::async, [&cl, redefined] {
+    OcpDefinition d = robot(redefined);
+    d.hot_standby = 1;
+    d.N = 15;
+    return cl.define(d, 15s);
+  }));
+  for (const auto& id : removed) rems.push_back(std::async(std::launch::async, [&cl, id] { return cl.remove(id, 15s); }));
+  for (std::size_t i = 0; i < defs.size(); ++i) {
+    const OcpStatus st = defs[i].get();
+    const std::string id = i < fresh.size() ? fresh[i] : redefined;
+    EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << id << ": " << st.message;
+    EXPECT_EQ(st.service, expected_primary({"b", "c"}, id)) << id;
+    if (id == redefined) EXPECT_EQ(st.dims.N, 15) << "the redefinition during the failover was lost";
+  }
+  for (std::size_t i = 0; i < rems.size(); ++i) {
+    const OcpStatus st = rems[i].get();
+    EXPECT_EQ(st.code, OcpStatusCode::REMOVED) << removed[i] << ": " << st.message;
+  }
+  std::printf("definitions/removals during the failover: all answered %.0f ms after the SIGKILL\n",
+              std::chrono::duration<double, std::milli>(Clock::now() - killed).count());
+  ASSERT_TRUE(wait_view({"b", "c"}));
+
+  std::vector<std::string> all = fresh;
+  for (const auto& id : ids)
+    if (std::find(removed.begin(), removed.end(), id) == removed.end()) all.push_back(id);
+  ASSERT_TRUE(raw.wait_statuses(
+      all,
+      [&](const OcpStatus& s) {
+        return s.code == OcpStatusCode::ACCEPTED && s.service == expected_primary({"b", "c"}, s.ocp_id);
+      },
+      20s))
+      << "not every remaining OCP is served by its primary over {b, c}";
+  // One round: each estimate answered exactly once, SUCCESS, by the primary;
+  // the removed ids: once, UNKNOWN_OCP.
+  std::vector<std::pair<std::string, uint64_t>> keys;
+  for (const auto& id : all) {
+    raw.send(ddstest::delta_robot_estimate(id, 5));
+    keys.push_back({id, 5});
+  }
+  for (const auto& id : removed) {
+    raw.send(ddstest::delta_robot_estimate(id, 5));
+    keys.push_back({id, 5});
+  }
+  ASSERT_TRUE(raw.wait_answers(keys, 20s));
+  std::this_thread::sleep_for(300ms);  // a second answer would arrive meanwhile
+  const auto answers = raw.answers();
+  for (const auto& k : keys) {
+    const Answer& a = answers.at(k);
+    const bool gone = std::find(removed.begin(), removed.end(), k.first) != removed.end();
+    EXPECT_EQ(a.count, 1) << k.first << " answered " << a.count << " times";
+    EXPECT_EQ(a.status, gone ? SolveStatus::UNKNOWN_OCP : SolveStatus::SUCCESS) << k.first;
+    if (!gone) EXPECT_EQ(a.service, expected_primary({"b", "c"}, k.first)) << k.first;
+  }
+  // Each remaining OCP has its warm standby on the other service.
+  for (const auto& id : all) {
+    const std::string standby = expected_primary({"b", "c"}, id) == "b" ? "c" : "b";
+    EXPECT_TRUE(wait_log(standby, "standby of ocp '" + id + "' warm", 10s)) << id << " has no standby on " << standby;
+  }
+  // The removal of the dead primary's OCP was answered by its new primary.
+  const std::string line = "answered the removal of ocp '" + removed[0] + "' for 'a'";
+  EXPECT_TRUE(proc("b").log().find(line) != std::string::npos || proc("c").log().find(line) != std::string::npos);
+  for (const auto& id : removed)
+    for (const char* n : {"b", "c"}) {
+      const std::string log = proc(n).log();
+      EXPECT_EQ(log.find("accepted ocp '" + id + "'", log.find("left the group")), std::string::npos)
+          << id << " revived on " << n;
+    }
   ddstest::cleanup_shm(domain, start_time_);
 }
