@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <shared_mutex>
 #include <string>
@@ -87,6 +88,81 @@ inline Placement place(const std::vector<std::string>& members, std::string_view
   return p;
 }
 
+/// Capacity-bounded placement of a set of OCPs (docs/scale-out.md, "Capacity").
+/// `capacity[m]` = the most OCPs member m serves as primary (0 or absent: no
+/// limit). The OCPs are taken in the order of their ids; each goes to the
+/// best-scoring member (rendezvous order) that still has capacity left, its
+/// standby to the next such member (standbys are not counted); when every
+/// member is full, the plain rendezvous primary (the group is over capacity).
+/// A definition that names its service is placed as in place() and counted.
+/// With no capacities this equals place() for every id. Every member computes
+/// the same from the same live set, capacities and held ids.
+struct PlannedOcp {
+  std::string id, required;
+  bool hot_standby = false;
+};
+struct PlannedPlacement {
+  std::string primary, standby;
+  bool over_capacity = false;
+};
+inline std::map<std::string, PlannedPlacement> plan_placement(const std::vector<std::string>& members,
+                                                              const std::map<std::string, int>& capacity,
+                                                              std::vector<PlannedOcp> ocps) {
+  std::map<std::string, PlannedPlacement> out;
+  std::map<std::string, int> load;
+  auto cap = [&](const std::string& m) {
+    auto it = capacity.find(m);
+    return it == capacity.end() ? 0 : it->second;
+  };
+  auto has_room = [&](const std::string& m) { return cap(m) <= 0 || load[m] < cap(m); };
+  std::sort(ocps.begin(), ocps.end(), [](const PlannedOcp& a, const PlannedOcp& b) { return a.id < b.id; });
+  // Named services first (they do not move), then the rest in id order.
+  for (const PlannedOcp& o : ocps) {
+    if (o.required.empty()) continue;
+    const Placement p = place(members, o.id, o.required, o.hot_standby);
+    PlannedPlacement& pp = out[o.id];
+    if (p.primary) {
+      pp.primary = *p.primary;
+      ++load[pp.primary];
+    }
+    if (p.standby) pp.standby = *p.standby;
+  }
+  std::vector<std::pair<uint64_t, const std::string*>> order;
+  for (const PlannedOcp& o : ocps) {
+    if (!o.required.empty()) continue;
+    order.clear();
+    for (const std::string& m : members) order.push_back({rendezvous_score(m, o.id), &m});
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+      return a.first > b.first || (a.first == b.first && *a.second < *b.second);
+    });
+    PlannedPlacement& pp = out[o.id];
+    for (const auto& [score, m] : order)
+      if (has_room(*m)) {
+        pp.primary = *m;
+        break;
+      }
+    if (pp.primary.empty() && !order.empty()) {
+      pp.primary = *order.front().second;
+      pp.over_capacity = true;
+    }
+    if (!pp.primary.empty()) ++load[pp.primary];
+    if (o.hot_standby) {
+      for (const auto& [score, m] : order)
+        if (*m != pp.primary && has_room(*m)) {
+          pp.standby = *m;
+          break;
+        }
+      if (pp.standby.empty())
+        for (const auto& [score, m] : order)
+          if (*m != pp.primary) {
+            pp.standby = *m;
+            break;
+          }
+    }
+  }
+  return out;
+}
+
 class GroupView {
  public:
   explicit GroupView(std::string self) : self_(std::move(self)), members_{self_} {}
@@ -106,6 +182,23 @@ class GroupView {
     std::shared_lock<std::shared_mutex> l(m_);
     return members_;
   }
+  /// The announced capacities (OCPs as primary; 0 = no limit). True when changed.
+  bool set_capacities(std::map<std::string, int> c) {
+    std::unique_lock<std::shared_mutex> l(m_);
+    if (c == capacity_) return false;
+    capacity_ = std::move(c);
+    return true;
+  }
+  std::map<std::string, int> capacities() const {
+    std::shared_lock<std::shared_mutex> l(m_);
+    return capacity_;
+  }
+  bool any_capacity() const {
+    std::shared_lock<std::shared_mutex> l(m_);
+    for (const auto& [m, c] : capacity_)
+      if (c > 0) return true;
+    return false;
+  }
   /// This service's role for `id`; *primary gets the primary's name (if asked).
   Role role(std::string_view id, std::string_view required, bool hot_standby, std::string* primary = nullptr) const {
     std::shared_lock<std::shared_mutex> l(m_);
@@ -120,6 +213,7 @@ class GroupView {
   const std::string self_;
   mutable std::shared_mutex m_;
   std::vector<std::string> members_;
+  std::map<std::string, int> capacity_;
 };
 
 }  // namespace liftmpc::service

@@ -61,7 +61,22 @@ struct GroupMembership::Impl : fdds::DataReaderListener {
   struct Member {
     std::string name;
     bool alive = true;
+    int capacity = 0;
   };
+  // ", capacity N OCPs" in an announcement's message; 0 when absent or bad.
+  static int parse_capacity(const std::string& message) {
+    const std::string tag = ", capacity ";
+    const auto p = message.find(tag);
+    if (p == std::string::npos) return 0;
+    long v = 0;
+    std::size_t i = p + tag.size(), digits = 0;
+    while (i < message.size() && message[i] >= '0' && message[i] <= '9' && digits < 9) {
+      v = v * 10 + (message[i] - '0');
+      ++i;
+      ++digits;
+    }
+    return digits == 0 ? 0 : static_cast<int>(v);
+  }
   mutable std::mutex m;
   std::map<WriterKey, Member> writers;  // every remote announcement writer seen
   bool stopped = false;
@@ -96,7 +111,9 @@ struct GroupMembership::Impl : fdds::DataReaderListener {
         if (info.valid_data) {
           if (s.ocp_id().empty() || s.ocp_id().size() > 255) continue;
           Member& mb = writers[w];
-          const bool fresh = mb.name != s.ocp_id() || !mb.alive;
+          const int capacity = parse_capacity(s.message());
+          const bool fresh = mb.name != s.ocp_id() || !mb.alive || mb.capacity != capacity;
+          mb.capacity = capacity;
           if (mb.name.empty()) say("group: service '" + s.ocp_id() + "' joined (" + s.message() + ")");
           if (s.ocp_id() == opts.name)
             say("error: group: another service is also named '" + opts.name +
@@ -248,6 +265,14 @@ std::vector<std::string> GroupMembership::live() const {
   std::lock_guard<std::mutex> l(impl_->m);
   for (const auto& [w, mb] : impl_->writers)
     if (mb.alive && !mb.name.empty()) out.push_back(mb.name);
+  return out;
+}
+
+std::map<std::string, int> GroupMembership::capacities() const {
+  std::map<std::string, int> out{{impl_->opts.name, Impl::parse_capacity(impl_->opts.info)}};
+  std::lock_guard<std::mutex> l(impl_->m);
+  for (const auto& [w, mb] : impl_->writers)
+    if (mb.alive && !mb.name.empty()) out[mb.name] = mb.capacity;
   return out;
 }
 

@@ -34,6 +34,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,7 +47,7 @@ namespace liftmpc::service {
 
 struct MembershipOptions {
   std::string name;        ///< this service's name (the announcement's key)
-  std::string info;        ///< free text in the announcement (version, workers)
+  std::string info;        ///< free text in the announcement (version, workers, ", capacity N OCPs")
   double lease_ms = 1000;  ///< liveliness lease of the announcement writer
 };
 
@@ -65,6 +66,9 @@ class GroupMembership {
 
   /// Names of the live members, this service included (unsorted).
   std::vector<std::string> live() const;
+  /// The capacity each live member announced (", capacity N OCPs" in its
+  /// announcement's message; absent = 0 = no limit), this service included.
+  std::map<std::string, int> capacities() const;
   /// Writes the announcement again (every lease / 4 from the service's group
   /// thread): asserts this member's liveliness; a member whose liveliness
   /// lapsed (a starved or partitioned host) is live again with it.

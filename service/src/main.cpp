@@ -164,6 +164,10 @@ int main(int argc, char** argv) {
                  "liveliness lease of the group announcement: a killed service's OCPs are taken over this long "
                  "after its last assertion")
       ->check(CLI::Range(10.0, 3.6e6));
+  app.add_option("--capacity", opts.capacity,
+                 "the most OCPs this service serves as primary (0: no limit); announced to the group, which places "
+                 "a definition on the best-scoring service with capacity left (docs/scale-out.md)")
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--solution-lease-ms", opts.solution_lease_ms,
                  "liveliness lease (MANUAL_BY_TOPIC) offered by the EXCLUSIVE solution writers: clients switch "
                  "to a hot standby's answers this long after the primary's last assertion; readers must request "

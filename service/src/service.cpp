@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <deque>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <shared_mutex>
 #include <sstream>
@@ -121,6 +122,12 @@ struct Service::Impl : Inbox {
     double at_us = 0;
   };
   std::deque<RemovedElsewhere> removed_elsewhere;
+  // Capacity-bounded placement (group.hpp plan_placement), used when some
+  // member announced a capacity; recomputed when the held ids, the live set or
+  // the capacities changed (group_m).
+  std::map<std::string, PlannedPlacement> plan;
+  bool plan_dirty = true;
+  std::string last_load_line;
   static constexpr std::size_t kMaxRemovedElsewhere = 1024;
   std::mutex group_thread_m;
   std::condition_variable group_cv;
@@ -142,6 +149,55 @@ struct Service::Impl : Inbox {
   // For an id without a held definition (estimates/removals of unknown ids).
   Role role_of_unknown(const std::string& id) const {
     return settled ? view->role(id, {}, false) : Role::NONE;
+  }
+
+  // This service's role for a held id under group_m: the capacity plan when
+  // a member announced a capacity, else plain rendezvous.
+  Role planned_role(const std::string& id, const Held& h, std::string* primary) {
+    if (!settled) return Role::NONE;
+    if (!view->any_capacity()) return view->role(id, h.def->service, h.def->hot_standby == 1, primary);
+    if (plan_dirty) {
+      std::vector<PlannedOcp> ocps;
+      ocps.reserve(held.size());
+      for (const auto& [hid, hh] : held) ocps.push_back({hid, hh.def->service, hh.def->hot_standby == 1});
+      plan = plan_placement(view->members(), view->capacities(), std::move(ocps));
+      plan_dirty = false;
+      log_group_load();
+    }
+    auto it = plan.find(id);
+    if (it == plan.end()) return view->role(id, h.def->service, h.def->hot_standby == 1, primary);
+    if (primary) *primary = it->second.primary;
+    if (it->second.primary == view->self()) return Role::PRIMARY;
+    if (!it->second.standby.empty() && it->second.standby == view->self()) return Role::STANDBY;
+    return Role::NONE;
+  }
+  // "group load: a 2/2, b 4/10 OCPs as primary" when it changed (group_m).
+  void log_group_load() {
+    std::map<std::string, int> load;
+    int over = 0;
+    for (const auto& [id, p] : plan) {
+      ++load[p.primary];
+      over += p.over_capacity;
+    }
+    const auto caps = view->capacities();
+    std::string line = "group load:";
+    int total = 0, total_cap = 0;
+    bool unlimited = false;
+    for (const std::string& m : view->members()) {
+      auto c = caps.find(m);
+      const int cap = c == caps.end() ? 0 : c->second;
+      line += " " + m + " " + std::to_string(load[m]) + "/" + (cap > 0 ? std::to_string(cap) : std::string("-")) + ",";
+      total += load[m];
+      total_cap += cap;
+      unlimited = unlimited || cap <= 0;
+    }
+    line += " total " + std::to_string(total) + "/" + (unlimited ? std::string("-") : std::to_string(total_cap)) +
+            " OCPs as primary";
+    if (over > 0) line += "; " + std::to_string(over) + " beyond every member's capacity";
+    if (line != last_load_line) {
+      last_load_line = line;
+      log(line);
+    }
   }
 
   void request_recompute() {
@@ -283,6 +339,7 @@ struct Service::Impl : Inbox {
       const double seen_us = now_us();
       const std::vector<std::string> before = view->members();
       const bool changed = view->set_members(membership->live());
+      const bool caps_changed = view->set_capacities(membership->capacities());
       if (changed) {
         std::string names;
         for (const std::string& m : view->members()) names += (names.empty() ? "" : ", ") + m;
@@ -290,9 +347,10 @@ struct Service::Impl : Inbox {
       }
       std::vector<std::shared_ptr<OcpRunner>> dropped;  // destroyed outside the locks
       std::lock_guard<std::mutex> g(group_m);
+      if (changed || caps_changed) plan_dirty = true;
       for (auto& [id, h] : held) {
         std::string primary;
-        const Role r = settled ? view->role(id, h.def->service, h.def->hot_standby == 1, &primary) : Role::NONE;
+        const Role r = planned_role(id, h, &primary);
         auto rit = roles.find(id);
         const Role was = rit != roles.end() ? rit->second : Role::NONE;
         if (rit != roles.end() && r == was) continue;
@@ -455,7 +513,9 @@ struct Service::Impl : Inbox {
     h.def = std::move(def);
     h.wire_errors = std::move(wire_errors);
     std::string primary;
-    const Role r = settled ? view->role(id, h.def->service, h.def->hot_standby == 1, &primary) : Role::NONE;
+    plan_dirty = true;
+    const Role r = planned_role(id, h, &primary);
+    if (view->any_capacity()) request_recompute();  // the plan may move other OCPs too
     auto rit = roles.find(id);
     const Role was = rit != roles.end() ? rit->second : Role::NONE;
     set_role(id, r);
@@ -620,6 +680,10 @@ struct Service::Impl : Inbox {
       }
     }
     const bool was_held = held.erase(id) > 0;
+    if (was_held) {
+      plan_dirty = true;
+      if (view->any_capacity()) request_recompute();  // freed capacity: OCPs may move back
+    }
     takeovers.erase(id);
     if (rit != roles.end()) erase_role(id);
     // Before the REMOVED status: the id's later (UNKNOWN_OCP) answers may come
@@ -717,6 +781,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   eo.retire_after_us = options.retire_after_ms * 1e3;
   eo.max_ids = options.max_ids;
   eo.service_name = impl->opts.name;
+  if (options.capacity < 0) return fail("capacity: " + std::to_string(options.capacity) + " must be >= 0");
   if (!(options.solution_lease_ms >= 1 && options.solution_lease_ms <= 3.6e6))
     return fail("solution_lease_ms: " + std::to_string(options.solution_lease_ms) + " is outside 1..3600000");
   eo.solution_lease_ms = options.solution_lease_ms;
@@ -730,6 +795,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
     mo.name = impl->opts.name;
     mo.lease_ms = options.group_lease_ms;
     mo.info = std::string("liftmpc-service ") + liftmpc::kVersion + ", " + std::to_string(n_threads) + " workers";
+    if (options.capacity > 0) mo.info += ", capacity " + std::to_string(options.capacity) + " OCPs";
     impl->membership = GroupMembership::create(
         impl->dds->participant(), mo, [p] { p->request_recompute(); }, [p](const std::string& l) { p->log(l); },
         [p](const std::string& id) { p->on_foreign_status(id); }, error);

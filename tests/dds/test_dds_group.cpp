@@ -203,3 +203,57 @@ TEST_F(Group, DefinitionsAndRemovalsDuringAHandoverAreNotLost) {
   const std::string clog = proc("c").log();
   for (const auto& id : removed) EXPECT_EQ(clog.find("'" + id + "'"), std::string::npos) << id << " revived in c";
 }
+
+// Capacity (docs/scale-out.md): 'a' announces --capacity 2, 'b' 10. The group
+// places each definition on the best-scoring service with capacity left
+// (ids in order), so 'a' serves exactly 2 OCPs as primary and 'b' the rest;
+// both log the group's load. A removal frees one of 'a''s places: the next
+// OCP whose best score is 'a' moves there. Domain 88.
+TEST_F(Group, DefinitionsArePlacedWhereCapacityRemains) {
+  const int domain = 88;
+  start("a", domain, {"--capacity", "2"});
+  start("b", domain, {"--capacity", "10"});
+  ASSERT_TRUE(wait_view({"a", "b"}));
+  client_ = std::make_unique<GroupClient>(domain);
+  GroupClient& c = *client_;
+  ASSERT_TRUE(c.ping("__ping__"));
+  auto ids = ids_of(8, "cap");
+  int best_a = 0;
+  for (const auto& id : ids) best_a += expected_primary({"a", "b"}, id) == "a";
+  ASSERT_GE(best_a, 3) << "the test needs 3 ids whose rendezvous primary is 'a'";
+  const std::map<std::string, int> caps = {{"a", 2}, {"b", 10}};
+  auto planned = [&](const std::vector<std::string>& held) {
+    std::vector<service::PlannedOcp> o;
+    for (const auto& id : held) o.push_back({id, "", false});
+    return service::plan_placement({"a", "b"}, caps, o);
+  };
+  auto expect_plan = [&](const std::vector<std::string>& held, const char* when) {
+    const auto plan = planned(held);
+    int on_a = 0;
+    for (const auto& [id, p] : plan) on_a += p.primary == "a";
+    EXPECT_EQ(on_a, 2) << when;
+    ASSERT_TRUE(c.wait_statuses(
+        held,
+        [&](const OcpStatus& s) { return s.code == OcpStatusCode::ACCEPTED && s.service == plan.at(s.ocp_id).primary; },
+        20s))
+        << when << ": statuses do not show the capacity placement";
+  };
+  for (const auto& id : ids) c.define(robot(id));
+  ASSERT_NO_FATAL_FAILURE(expect_plan(ids, "8 OCPs"));
+  const auto plan = planned(ids);
+  const Round r = answer_round(
+      c, ids, 1, SolveStatus::SUCCESS, [&](const std::string& id) { return plan.at(id).primary; }, 20s);
+  EXPECT_TRUE(r.answered);
+  EXPECT_EQ(r.per_service.count("a") ? r.per_service.at("a") : 0, 2);
+  for (const char* n : {"a", "b"})
+    EXPECT_TRUE(wait_log(n, "group load: a 2/2, b 6/10, total 8/12 OCPs as primary", 10s)) << proc(n).log();
+  // Free one of a's places: the next id whose best score is 'a' moves to it.
+  std::string gone;
+  for (const auto& [id, p] : plan)
+    if (p.primary == "a") gone = id;
+  c.remove(gone);
+  ids.erase(std::find(ids.begin(), ids.end(), gone));
+  ASSERT_NO_FATAL_FAILURE(expect_plan(ids, "after a removal"));
+  const auto plan2 = planned(ids);
+  answer_round(c, ids, 2, SolveStatus::SUCCESS, [&](const std::string& id) { return plan2.at(id).primary; }, 20s);
+}

@@ -93,6 +93,10 @@ struct ServiceOptions {
   /// standby's answers this long after the primary's last assertion; they
   /// must request a lease at least this long (docs/scale-out.md).
   double solution_lease_ms = 20;
+  /// The most OCPs this service serves as primary (0 = no limit), announced to
+  /// the group: a definition goes to the best-scoring service with capacity
+  /// left (docs/scale-out.md, "Capacity").
+  int capacity = 0;
   /// After start, the service only listens this long (ms) before it serves,
   /// so that it knows the group first (no OCP served twice at start).
   double group_settle_ms = 1000;
