@@ -48,4 +48,11 @@ if(TARGET liftmpc-service AND TARGET liftmpc_service_core)
     target_compile_definitions(test_dds_group_failover PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
     add_dependencies(test_dds_group_failover liftmpc-service)
   endif()
+  # Two "hosts" in network namespaces joined by a veth pair (root; skipped otherwise; domain 90).
+  add_executable(test_dds_group_netns test_dds_group_netns.cpp)
+  target_link_libraries(test_dds_group_netns PRIVATE liftmpc_dds liftmpc_solver liftmpc_service_core
+                        liftmpc_test_process GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(test_dds_group_netns DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  target_compile_definitions(test_dds_group_netns PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+  add_dependencies(test_dds_group_netns liftmpc-service)
 endif()
