@@ -347,7 +347,9 @@ TEST_F(Failover, DefinitionsAndRemovalsDuringAFailoverAreAnswered) {
     const std::string id = i < fresh.size() ? fresh[i] : redefined;
     EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << id << ": " << st.message;
     EXPECT_EQ(st.service, expected_primary({"b", "c"}, id)) << id;
-    if (id == redefined) EXPECT_EQ(st.dims.N, 15) << "the redefinition during the failover was lost";
+    if (id == redefined) {
+      EXPECT_EQ(st.dims.N, 15) << "the redefinition during the failover was lost";
+    }
   }
   for (std::size_t i = 0; i < rems.size(); ++i) {
     const OcpStatus st = rems[i].get();
@@ -386,7 +388,9 @@ TEST_F(Failover, DefinitionsAndRemovalsDuringAFailoverAreAnswered) {
     const bool gone = std::find(removed.begin(), removed.end(), k.first) != removed.end();
     EXPECT_EQ(a.count, 1) << k.first << " answered " << a.count << " times";
     EXPECT_EQ(a.status, gone ? SolveStatus::UNKNOWN_OCP : SolveStatus::SUCCESS) << k.first;
-    if (!gone) EXPECT_EQ(a.service, expected_primary({"b", "c"}, k.first)) << k.first;
+    if (!gone) {
+      EXPECT_EQ(a.service, expected_primary({"b", "c"}, k.first)) << k.first;
+    }
   }
   // Each remaining OCP has its warm standby on the other service.
   for (const auto& id : all) {
