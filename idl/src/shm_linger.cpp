@@ -66,6 +66,24 @@ long long lingering_deadline(const std::string& lock_path) {
   return std::stoll(digits);
 }
 
+/// Every name in /dev/shm (a snapshot: the caller may unlink while walking it).
+std::vector<std::string> shm_names() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  fs::directory_iterator it(std::string(kShmDir), ec), end;
+  for (; !ec && it != end; it.increment(ec)) names.push_back(it->path().filename().string());
+  return names;
+}
+
+/// "fastrtps_<16 hex>_el" -> "fastrtps_<16 hex>" (a data segment's lock file); "" otherwise.
+std::string segment_of_lock(const std::string& name) {
+  if (name.size() <= kLockSuffix.size() ||
+      name.compare(name.size() - kLockSuffix.size(), kLockSuffix.size(), kLockSuffix) != 0)
+    return {};
+  std::string seg = name.substr(0, name.size() - kLockSuffix.size());
+  return is_segment_name(seg) ? seg : std::string{};
+}
+
 }  // namespace
 
 std::chrono::milliseconds linger_time() {
@@ -153,15 +171,8 @@ int release(const Hold& hold, std::chrono::milliseconds linger) {
 int sweep_expired() {
   int removed = 0;
   const long long now = now_ms();
-  std::error_code ec;
-  fs::directory_iterator it(std::string(kShmDir), ec), end;
-  std::vector<std::string> names;
-  for (; !ec && it != end; it.increment(ec)) names.push_back(it->path().filename().string());
-  for (const std::string& name : names) {
-    if (name.size() > kLockSuffix.size() &&
-        name.compare(name.size() - kLockSuffix.size(), kLockSuffix.size(), kLockSuffix) == 0) {
-      const std::string seg = name.substr(0, name.size() - kLockSuffix.size());
-      if (!is_segment_name(seg)) continue;
+  for (const std::string& name : shm_names()) {
+    if (const std::string seg = segment_of_lock(name); !seg.empty()) {
       const long long deadline = lingering_deadline(shm_path(name));
       if (deadline < 0 || deadline > now) continue;
       // Name first, then the lock (the reverse of release()).
@@ -184,15 +195,9 @@ int sweep_expired() {
 
 std::vector<std::string> lingering_segments() {
   std::vector<std::string> out;
-  std::error_code ec;
-  fs::directory_iterator it(std::string(kShmDir), ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.size() <= kLockSuffix.size() ||
-        name.compare(name.size() - kLockSuffix.size(), kLockSuffix.size(), kLockSuffix) != 0)
-      continue;
-    const std::string seg = name.substr(0, name.size() - kLockSuffix.size());
-    if (is_segment_name(seg) && lingering_deadline(shm_path(name)) >= 0 && exists_nofollow(shm_path(seg)))
+  for (const std::string& name : shm_names()) {
+    const std::string seg = segment_of_lock(name);
+    if (!seg.empty() && lingering_deadline(shm_path(name)) >= 0 && exists_nofollow(shm_path(seg)))
       out.push_back(seg);
   }
   return out;
