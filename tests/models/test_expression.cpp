@@ -196,9 +196,9 @@ TEST_P(ExpressionVsCompiled, EvaluationDoesNotAllocate) {
 INSTANTIATE_TEST_SUITE_P(Models, ExpressionVsCompiled, ::testing::Range(0, 5),
                          [](const ::testing::TestParamInfo<int>& i) { return std::string(cases()[i.param].name); });
 
-// A dense row over 40 states: more colors than tangent lanes (the sparse-plan fallback of
-// the Jacobian) and 45 directions (two directional chunks), checked against the exact
-// derivatives of f_i = der(x_i) - (c_i * sum_j x_j^2 + u).
+// A dense row over 40 states: more colors than tangent lanes and 45 directions (two
+// directional chunks), checked against the exact derivatives of
+// f_i = der(x_i) - (c_i * sum_j x_j^2 + u).
 TEST(ExpressionCompile, DenseModelBeyondThirtyTwoColors) {
   ModelDefinition d;
   d.form = "explicit";
@@ -270,6 +270,110 @@ TEST(ExpressionCompile, CommonSubexpressionsAreSharedAndConstantsFolded) {
   m.residual(&xd, &x, nullptr, &u, &a, &f);
   const double s = std::sin(x) * a;
   EXPECT_DOUBLE_EQ(f, xd - (s + s * 7 + s * s + u));
+}
+
+// Every function of the language, differentiated three independent ways: the symbolic
+// Jacobian (derivatives as nodes of the program, the default), the colored forward mode
+// (what a model whose symbolic derivatives exceed the operation limit uses) and the sparse
+// gradient plan of the parameter derivatives (residual_jacobian_full); directional
+// derivatives against the Jacobian times the seeds. Random points cover both branches of
+// abs, min and max.
+TEST(ExpressionCompile, SymbolicColoredAndPlanDerivativesAgreeForEveryFunction) {
+  ModelDefinition d;
+  d.form = "explicit";
+  d.states = {"x1", "x2", "x3", "x4"};
+  d.algebraic_states = {"w"};
+  d.controls = {"u"};
+  d.parameters = {"k"};
+  d.parameter_defaults = {1.3};
+  d.definitions = {"q = 2 + x3^2"};
+  d.equations = {
+      "sin(x1)*cos(x2) + tan(0.3*x3) + asin(0.4*x4) - acos(0.3*x1)*k + w",
+      "atan(x2) + atan2(x1, q) + sinh(0.5*x3) + cosh(0.2*x4)/k + tanh(x1*u)",
+      "exp(0.1*x2) + log(2 + x1^2) + sqrt(3 + x4^2) + abs(x3 - 0.1) + min(x1, x2) - max(x3, u)",
+      "pow(1.5 + x1^2, 0.5 + 0.1*x2) + (x3 + u)^3 + q^1.5 - x1/(1.5 + x2^2) - -x4 + 1/q",
+      "w*q - x1*x2 + k^2*u",
+  };
+  d.outputs = {"y1 = x1^2*u + pow(q, 0.1*x2)", "y2 = abs(x4) + max(x1, 0.2)*k"};
+  std::string err;
+  auto sym = ExpressionModel::create(d, {}, &err);
+  ASSERT_TRUE(sym) << err;
+  ASSERT_FALSE(sym->program().residual_sym.empty());
+  ASSERT_FALSE(sym->program().outputs_sym.empty());
+  ExpressionLimits tight;
+  tight.max_operations = sym->program().operations;  // no room for the symbolic derivatives
+  auto col = ExpressionModel::create(d, {}, &err, tight);
+  ASSERT_TRUE(col) << err;
+  ASSERT_TRUE(col->program().residual_sym.empty());
+  ASSERT_TRUE(col->program().outputs_sym.empty());
+  const int nx = 4, nz = 1, nu = 1, nk = 5, nc = sym->n_jac_cols(), ny = 2, np = 1;
+  auto ws = sym->make_workspace(), wc = col->make_workspace();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const std::vector<double>& p = sym->parameters();
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<double> xd(nx), x(nx), z(nz), u(nu);
+    for (auto* v : {&xd, &x, &z, &u})
+      for (double& a : *v) a = U(rng);
+    std::vector<double> f(nk), fs(nk), fc(nk), ff(nk), Js(nk * nc), Jc(nk * nc), Jf(nk * (nc + np));
+    sym->residual(xd.data(), x.data(), z.data(), u.data(), p.data(), f.data());
+    sym->residual_jacobian(xd.data(), x.data(), z.data(), u.data(), p.data(), fs.data(), Js.data(), *ws);
+    col->residual_jacobian(xd.data(), x.data(), z.data(), u.data(), p.data(), fc.data(), Jc.data(), *wc);
+    sym->residual_jacobian_full(xd.data(), x.data(), z.data(), u.data(), p.data(), ff.data(), Jf.data(), *ws);
+    for (int r = 0; r < nk; ++r) {
+      ASSERT_TRUE(std::isfinite(f[r]));
+      EXPECT_EQ(fs[r], f[r]);
+      EXPECT_EQ(fc[r], f[r]);
+      EXPECT_EQ(ff[r], f[r]);
+    }
+    for (int i = 0; i < nk * nc; ++i) {
+      const double tol = 1e-13 * std::max(1.0, std::abs(Jf[i]));
+      ASSERT_NEAR(Js[i], Jf[i], tol) << "symbolic, row " << i % nk << " col " << i / nk;
+      ASSERT_NEAR(Jc[i], Jf[i], tol) << "colored, row " << i % nk << " col " << i / nk;
+    }
+    const int ndir = 9;
+    std::vector<double> sxd(nx * ndir), sx(nx * ndir), sz(nz * ndir), su(nu * ndir);
+    for (auto* v : {&sxd, &sx, &sz, &su})
+      for (double& a : *v) a = U(rng);
+    for (int variant = 0; variant < 2; ++variant) {
+      const double* dz = variant == 0 ? sz.data() : nullptr;  // an absent block is a zero seed
+      std::vector<double> dfs(nk * ndir), dfc(nk * ndir), f2(nk), f3(nk);
+      sym->residual_directional(xd.data(), x.data(), z.data(), u.data(), p.data(), ndir, sxd.data(), sx.data(), dz,
+                                su.data(), f2.data(), dfs.data(), *ws);
+      col->residual_directional(xd.data(), x.data(), z.data(), u.data(), p.data(), ndir, sxd.data(), sx.data(), dz,
+                                su.data(), f3.data(), dfc.data(), *wc);
+      for (int r = 0; r < nk; ++r) EXPECT_EQ(f2[r], f[r]);
+      for (int dd = 0; dd < ndir; ++dd)
+        for (int r = 0; r < nk; ++r) {
+          double e = 0;
+          for (int c = 0; c < nc; ++c) {
+            double seed = 0;
+            if (c < nx) seed = sxd[dd * nx + c];
+            else if (c < 2 * nx) seed = sx[dd * nx + c - nx];
+            else if (c < 2 * nx + nz) seed = dz ? dz[dd * nz + c - 2 * nx] : 0.0;
+            else seed = su[dd * nu + c - 2 * nx - nz];
+            e += Jf[c * nk + r] * seed;
+          }
+          const double tol = 1e-12 * std::max(1.0, std::abs(e));
+          ASSERT_NEAR(dfs[dd * nk + r], e, tol) << "symbolic, direction " << dd << " row " << r;
+          ASSERT_NEAR(dfc[dd * nk + r], e, tol) << "colored, direction " << dd << " row " << r;
+        }
+    }
+    std::vector<double> y(ny), ys(ny), yc(ny), yf(ny), Hs(ny * (nx + nu)), Hc(ny * (nx + nu)),
+        Hf(ny * (nx + nu + np));
+    sym->outputs(x.data(), u.data(), p.data(), y.data());
+    sym->outputs_jacobian(x.data(), u.data(), p.data(), ys.data(), Hs.data(), *ws);
+    col->outputs_jacobian(x.data(), u.data(), p.data(), yc.data(), Hc.data(), *wc);
+    sym->outputs_jacobian_full(x.data(), u.data(), p.data(), yf.data(), Hf.data(), *ws);
+    for (int r = 0; r < ny; ++r) {
+      EXPECT_EQ(ys[r], y[r]);
+      EXPECT_EQ(yc[r], y[r]);
+    }
+    for (int i = 0; i < ny * (nx + nu); ++i) {
+      ASSERT_NEAR(Hs[i], Hf[i], 1e-13 * std::max(1.0, std::abs(Hf[i]))) << "outputs, symbolic " << i;
+      ASSERT_NEAR(Hc[i], Hf[i], 1e-13 * std::max(1.0, std::abs(Hf[i]))) << "outputs, colored " << i;
+    }
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -57,6 +58,10 @@ double apply(Op op, double a, double b) {
     case Op::ABS: return std::abs(a);
     case Op::MIN: return std::min(a, b);
     case Op::MAX: return std::max(a, b);
+    case Op::SIGN: return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0);
+    case Op::NLT: return !(b < a) ? 1.0 : 0.0;
+    case Op::POWLOG: return a == 0.0 ? 0.0 : a * std::log(b);
+    case Op::SINCOS: return std::sin(a);
   }
   return NAN;
 }
@@ -525,7 +530,9 @@ struct Compiler {
   std::size_t derivative_entries = 0;
   std::vector<int> ins_of_node;  // per tape build: instruction index of an op node
 
-  Tape build_tape(const std::vector<int>& roots, std::vector<char>& reach) {
+  // fuse_sincos: sin(a) and cos(a) of the same a in one SINCOS instruction (a tape built so
+  // is evaluated by Tape::forward() only: the derivative plans index one instruction per node).
+  Tape build_tape(const std::vector<int>& roots, std::vector<char>& reach, bool fuse_sincos = false) {
     const auto& nodes = g.nodes();
     const int nn = static_cast<int>(nodes.size());
     reach.assign(static_cast<std::size_t>(nn), 0);
@@ -558,6 +565,27 @@ struct Compiler {
     for (int r : roots) last[r] = nn;
     std::vector<int> free_slots;
     int next = base;
+    auto take_slot = [&]() {
+      if (free_slots.empty()) return next++;
+      const int k = free_slots.back();
+      free_slots.pop_back();
+      return k;
+    };
+    // The reachable sin/cos partner of every sin/cos node (fuse_sincos), -1 if none.
+    std::vector<int> partner;
+    if (fuse_sincos) {
+      partner.assign(static_cast<std::size_t>(nn), -1);
+      std::unordered_map<int, int> sin_of, cos_of;
+      for (int i = 0; i < nn; ++i)
+        if (reach[i] && !nodes[i].is_input && !nodes[i].is_const) {
+          if (nodes[i].op == Op::SIN) sin_of.emplace(nodes[i].a, i);
+          if (nodes[i].op == Op::COS) cos_of.emplace(nodes[i].a, i);
+        }
+      for (const auto& [a, i] : sin_of) {
+        auto it = cos_of.find(a);
+        if (it != cos_of.end()) partner[i] = it->second, partner[it->second] = i;
+      }
+    }
     ins_of_node.assign(static_cast<std::size_t>(nn), -1);
     for (int i = 0; i < nn; ++i) {
       if (!reach[i] || nodes[i].is_input || nodes[i].is_const) continue;
@@ -568,13 +596,17 @@ struct Compiler {
       };
       release(n.a);
       if (n.b != n.a) release(n.b);
-      if (!free_slots.empty()) {
-        slot[i] = free_slots.back();
-        free_slots.pop_back();
-      } else {
-        slot[i] = next++;
-      }
+      const int pj = fuse_sincos ? partner[i] : -1;
+      if (pj >= 0 && slot[i] >= 0) continue;  // computed with its partner
+      slot[i] = take_slot();
       in.dst = slot[i];
+      if (pj >= 0) {  // sin and cos of the same operand: one instruction, both slots
+        slot[pj] = take_slot();
+        in.op = Op::SINCOS;
+        in.dst = slot[n.op == Op::SIN ? i : pj];
+        in.b = slot[n.op == Op::SIN ? pj : i];
+        ins_of_node[pj] = static_cast<int>(t.ins.size());
+      }
       ins_of_node[i] = static_cast<int>(t.ins.size());
       t.ins.push_back(in);
     }
@@ -660,6 +692,120 @@ struct Compiler {
     return p;
   }
 };
+
+// Symbolic forward-mode differentiation on the DAG: the gradient of every node reachable
+// from `roots` over the columns colmap[input] >= 0, every entry a node of the same graph
+// (which folds constants and shares common subexpressions, so the derivatives reuse the
+// values' nodes, e.g. d sin(a) = cos(a) of the value's own cos(a)). Returns per root its
+// (column, node) entries sorted by column. The partials are those of eval_partials().
+// Throws Failure beyond max_entries gradient entries or the graph's operation limit.
+std::vector<std::vector<std::pair<int, int>>> symbolic_gradients(Graph& g, const std::vector<int>& roots,
+                                                                 const std::vector<int>& colmap,
+                                                                 std::size_t max_entries) {
+  const int nn = static_cast<int>(g.nodes().size());
+  std::vector<char> reach(static_cast<std::size_t>(nn), 0);
+  for (int r : roots) reach[r] = 1;
+  for (int i = nn - 1; i >= 0; --i) {
+    const Node& n = g.at(i);
+    if (!reach[i] || n.is_input || n.is_const) continue;
+    reach[n.a] = 1;
+    if (n.b >= 0) reach[n.b] = 1;
+  }
+  using Grad = std::vector<std::pair<int, int>>;
+  std::vector<Grad> G(static_cast<std::size_t>(nn));
+  std::size_t entries = 0;
+  const int one = g.constant(1.0);
+  const Grad none;
+  for (int i = 0; i < nn; ++i) {
+    if (!reach[i]) continue;
+    const Node n = g.at(i);  // a copy: the graph grows below
+    if (n.is_const) continue;
+    if (n.is_input) {
+      const int c = colmap[n.input];
+      if (c >= 0) G[i] = {{c, one}}, ++entries;
+      continue;
+    }
+    const int a = n.a, b = n.b;
+    int pa = -1, pb = -1;  // partial nodes; -1: none
+    auto mul = [&](int x, int y) { return g.binary(Op::MUL, x, y); };
+    auto cst = [&](double v) { return g.constant(v); };
+    switch (n.op) {
+      case Op::ADD: pa = one, pb = one; break;
+      case Op::SUB: pa = one, pb = cst(-1.0); break;
+      case Op::MUL: pa = b, pb = a; break;
+      case Op::DIV:  // one reciprocal shared by the terms (as the Jet's division by a scalar)
+        pa = g.binary(Op::DIV, one, b);
+        pb = g.unary(Op::NEG, mul(i, pa));
+        break;
+      case Op::NEG: pa = cst(-1.0); break;
+      case Op::SQ: pa = mul(cst(2.0), a); break;
+      case Op::POWC: pa = mul(b, g.binary(Op::POW, a, cst(g.at(b).c - 1.0))); break;
+      case Op::POW:
+        pa = mul(b, g.binary(Op::POW, a, g.binary(Op::SUB, b, one)));
+        pb = g.binary(Op::POWLOG, i, a);
+        break;
+      case Op::SIN: pa = g.unary(Op::COS, a); break;
+      case Op::COS: pa = g.unary(Op::NEG, g.unary(Op::SIN, a)); break;
+      case Op::TAN: pa = g.binary(Op::ADD, one, mul(i, i)); break;
+      case Op::ASIN: pa = g.binary(Op::DIV, one, g.unary(Op::SQRT, g.binary(Op::SUB, one, mul(a, a)))); break;
+      case Op::ACOS: pa = g.binary(Op::DIV, cst(-1.0), g.unary(Op::SQRT, g.binary(Op::SUB, one, mul(a, a)))); break;
+      case Op::ATAN: pa = g.binary(Op::DIV, one, g.binary(Op::ADD, one, mul(a, a))); break;
+      case Op::ATAN2: {
+        const int q = g.binary(Op::ADD, mul(a, a), mul(b, b));
+        pa = g.binary(Op::DIV, b, q);
+        pb = g.unary(Op::NEG, g.binary(Op::DIV, a, q));
+        break;
+      }
+      case Op::SINH: pa = g.unary(Op::COSH, a); break;
+      case Op::COSH: pa = g.unary(Op::SINH, a); break;
+      case Op::TANH: pa = g.binary(Op::SUB, one, mul(i, i)); break;
+      case Op::EXP: pa = i; break;
+      case Op::LOG: pa = g.binary(Op::DIV, one, a); break;
+      case Op::SQRT: pa = g.binary(Op::DIV, cst(0.5), i); break;
+      case Op::ABS: pa = g.unary(Op::SIGN, a); break;
+      case Op::MIN: pa = g.binary(Op::NLT, a, b), pb = g.binary(Op::SUB, one, pa); break;
+      case Op::MAX: pa = g.binary(Op::NLT, b, a), pb = g.binary(Op::SUB, one, pa); break;
+      case Op::SIGN: case Op::NLT: break;  // piecewise constant
+      case Op::POWLOG: case Op::SINCOS: throw Failure{"internal operation in a definition"};
+    }
+    // p x, with constant factors gathered: c1 (c2 y) = (c1 c2) y, c1 (-y) = (-c1) y (in the
+    // derivative nodes only; a rounding of the constant product, well within 1e-15 relative).
+    auto term = [&](int p, int x) {
+      const Node np = g.at(p), nx = g.at(x);  // copies: cst() may grow the graph
+      if (np.is_const && !nx.is_input && !nx.is_const) {
+        if (nx.op == Op::NEG) return mul(cst(-np.c), nx.a);
+        if (nx.op == Op::MUL && g.at(nx.a).is_const) return mul(cst(np.c * g.at(nx.a).c), nx.b);
+        if (nx.op == Op::MUL && g.at(nx.b).is_const) return mul(cst(np.c * g.at(nx.b).c), nx.a);
+      }
+      return mul(p, x);
+    };
+    const Grad& ga = pa >= 0 ? G[a] : none;
+    const Grad& gb = pb >= 0 && b >= 0 ? G[b] : none;
+    entries += ga.size() + gb.size();
+    if (entries > max_entries)
+      throw Failure{"the symbolic derivatives exceed the limit of " + std::to_string(max_entries) +
+                    " entries (limits.max_derivative_entries)"};
+    Grad out;
+    out.reserve(ga.size() + gb.size());
+    constexpr int kNoCol = std::numeric_limits<int>::max();
+    std::size_t ja = 0, jb = 0;
+    while (ja < ga.size() || jb < gb.size()) {
+      const int ca = ja < ga.size() ? ga[ja].first : kNoCol, cb = jb < gb.size() ? gb[jb].first : kNoCol;
+      const int col = std::min(ca, cb);
+      int t = -1;
+      if (ca == col) t = term(pa, ga[ja++].second);
+      if (cb == col) {
+        const int tb = term(pb, gb[jb++].second);
+        t = t >= 0 ? g.binary(Op::ADD, t, tb) : tb;
+      }
+      out.emplace_back(col, t);
+    }
+    G[i] = std::move(out);
+  }
+  std::vector<Grad> result;
+  for (int r : roots) result.push_back(G[r]);
+  return result;
+}
 
 // Greedy distance-2 coloring of the columns of a plan's rows.
 std::vector<std::int32_t> color_columns(const GradPlan& p, int* n_colors) {
@@ -906,6 +1052,37 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     for (int i = 0; i < static_cast<int>(np); ++i) cm[P0 + i] = static_cast<int>(nx + nu) + i;
     model->outputs_all = c.build_plan(outs, reach, cm, static_cast<int>(nx + nu + np));
     model->operations = g.operations();
+    // Symbolic Jacobians (the derivatives as nodes of the same graph): over the limits,
+    // the colored forward mode stays the only way (residual_sym/outputs_sym empty).
+    auto symbolic = [&](const std::vector<int>& roots, const std::vector<int>& colmap, int n_columns,
+                        expr::SymbolicJacobian& J) {
+      try {
+        const auto grads = symbolic_gradients(g, roots, colmap, limits.max_derivative_entries);
+        std::vector<int> all = roots;
+        J.rows = static_cast<int>(roots.size());
+        J.n_columns = n_columns;
+        J.row_begin.push_back(0);
+        for (const auto& gr : grads) {
+          for (const auto& [col, node] : gr) {
+            if (g.at(node).is_const && g.at(node).c == 0.0) continue;  // folded to zero
+            J.col.push_back(col);
+            all.push_back(node);
+          }
+          J.row_begin.push_back(static_cast<std::int32_t>(J.col.size()));
+        }
+        std::vector<char> r;
+        J.tape = c.build_tape(all, r, true);
+      } catch (const Failure&) {
+        J = expr::SymbolicJacobian{};
+      }
+    };
+    std::fill(cm.begin(), cm.end(), -1);
+    for (int i = 0; i < P0; ++i) cm[i] = i;
+    symbolic(rows, cm, P0, model->residual_sym);
+    std::fill(cm.begin(), cm.end(), -1);
+    for (int i = 0; i < static_cast<int>(nx); ++i) cm[X0 + i] = i;
+    for (int i = 0; i < static_cast<int>(nu); ++i) cm[U0 + i] = static_cast<int>(nx) + i;
+    if (!outs.empty()) symbolic(outs, cm, static_cast<int>(nx + nu), model->outputs_sym);
     model->residual_color = color_columns(model->residual_states, &model->residual_colors);
     model->outputs_color = color_columns(model->outputs_states, &model->outputs_colors);
     // Structure: every der(x_i) and z_j must enter some equation (else f_(xdot,z) is singular).
@@ -939,39 +1116,94 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
 
 // ----------------------------------------------------------------------------- evaluation
 
+namespace {
+// The value of one instruction (SINCOS also writes its cosine slot).
+inline double eval_value(Op op, double a, double b, double* s, std::int32_t bslot) {
+  switch (op) {
+    case Op::ADD: return a + b;
+    case Op::SUB: return a - b;
+    case Op::MUL: return a * b;
+    case Op::DIV: return a / b;
+    case Op::NEG: return -a;
+    case Op::SQ: return a * a;
+    case Op::POWC: case Op::POW: return std::pow(a, b);
+    case Op::SIN: return std::sin(a);
+    case Op::COS: return std::cos(a);
+    case Op::TAN: return std::tan(a);
+    case Op::ASIN: return std::asin(a);
+    case Op::ACOS: return std::acos(a);
+    case Op::ATAN: return std::atan(a);
+    case Op::ATAN2: return std::atan2(a, b);
+    case Op::SINH: return std::sinh(a);
+    case Op::COSH: return std::cosh(a);
+    case Op::TANH: return std::tanh(a);
+    case Op::EXP: return std::exp(a);
+    case Op::LOG: return std::log(a);
+    case Op::SQRT: return std::sqrt(a);
+    case Op::ABS: return std::abs(a);
+    case Op::MIN: return std::min(a, b);
+    case Op::MAX: return std::max(a, b);
+    case Op::SIGN: return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0);
+    case Op::NLT: return !(b < a) ? 1.0 : 0.0;
+    case Op::POWLOG: return a == 0.0 ? 0.0 : a * std::log(b);
+    case Op::SINCOS: {
+      double r;
+      ::sincos(a, &r, &s[bslot]);
+      return r;
+    }
+  }
+  return NAN;
+}
+}  // namespace
+
 void expr::Tape::forward(double* s) const {
   std::copy(constants.begin(), constants.end(), s + const_slot0);
-  for (const Instruction& in : ins) {
-    const double a = s[in.a], b = s[in.b];
-    double r;
-    switch (in.op) {
-      case Op::ADD: r = a + b; break;
-      case Op::SUB: r = a - b; break;
-      case Op::MUL: r = a * b; break;
-      case Op::DIV: r = a / b; break;
-      case Op::NEG: r = -a; break;
-      case Op::SQ: r = a * a; break;
-      case Op::POWC: case Op::POW: r = std::pow(a, b); break;
-      case Op::SIN: r = std::sin(a); break;
-      case Op::COS: r = std::cos(a); break;
-      case Op::TAN: r = std::tan(a); break;
-      case Op::ASIN: r = std::asin(a); break;
-      case Op::ACOS: r = std::acos(a); break;
-      case Op::ATAN: r = std::atan(a); break;
-      case Op::ATAN2: r = std::atan2(a, b); break;
-      case Op::SINH: r = std::sinh(a); break;
-      case Op::COSH: r = std::cosh(a); break;
-      case Op::TANH: r = std::tanh(a); break;
-      case Op::EXP: r = std::exp(a); break;
-      case Op::LOG: r = std::log(a); break;
-      case Op::SQRT: r = std::sqrt(a); break;
-      case Op::ABS: r = std::abs(a); break;
-      case Op::MIN: r = std::min(a, b); break;
-      case Op::MAX: r = std::max(a, b); break;
-      default: r = NAN; break;
-    }
-    s[in.dst] = r;
-  }
+  const Instruction* p = ins.data();
+  const Instruction* const end = p + ins.size();
+  if (p == end) return;
+#if defined(__GNUC__)
+  // Direct threading (GCC/clang labels as values): the arithmetic operations dispatch the
+  // next instruction from their own indirect jump, which the branch predictor learns per
+  // operation (one shared switch jump mispredicts much more often on a long program);
+  // ~1.3x on the delta robot's programs. The rest go through eval_value().
+  static_assert(static_cast<int>(Op::SINCOS) == 27, "the label table lists every Op in order");
+  static const void* const kLabels[28] = {
+      &&l_add, &&l_sub, &&l_mul, &&l_div, &&l_neg, &&l_sq, &&l_other, &&l_other, &&l_other, &&l_other,
+      &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other,
+      &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other, &&l_other};
+#define LIFTMPC_NEXT()                                  \
+  do {                                                  \
+    if (++p == end) return;                             \
+    goto* kLabels[static_cast<std::uint8_t>(p->op)];    \
+  } while (0)
+  goto* kLabels[static_cast<std::uint8_t>(p->op)];
+l_add:
+  s[p->dst] = s[p->a] + s[p->b];
+  LIFTMPC_NEXT();
+l_sub:
+  s[p->dst] = s[p->a] - s[p->b];
+  LIFTMPC_NEXT();
+l_mul:
+  s[p->dst] = s[p->a] * s[p->b];
+  LIFTMPC_NEXT();
+l_div:
+  s[p->dst] = s[p->a] / s[p->b];
+  LIFTMPC_NEXT();
+l_neg:
+  s[p->dst] = -s[p->a];
+  LIFTMPC_NEXT();
+l_sq: {
+  const double a = s[p->a];
+  s[p->dst] = a * a;
+  LIFTMPC_NEXT();
+}
+l_other:
+  s[p->dst] = eval_value(p->op, s[p->a], s[p->b], s, p->b);
+  LIFTMPC_NEXT();
+#undef LIFTMPC_NEXT
+#else
+  for (; p != end; ++p) s[p->dst] = eval_value(p->op, s[p->a], s[p->b], s, p->b);
+#endif
 }
 
 namespace {
@@ -1025,7 +1257,13 @@ inline double eval_partials(Op op, double a, double b, double& da, double& db) {
     case Op::ABS: r = std::abs(a); da = a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0); break;
     case Op::MIN: r = std::min(a, b); (b < a ? db : da) = 1.0; break;
     case Op::MAX: r = std::max(a, b); (a < b ? db : da) = 1.0; break;
-    default: r = NAN; break;
+    case Op::SIGN: r = a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0); break;
+    case Op::NLT: r = !(b < a) ? 1.0 : 0.0; break;
+    case Op::POWLOG:
+      r = a == 0.0 ? 0.0 : a * std::log(b);
+      if (a != 0.0) da = std::log(b), db = a / b;
+      break;
+    default: r = NAN; break;  // SINCOS: only in the symbolic tapes, evaluated by forward()
   }
   return r;
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 
 namespace liftmpc {
 
@@ -17,7 +18,85 @@ struct ExprWorkspace final : ModelWorkspace {
   std::vector<double> oslots, opartials, ograd_states, ograd_all;
   std::vector<double> rjac_T, ojac_T;  // tangent lanes seeded by column color (persistent)
   std::vector<double> rdir_T;          // tangent lanes of the directional derivatives
+  std::vector<double> rsym, osym;      // slots of the symbolic Jacobian tapes
+  std::vector<double> seeds_T;         // seeds, one row of kMaxLanes per Jacobian column
+  std::vector<double> sym_out;         // nk rows of kMaxLanes: J seeds before the transposition
 };
+
+// df(:, c0 + d) = J seeds(:, d), d < cn, with J the symbolic Jacobian's entries (values in
+// the slots s) and the seeds transposed into rows of K lanes (one per column of J): per
+// row of J, a K-lane multiply-add per entry.
+// Four lanes (explicit vectors: the compiler would otherwise vectorize across the entries
+// with gathers).
+typedef double v4d __attribute__((vector_size(32)));
+
+template <int K>
+void apply_sparse(const expr::SymbolicJacobian& J, const double* s, const double* __restrict seedT, int c0,
+                  int cn, double* __restrict out, double* __restrict df) {
+  constexpr int V = K / 4;
+  const int nk = J.rows;
+  const std::int32_t* root = J.tape.root_slot.data() + nk;
+  const std::int32_t* col = J.col.data();
+  for (int r = 0; r < nk; ++r) {
+    v4d acc[V];
+    for (int j = 0; j < V; ++j) acc[j] = v4d{0.0, 0.0, 0.0, 0.0};
+    for (int e = J.row_begin[r]; e < J.row_begin[r + 1]; ++e) {
+      const double v = s[root[e]];
+      const v4d vv = {v, v, v, v};
+      const double* t = seedT + static_cast<std::ptrdiff_t>(col[e]) * K;
+      for (int j = 0; j < V; ++j) {
+        v4d tj;
+        std::memcpy(&tj, t + 4 * j, sizeof tj);
+        acc[j] += vv * tj;
+      }
+    }
+    for (int j = 0; j < V; ++j) std::memcpy(out + static_cast<std::ptrdiff_t>(r) * K + 4 * j, &acc[j], sizeof acc[j]);
+  }
+  for (int d = 0; d < cn; ++d) {
+    double* __restrict o = df + static_cast<std::ptrdiff_t>(c0 + d) * nk;
+    for (int r = 0; r < nk; ++r) o[r] = out[static_cast<std::ptrdiff_t>(r) * K + d];
+  }
+}
+
+void apply_sparse(int K, const expr::SymbolicJacobian& J, const double* s, const double* seedT, int c0, int cn,
+                  double* out, double* df) {
+  switch (K) {
+    case 4: apply_sparse<4>(J, s, seedT, c0, cn, out, df); break;
+    case 8: apply_sparse<8>(J, s, seedT, c0, cn, out, df); break;
+    case 16: apply_sparse<16>(J, s, seedT, c0, cn, out, df); break;
+    case 24: apply_sparse<24>(J, s, seedT, c0, cn, out, df); break;
+    default: apply_sparse<32>(J, s, seedT, c0, cn, out, df); break;
+  }
+}
+
+// rows[i K + d] = S[i + d n], i < n, d < cn: four rows of S at a time (four streams of
+// stores instead of n).
+void transpose_seeds(const double* __restrict S, int n, int cn, int K, double* __restrict rows) {
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    double* __restrict r0 = rows + static_cast<std::ptrdiff_t>(i) * K;
+    for (int d = 0; d < cn; ++d) {
+      const double* s = S + static_cast<std::ptrdiff_t>(d) * n + i;
+      r0[d] = s[0];
+      r0[K + d] = s[1];
+      r0[2 * K + d] = s[2];
+      r0[3 * K + d] = s[3];
+    }
+  }
+  for (; i < n; ++i)
+    for (int d = 0; d < cn; ++d) rows[static_cast<std::ptrdiff_t>(i) * K + d] = S[static_cast<std::ptrdiff_t>(d) * n + i];
+}
+
+// Writes a symbolic Jacobian's entries (values in the slots s) into a dense column-major
+// matrix with leading dimension J.rows.
+void scatter_symbolic(const expr::SymbolicJacobian& J, const double* s, double* jac) {
+  const int rows = J.rows;
+  std::fill(jac, jac + static_cast<std::size_t>(rows) * J.n_columns, 0.0);
+  const std::int32_t* root = J.tape.root_slot.data() + rows;
+  for (int r = 0; r < rows; ++r)
+    for (int e = J.row_begin[r]; e < J.row_begin[r + 1]; ++e)
+      jac[static_cast<std::size_t>(J.col[e]) * rows + r] = s[root[e]];
+}
 
 void tangents(const expr::Tape& t, int K, double* s, double* T) {
   switch (K) {
@@ -141,6 +220,13 @@ std::unique_ptr<ModelWorkspace> ExpressionModel::make_workspace() const {
   ws->rjac_T = color_seeds(P.residual, P.residual_color, P.residual_colors, rslot);
   ws->ojac_T = color_seeds(P.outputs, P.outputs_color, P.outputs_colors, oslot);
   ws->rdir_T.assign(static_cast<std::size_t>(std::max(P.residual.n_slots, 1)) * expr::kMaxLanes, 0.0);
+  if (!P.residual_sym.empty()) {
+    ws->rsym.assign(static_cast<std::size_t>(std::max(P.residual_sym.tape.n_slots, 1)), 0.0);
+    ws->seeds_T.assign(static_cast<std::size_t>(n_jac_cols()) * expr::kMaxLanes, 0.0);
+    ws->sym_out.assign(static_cast<std::size_t>(nk()) * expr::kMaxLanes, 0.0);
+  }
+  if (!P.outputs_sym.empty())
+    ws->osym.assign(static_cast<std::size_t>(std::max(P.outputs_sym.tape.n_slots, 1)), 0.0);
   return ws;
 }
 
@@ -164,10 +250,18 @@ void ExpressionModel::residual_jacobian(const double* xdot, const double* x, con
                                         const double* u, const double* p, double* f, double* jac,
                                         ModelWorkspace& wsb) const {
   auto& ws = static_cast<ExprWorkspace&>(wsb);
+  const int nk_ = nk();
+  if (const auto& J = prog_->residual_sym; !J.empty()) {
+    double* s = ws.rsym.data();
+    load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+    J.tape.forward(s);
+    for (int r = 0; r < nk_; ++r) f[r] = s[J.tape.root_slot[r]];
+    scatter_symbolic(J, s, jac);
+    return;
+  }
   const expr::Tape& t = prog_->residual;
   double* s = ws.rslots.data();
   load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
-  const int nk_ = nk();
   if (!ws.rjac_T.empty()) {
     const int K = expr::lanes_for(prog_->residual_colors);
     tangents(t, K, s, ws.rjac_T.data());
@@ -210,10 +304,34 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
     for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
     return;
   }
-  // Forward mode vectorized over the directions, in chunks of at most kMaxLanes.
   const double* seeds[4] = {dxdot, dx, dz, du};
   const int ld[4] = {nx(), nx(), nz(), nu()};
   const int first[4] = {0, nx(), 2 * nx(), 2 * nx() + nz()};
+  if (const auto& J = prog_->residual_sym; !J.empty()) {
+    // The symbolic Jacobian's entries (one scalar pass), times the seeds.
+    double* sj = ws.rsym.data();
+    load(sj, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+    J.tape.forward(sj);
+    double* ST = ws.seeds_T.data();
+    for (int c0 = 0; c0 < ndir; c0 += expr::kMaxLanes) {
+      const int cn = std::min(expr::kMaxLanes, ndir - c0);
+      const int K = expr::lanes_for(cn);
+      // Seeds transposed: row c (a Jacobian column) holds its cn directions, zero-padded.
+      for (int b = 0; b < 4; ++b) {
+        const double* sd = seeds[b];
+        double* rows = ST + static_cast<std::size_t>(first[b]) * K;
+        const int n = ld[b];
+        if (sd) transpose_seeds(sd + static_cast<std::size_t>(c0) * n, n, cn, K, rows);
+        for (int i = 0; i < n; ++i)
+          std::fill(rows + static_cast<std::size_t>(i) * K + (sd ? cn : 0), rows + static_cast<std::size_t>(i + 1) * K,
+                    0.0);
+      }
+      apply_sparse(K, J, sj, ST, c0, cn, ws.sym_out.data(), df);
+    }
+    for (int r = 0; r < nk_; ++r) f[r] = sj[J.tape.root_slot[r]];
+    return;
+  }
+  // Forward mode vectorized over the directions, in chunks of at most kMaxLanes.
   const int P0 = 2 * nx() + nz() + nu(), base = t.const_slot0 + static_cast<int>(t.constants.size());
   double* T = ws.rdir_T.data();
   for (int c0 = 0; c0 < ndir; c0 += expr::kMaxLanes) {
@@ -264,6 +382,14 @@ void ExpressionModel::outputs_jacobian(const double* x, const double* u, const d
   const expr::Tape& t = prog_->outputs;
   const int ny_ = ny();
   if (ny_ == 0) return;
+  if (const auto& J = prog_->outputs_sym; !J.empty()) {
+    double* s = ws.osym.data();
+    load(s, nx(), nz(), nu(), np(), nullptr, x, nullptr, u, p);
+    J.tape.forward(s);
+    for (int r = 0; r < ny_; ++r) y[r] = s[J.tape.root_slot[r]];
+    scatter_symbolic(J, s, jac);
+    return;
+  }
   double* s = ws.oslots.data();
   load(s, nx(), nz(), nu(), np(), nullptr, x, nullptr, u, p);
   if (!ws.ojac_T.empty()) {

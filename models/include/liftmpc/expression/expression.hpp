@@ -39,6 +39,11 @@ namespace expr {
 enum class Op : std::uint8_t {
   ADD, SUB, MUL, DIV, NEG, SQ, POWC, POW,
   SIN, COS, TAN, ASIN, ACOS, ATAN, ATAN2, SINH, COSH, TANH, EXP, LOG, SQRT, ABS, MIN, MAX,
+  // Internal (not in the language), for the symbolic derivatives:
+  SIGN,     ///< a > 0 ? 1 : a < 0 ? -1 : 0 (the partial of ABS)
+  NLT,      ///< !(b < a) ? 1 : 0 (the partials of MIN and MAX)
+  POWLOG,   ///< a == 0 ? 0 : a log(b) (the exponent's partial of POW: a = pow(x, y), b = x)
+  SINCOS,   ///< dst = sin(a) and b = cos(a) (b is a destination slot here)
 };
 
 struct Instruction {
@@ -91,6 +96,19 @@ struct GradPlan {
   void propagate(const double* partials, double* grad) const;
 };
 
+/// A Jacobian differentiated symbolically at compile time: the derivative of every
+/// structurally nonzero entry is a node of the same DAG (folded, shared with the values and
+/// with each other), so one scalar pass of `tape` gives the values (result rows [0, rows))
+/// and the entries (result rows rows + e); constant entries are constant slots.
+struct SymbolicJacobian {
+  Tape tape;
+  int rows = 0;                     ///< value rows (nk, ny)
+  int n_columns = 0;
+  std::vector<std::int32_t> row_begin;  ///< entries of row r: [row_begin[r], row_begin[r+1])
+  std::vector<std::int32_t> col;        ///< column of every entry (sorted within a row)
+  bool empty() const { return row_begin.empty(); }
+};
+
 /// A compiled definition: residual and output programs and their derivative plans.
 struct CompiledModel {
   ModelInfo info;  ///< dims, names, parameters (defaults), outputs and output_uses_u
@@ -106,6 +124,9 @@ struct CompiledModel {
   /// tangent lane per color gives the whole Jacobian. -1 for a column no row depends on.
   std::vector<std::int32_t> residual_color, outputs_color;
   int residual_colors = 0, outputs_colors = 0;
+  /// Symbolic Jacobians over [xdot | x | z | u] and [x | u] (empty when they would exceed
+  /// the limits: the colored forward mode is used then).
+  SymbolicJacobian residual_sym, outputs_sym;
 };
 
 }  // namespace expr

@@ -1,10 +1,12 @@
 // ExpressionModel: a Model whose equations come from a ModelDefinition (expression.hpp),
-// compiled once and evaluated by tapes. Derivatives are exact, by forward mode over the
-// compiled program vectorized over K tangent lanes (K = 4..32, fixed-size loops):
-// - residual_jacobian / outputs_jacobian: one pass with one lane per column color
-//   (columns that share no row share a lane; the coloring is computed at compile time from
-//   the sparsity), e.g. 42 columns of the delta robot in 15 lanes;
-// - residual_directional: one pass per 32 seed directions;
+// compiled once and evaluated by tapes. Derivatives are exact:
+// - residual_jacobian / outputs_jacobian: one scalar pass of the symbolic Jacobian's tape
+//   (values and nonzero entries, differentiated at compile time, CompiledModel::*_sym);
+// - residual_directional: the same pass, then the sparse Jacobian times the seeds,
+//   vectorized over the directions (K = 4..32 lanes per chunk of directions);
+// - without a symbolic Jacobian (over the limits): forward mode over the residual program
+//   vectorized over K tangent lanes, one lane per column color for the Jacobians (columns
+//   that share no row share a lane), one pass per 32 seed directions;
 // - *_jacobian_full (parameter columns too, offline): the sparse gradient plans.
 //
 // Thread safety: immutable after construction; const methods may run concurrently, each
