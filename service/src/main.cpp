@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   app.add_option("--queue", opts.queue_capacity, "pending estimates per OCP before NOT_READY answers")
       ->check(CLI::Range(1, 100000));
   app.add_option("--worker-nice", opts.worker_nice,
-                 "nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
+                 "added to the nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
       ->check(CLI::Range(0, 19));
   bool ros2_names = false;
   app.add_flag("--ros2-names", ros2_names,

@@ -1,6 +1,7 @@
 #include "worker_pool.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <exception>
 
 #include <sys/resource.h>
@@ -60,8 +61,15 @@ void WorkerPool::stop() {
 }
 
 void WorkerPool::loop(int nice) {
-  // Raising one's own nice value is always allowed.
-  if (nice > 0) setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), nice);
+  // `nice` is added to the value this thread inherited (the service's own, e.g. -10
+  // under `nice -n -10`): the workers stay below the service's DDS threads whatever
+  // the service runs at. Raising one's own nice value is always allowed.
+  if (nice > 0) {
+    const auto tid = static_cast<id_t>(syscall(SYS_gettid));
+    errno = 0;
+    const int inherited = getpriority(PRIO_PROCESS, tid);
+    if (errno == 0) setpriority(PRIO_PROCESS, tid, std::min(19, inherited + nice));
+  }
   for (;;) {
     std::shared_ptr<Task> t;
     {
