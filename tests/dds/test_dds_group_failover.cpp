@@ -85,21 +85,52 @@ LoopResult closed_loop(client::Client& c, const OcpDefinition& def, int samples,
 
 }  // namespace
 
-using Failover = GroupFixture;
+// The set-up the failover tests share: named services with a group lease of
+// 500 ms, a liftmpc::client::Client and a raw GroupClient (sends nothing).
+class Failover : public GroupFixture {
+ protected:
+  /// Starts `names` on `domain` (group lease 500 ms), waits until each sees
+  /// exactly them, creates the client `client_of_test()` and the raw reader `raw_of_test()`
+  /// (EXCLUSIVE solution reader with the client's QoS when `exclusive_raw`,
+  /// else SHARED: the primaries' answers) and waits until the client matched.
+  /// Call as ASSERT_NO_FATAL_FAILURE(start_group(...)).
+  void start_group(int domain, const std::vector<std::string>& names, bool exclusive_raw = false) {
+    for (const auto& n : names) start(n, domain, {"--group-lease-ms", "500"});
+    ASSERT_TRUE(wait_view(names));
+    client_ = std::make_unique<client::Client>(domain);
+    raw_ = std::make_unique<GroupClient>(domain, "", liftmpc::dds::Transport::BOTH, exclusive_raw);
+    ASSERT_TRUE(client_->wait_for_service(20s));
+  }
+  /// Defines `def` through the client: ACCEPTED by the rendezvous primary over
+  /// {a, b}; `primary` and `other` name the two services.
+  void define_on_two(const OcpDefinition& def, std::string& primary, std::string& other) {
+    const OcpStatus st = client_->define(def, 20s);
+    ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+    primary = st.service;
+    other = primary == "a" ? "b" : "a";
+    ASSERT_EQ(primary, expected_primary({"a", "b"}, def.id));
+  }
+  client::Client& client_of_test() { return *client_; }
+  GroupClient& raw_of_test() { return *raw_; }
+  void TearDown() override {
+    client_.reset();  // the clients go before the services stop, as locals of a test would
+    raw_.reset();
+    GroupFixture::TearDown();
+  }
+
+ private:
+  std::unique_ptr<client::Client> client_;
+  std::unique_ptr<GroupClient> raw_;
+};
 
 TEST_F(Failover, WithoutStandbyTheSurvivorTakesOverAfterTheLeaseAndTheClientKeepsWorking) {
   const int domain = 86;
-  start("a", domain, {"--group-lease-ms", "500"});
-  start("b", domain, {"--group-lease-ms", "500"});
-  ASSERT_TRUE(wait_view({"a", "b"}));
-  client::Client c(domain);
-  GroupClient watch(domain);  // a raw reader of the statuses and (SHARED) solutions; sends nothing
-  ASSERT_TRUE(c.wait_for_service(20s));
+  ASSERT_NO_FATAL_FAILURE(start_group(domain, {"a", "b"}));
+  client::Client& c = client_of_test();
+  GroupClient& watch = raw_of_test();  // a raw reader of the statuses and (SHARED) solutions
   const OcpDefinition def = robot("arm");
-  const OcpStatus st = c.define(def, 20s);
-  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
-  const std::string primary = st.service, other = primary == "a" ? "b" : "a";
-  ASSERT_EQ(primary, expected_primary({"a", "b"}, "arm"));
+  std::string primary, other;
+  ASSERT_NO_FATAL_FAILURE(define_on_two(def, primary, other));
   // Every answer on the topic, to see none is answered twice.
   std::mutex m;
   std::map<uint64_t, int> seen;
@@ -186,18 +217,13 @@ TEST_F(Failover, WithoutStandbyTheSurvivorTakesOverAfterTheLeaseAndTheClientKeep
 // raw EXCLUSIVE stream either (a reader with the client's QoS counts all).
 TEST_F(Failover, HotStandbyTakesOverWithinTheLivelinessLeaseAndEachEstimateIsAnsweredOnce) {
   const int domain = 85;
-  start("a", domain, {"--group-lease-ms", "500"});
-  start("b", domain, {"--group-lease-ms", "500"});
-  ASSERT_TRUE(wait_view({"a", "b"}));
-  client::Client c(domain);
-  GroupClient raw(domain, "", liftmpc::dds::Transport::BOTH, /*exclusive=*/true);  // sends nothing
-  ASSERT_TRUE(c.wait_for_service(20s));
+  ASSERT_NO_FATAL_FAILURE(start_group(domain, {"a", "b"}, /*exclusive_raw=*/true));
+  client::Client& c = client_of_test();
+  GroupClient& raw = raw_of_test();
   OcpDefinition def = robot("arm");
   def.hot_standby = 1;
-  const OcpStatus st = c.define(def, 20s);
-  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
-  const std::string primary = st.service, other = primary == "a" ? "b" : "a";
-  ASSERT_EQ(primary, expected_primary({"a", "b"}, "arm"));
+  std::string primary, other;
+  ASSERT_NO_FATAL_FAILURE(define_on_two(def, primary, other));
   ASSERT_TRUE(wait_log(other, "standby of ocp 'arm' warm", 10s)) << proc(other).log();
   std::mutex m;
   std::map<uint64_t, std::set<std::string>> seen_by;  // sequence -> services, as the client delivered them
@@ -299,11 +325,9 @@ TEST_F(Failover, HotStandbyTakesOverWithinTheLivelinessLeaseAndEachEstimateIsAns
 // standby, the removed ids answer UNKNOWN_OCP. Domain 87.
 TEST_F(Failover, DefinitionsAndRemovalsDuringAFailoverAreAnswered) {
   const int domain = 87;
-  for (const char* n : {"a", "b", "c"}) start(n, domain, {"--group-lease-ms", "500"});
-  ASSERT_TRUE(wait_view({"a", "b", "c"}));
-  client::Client cl(domain);
-  GroupClient raw(domain);  // SHARED solution reader: the primaries' answers
-  ASSERT_TRUE(cl.wait_for_service(20s));
+  ASSERT_NO_FATAL_FAILURE(start_group(domain, {"a", "b", "c"}));
+  client::Client& cl = client_of_test();
+  GroupClient& raw = raw_of_test();  // SHARED solution reader: the primaries' answers
   ASSERT_TRUE(raw.ping("__ping__"));
   std::vector<std::string> ids, of_a, not_a;
   for (int i = 0; i < 9; ++i) ids.push_back("robot" + std::to_string(i));
