@@ -517,6 +517,19 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     if (need_match && !wait_until(lk, deadline, [&] { return matched_rem > 0; }))
       throw TimeoutError(std::string(verb) + " '" + ocp_id + "': no liftmpc-service matched within " +
                          std::to_string(timeout.count()) + " ms (" + where() + unmatched_hint() + ")");
+    if (need_match) {
+      // The removal is VOLATILE: a service this writer has not matched yet
+      // never gets it. In a group (docs/scale-out.md) every member must take
+      // the removal (a member that missed it would keep a hot standby of the
+      // removed OCP), so wait until the writer matched as many services as the
+      // status reader sees (each service has one status writer and one removal
+      // reader), for at most half the time left: a service that may not read
+      // removals (DDS Security permissions) must not cost the caller its answer.
+      // (The other side, a service's reader matching this writer, is what
+      // define() creating the removal writer early is for.)
+      const auto now = clock::now();
+      (void)wait_until(lk, now + (deadline - now) / 2, [&] { return matched_rem >= matched_status; });
+    }
     waiter.after_ns = dds_now_ns();
     status_waiters.push_back(&waiter);
     lk.unlock();
@@ -763,6 +776,17 @@ bool Client::service_matched() const {
 
 OcpStatus Client::define(const OcpDefinition& def, Milliseconds timeout) {
   if (std::string why = id_problem(def.id); !why.empty()) throw Error("define: id: " + why);
+  // A client that defines will remove: its removal writer is created now, so
+  // that every service's removal reader has matched it (discovery) before the
+  // first removal. A VOLATILE sample of a writer a service's reader has not
+  // matched yet reaches that service only once it matched, which on a loaded
+  // machine took longer than a group lease: a member then took over an OCP
+  // already removed (docs/scale-out.md, "Definitions and removals during a
+  // handover"). Permissions that forbid it (DDS Security): remove() says so.
+  try {
+    (void)impl_->writer(dds::TopicId::REMOVAL);
+  } catch (const Error&) {
+  }
   msg::OcpDefinition m;
   dds::to_msg(def, m);
   OcpStatus st = impl_->request_status("define", def.id, dds::TopicId::DEFINITION, m,

@@ -168,8 +168,9 @@ TEST(ClientTransports, MixedTransportsDiscoverOrSayWhy) {
 }
 
 // Endpoints are created on first use: a client that only solves has exactly an
-// estimate writer and a solution reader; define adds the definition writer and
-// the status reader; remove the removal writer.
+// estimate writer and a solution reader; define adds the definition writer,
+// the status reader and the removal writer (created early so that every service
+// has matched it before the first removal: docs/client.md).
 TEST(ClientEndpoints, CreatedOnlyWhenNeeded) {
   const std::string dir = test_dir();
   Service svc(34, "udp", dir);
@@ -196,8 +197,9 @@ TEST(ClientEndpoints, CreatedOnlyWhenNeeded) {
     return spy.of(name);
   };
   EXPECT_EQ(wait_for("solver-only", solve_only), solve_only);
-  // The defining client has not solved: definition writer and status reader only.
-  const std::set<std::string> define_only = {"W liftmpc/ocp/definition", "R liftmpc/ocp/status"};
+  // The defining client has not solved: definition and removal writers and the status reader only.
+  const std::set<std::string> define_only = {"W liftmpc/ocp/definition", "R liftmpc/ocp/status",
+                                             "W liftmpc/ocp/removal"};
   EXPECT_EQ(wait_for("owner", define_only), define_only);
 
   lc::Client listener(34, with(lc::Transport::UDP, "listener"));

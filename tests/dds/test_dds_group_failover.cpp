@@ -344,12 +344,10 @@ TEST_F(Failover, DefinitionsAndRemovalsDuringAFailoverAreAnswered) {
   const std::string redefined = of_a[1];
   const std::vector<std::string> fresh = {"late0", "late1", "late2"};
 
-  // The client creates its removal writer on first use; a removal written
-  // before every service's reader matched it reaches only some of them
-  // (VOLATILE; found by this test: a member that missed it kept a standby of
-  // the removed OCP). Create and match it before the kill.
-  cl.remove("no-such-ocp", 20s);
-  std::this_thread::sleep_for(500ms);
+  // The first removal of this client follows the kill: its removal writer was
+  // created by define() (a removal written on a writer some service's reader
+  // had not matched yet reached that member late: it took over an OCP already
+  // removed; docs/client.md).
   proc("a").kill9();
   const auto killed = Clock::now();
   std::vector<std::future<OcpStatus>> defs, rems;
