@@ -135,8 +135,17 @@ int liftmpc_bench_models(int argc, char** argv) {
     add("jacobian", [&](Model& m, ModelWorkspace& w, const double* p) {
       m.residual_jacobian(xd.data(), s.x.data(), z.data(), s.u.data(), p, f.data(), J.data(), w);
     });
+    // A new point on every call (two alternating der(x)): the expression model reuses its
+    // Jacobian's pass at an unchanged point, which a benchmark at one point would measure.
+    const std::vector<double> xd2 = [&] {
+      auto v = xd;
+      v[0] += 0.125;
+      return v;
+    }();
+    unsigned flip = 0;
     add(("directional x" + std::to_string(ndir)).c_str(), [&](Model& m, ModelWorkspace& w, const double* p) {
-      m.residual_directional(xd.data(), s.x.data(), z.data(), s.u.data(), p, ndir, sxd.data(), sx.data(),
+      const double* xdp = (++flip & 1u) ? xd2.data() : xd.data();
+      m.residual_directional(xdp, s.x.data(), z.data(), s.u.data(), p, ndir, sxd.data(), sx.data(),
                              nz ? sz.data() : nullptr, su.data(), f.data(), df.data(), w);
     });
     if (ny > 0)

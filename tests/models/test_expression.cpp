@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "alloc_counter.hpp"
@@ -372,6 +373,50 @@ TEST(ExpressionCompile, SymbolicColoredAndPlanDerivativesAgreeForEveryFunction) 
     for (int i = 0; i < ny * (nx + nu); ++i) {
       ASSERT_NEAR(Hs[i], Hf[i], 1e-13 * std::max(1.0, std::abs(Hf[i]))) << "outputs, symbolic " << i;
       ASSERT_NEAR(Hc[i], Hf[i], 1e-13 * std::max(1.0, std::abs(Hf[i]))) << "outputs, colored " << i;
+    }
+  }
+}
+
+// residual_directional reuses the symbolic pass of a residual_jacobian at bitwise the same
+// point (same workspace) and only then: a change in any one input block, even 0.0 to -0.0
+// (1/x differs), gives the same answer as a fresh workspace.
+TEST(ExpressionCompile, DirectionalReusesTheJacobiansPassOnlyAtTheSamePoint) {
+  ModelDefinition d;
+  d.form = "implicit";
+  d.states = {"x"};
+  d.algebraic_states = {"z"};
+  d.controls = {"u"};
+  d.parameters = {"k"};
+  d.parameter_defaults = {0.0};
+  d.equations = {"der(x) - atan(1/x)*u + k*z + 1/k", "z - der(x)*1/u"};  // 1/(+-0) = +-inf
+  std::string err;
+  auto m = ExpressionModel::create(d, {}, &err);
+  ASSERT_TRUE(m) << err;
+  ASSERT_FALSE(m->program().residual_sym.empty());
+  const int nk = 2, nc = m->n_jac_cols(), ndir = 3;
+  double in[5];  // xdot, x, z, u, k
+  const double sx[ndir] = {1.0, -2.0, 0.5}, sxd[ndir] = {0.25, 1.0, -1.0}, sz[ndir] = {2.0, 0.0, 1.0},
+               su[ndir] = {0.0, 1.0, 3.0};
+  const double regular[5] = {0.5, 0.3, 0.25, 0.7, 1.1};
+  const double pairs[4][2] = {{0.0, 0.0}, {0.0, 0.75}, {0.0, -0.0}, {-0.0, 0.0}};  // {0, 0}: the regular value
+  for (int block = 0; block < 5; ++block) {
+    for (const auto& pr : pairs) {
+      std::copy(regular, regular + 5, in);
+      const bool same = pr[0] == 0.0 && pr[1] == 0.0 && !std::signbit(pr[0]) && !std::signbit(pr[1]);
+      if (!same) in[block] = pr[0];
+      auto ws = m->make_workspace();
+      std::vector<double> f(nk), J(nk * nc), f1(nk), df1(nk * ndir), f2(nk), df2(nk * ndir);
+      m->residual_jacobian(&in[0], &in[1], &in[2], &in[3], &in[4], f.data(), J.data(), *ws);
+      if (!same) in[block] = pr[1];
+      m->residual_directional(&in[0], &in[1], &in[2], &in[3], &in[4], ndir, sxd, sx, sz, su, f1.data(), df1.data(),
+                              *ws);
+      auto fresh = m->make_workspace();
+      m->residual_directional(&in[0], &in[1], &in[2], &in[3], &in[4], ndir, sxd, sx, sz, su, f2.data(), df2.data(),
+                              *fresh);
+      for (int r = 0; r < nk; ++r)
+        EXPECT_EQ(std::memcmp(&f1[r], &f2[r], sizeof(double)), 0) << block << ": " << pr[0] << " -> " << pr[1];
+      for (int i = 0; i < nk * ndir; ++i)
+        EXPECT_EQ(std::memcmp(&df1[i], &df2[i], sizeof(double)), 0) << block << ": " << pr[0] << " -> " << pr[1];
     }
   }
 }

@@ -19,6 +19,7 @@ struct ExprWorkspace final : ModelWorkspace {
   std::vector<double> rjac_T, ojac_T;  // tangent lanes seeded by column color (persistent)
   std::vector<double> rdir_T;          // tangent lanes of the directional derivatives
   std::vector<double> rsym, osym;      // slots of the symbolic Jacobian tapes
+  bool rsym_valid = false;             // rsym holds an evaluation (at its input slots)
   std::vector<double> seeds_T;         // seeds, one row of kMaxLanes per Jacobian column
   std::vector<double> sym_out;         // nk rows of kMaxLanes: J seeds before the transposition
 };
@@ -149,6 +150,17 @@ void load(double* s, int nx, int nz, int nu, int np, const double* xdot, const d
   if (p) std::copy(p, p + np, s + 2 * nx + nz + nu);
 }
 
+// Whether the input slots already hold [xdot | x | z | u | p] bit for bit (nullptr blocks,
+// which load() leaves alone, count as equal).
+bool same_inputs(const double* s, int nx, int nz, int nu, int np, const double* xdot, const double* x,
+                 const double* z, const double* u, const double* p) {
+  auto eq = [](const double* slots, const double* v, int n) {
+    return v == nullptr || std::memcmp(slots, v, sizeof(double) * static_cast<std::size_t>(n)) == 0;
+  };
+  return eq(s, xdot, nx) && eq(s + nx, x, nx) && eq(s + 2 * nx, z, nz) && eq(s + 2 * nx + nz, u, nu) &&
+         eq(s + 2 * nx + nz + nu, p, np);
+}
+
 // Writes a plan's sparse rows into a dense column-major matrix (ld rows).
 void scatter(const expr::GradPlan& plan, const double* grad, int ld, double* jac) {
   std::fill(jac, jac + static_cast<std::size_t>(ld) * plan.n_columns, 0.0);
@@ -255,6 +267,7 @@ void ExpressionModel::residual_jacobian(const double* xdot, const double* x, con
     double* s = ws.rsym.data();
     load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
     J.tape.forward(s);
+    ws.rsym_valid = true;
     for (int r = 0; r < nk_; ++r) f[r] = s[J.tape.root_slot[r]];
     scatter_symbolic(J, s, jac);
     return;
@@ -297,9 +310,9 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
   auto& ws = static_cast<ExprWorkspace&>(wsb);
   const expr::Tape& t = prog_->residual;
   double* s = ws.rslots.data();
-  load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
   const int nk_ = nk();
   if (ndir <= 0) {
+    load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
     t.forward(s);
     for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
     return;
@@ -309,9 +322,14 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
   const int first[4] = {0, nx(), 2 * nx(), 2 * nx() + nz()};
   if (const auto& J = prog_->residual_sym; !J.empty()) {
     // The symbolic Jacobian's entries (one scalar pass), times the seeds.
+    // Unless the workspace holds this very point already (the integrators ask for the
+    // Jacobian and then the directional derivatives at a stage point: one pass for both).
     double* sj = ws.rsym.data();
-    load(sj, nx(), nz(), nu(), np(), xdot, x, z, u, p);
-    J.tape.forward(sj);
+    if (!ws.rsym_valid || !same_inputs(sj, nx(), nz(), nu(), np(), xdot, x, z, u, p)) {
+      load(sj, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+      J.tape.forward(sj);
+      ws.rsym_valid = true;
+    }
     double* ST = ws.seeds_T.data();
     for (int c0 = 0; c0 < ndir; c0 += expr::kMaxLanes) {
       const int cn = std::min(expr::kMaxLanes, ndir - c0);
@@ -332,6 +350,7 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
     return;
   }
   // Forward mode vectorized over the directions, in chunks of at most kMaxLanes.
+  load(s, nx(), nz(), nu(), np(), xdot, x, z, u, p);
   const int P0 = 2 * nx() + nz() + nu(), base = t.const_slot0 + static_cast<int>(t.constants.size());
   double* T = ws.rdir_T.data();
   for (int c0 = 0; c0 < ndir; c0 += expr::kMaxLanes) {
