@@ -8,7 +8,10 @@
 // runs the OCP and answers on its lower-strength EXCLUSIVE stream; the client's
 // EXCLUSIVE reader switches to it when the primary's liveliness lapses.
 // Domains 85..86. Timing-sensitive: RUN_SERIAL; the
-// measured numbers are printed (the machine load matters).
+// measured numbers are printed (the machine load matters). The loop, the client's
+// DDS threads and the services run at nice -10 where permitted (support::ScopedNice:
+// a robot runs its controller at a raised priority; at nice 0 a parallel build at
+// load 13-14 made 2 of 5 suite runs miss the 15 ms deadline before any kill).
 #include <atomic>
 #include <cstdio>
 #include <future>
@@ -17,6 +20,7 @@
 #include "liftmpc/client.hpp"
 #include "liftmpc/closed_loop.hpp"
 #include "liftmpc/simulator.hpp"
+#include "priority.hpp"
 
 using namespace liftmpc;
 using namespace liftmpc::grouptest;
@@ -95,6 +99,8 @@ class Failover : public GroupFixture {
   /// else SHARED: the primaries' answers) and waits until the client matched.
   /// Call as ASSERT_NO_FATAL_FAILURE(start_group(...)).
   void start_group(int domain, const std::vector<std::string>& names, bool exclusive_raw = false) {
+    std::printf("priority: nice -10 for the loop, the client and the services: %s\n",
+                raised_.permitted() ? "yes" : "not permitted here (default priority)");
     for (const auto& n : names) start(n, domain, {"--group-lease-ms", "500"});
     ASSERT_TRUE(wait_view(names));
     client_ = std::make_unique<client::Client>(domain);
@@ -119,6 +125,8 @@ class Failover : public GroupFixture {
   }
 
  private:
+  // Before anything of the test starts: inherited by the children and threads it creates.
+  support::ScopedNice raised_{-10};
   std::unique_ptr<client::Client> client_;
   std::unique_ptr<GroupClient> raw_;
 };
