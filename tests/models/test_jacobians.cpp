@@ -196,3 +196,62 @@ TEST(JetParameters, ResidualCompilesAndDifferentiates) {
     check_parameter_derivatives<Pendulum, 3>(Pendulum(), m->parameters(), pt);
   }
 }
+
+// DeltaRobot's hand-written tangent (ModelAdapter<DeltaRobot, 8> uses it for
+// residual_jacobian and residual_directional) against ceres::Jet through the same
+// adapter with another stride (ModelAdapter<DeltaRobot, 7>: Jet passes only).
+TEST(DeltaRobotTangent, MatchesJetDerivatives) {
+  static_assert(ModelAdapter<DeltaRobot, 8>::kTangent);
+  static_assert(!ModelAdapter<DeltaRobot, 7>::kTangent);
+  std::string err;
+  auto ref = create_model("delta_robot", {}, &err);
+  ASSERT_TRUE(ref) << err;
+  const ModelAdapter<DeltaRobot, 8> tan(ref->parameters());
+  const ModelAdapter<DeltaRobot, 7> jet(ref->parameters());
+  const int nk = tan.nk(), nc = tan.n_jac_cols(), nx = tan.nx(), nz = tan.nz(), nu = tan.nu();
+  const double* p = tan.parameters().data();
+  auto wst = tan.make_workspace(), wsj = jet.make_workspace();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Point pt = random_point(tan, rng);
+    for (auto& v : pt.x) v *= 1.0 + 3.0 * (trial % 4);  // large angles and rates too
+    pt.x[5] = -0.55 + 0.05 * U(rng);
+    Eigen::MatrixXd Jt(nk, nc), Jj(nk, nc);
+    Eigen::VectorXd ft(nk), fj(nk), f0(nk);
+    {
+      test::AllocationCounter counter;
+      tan.residual_jacobian(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, ft.data(),
+                            Jt.data(), *wst);
+      EXPECT_EQ(counter.count(), 0u);
+    }
+    jet.residual_jacobian(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, fj.data(),
+                          Jj.data(), *wsj);
+    tan.residual(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, f0.data());
+    const double sc = std::max(1.0, Jj.cwiseAbs().maxCoeff());
+    EXPECT_LE((Jt - Jj).cwiseAbs().maxCoeff(), 1e-13 * sc) << "trial " << trial;
+    EXPECT_LE((ft - fj).cwiseAbs().maxCoeff(), 1e-14 * std::max(1.0, fj.cwiseAbs().maxCoeff()));
+    EXPECT_LE((ft - f0).cwiseAbs().maxCoeff(), 1e-14 * std::max(1.0, f0.cwiseAbs().maxCoeff()));
+    // Directional derivatives for 1..30 directions (1, 2 or 4 tangent calls), zero seeds too.
+    for (int ndir : {1, 7, 8, 9, 22, 24, 25, 30}) {
+      Eigen::MatrixXd sxd(nx, ndir), sx(nx, ndir), sz(nz, ndir), su(nu, ndir);
+      for (auto* S : {&sxd, &sx, &sz, &su})
+        for (Eigen::Index i = 0; i < S->size(); ++i) S->data()[i] = U(rng);
+      const bool zero_u = ndir % 2 == 1;
+      Eigen::MatrixXd dft(nk, ndir), dfj(nk, ndir);
+      {
+        test::AllocationCounter counter;
+        tan.residual_directional(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, ndir,
+                                 sxd.data(), sx.data(), sz.data(), zero_u ? nullptr : su.data(),
+                                 ft.data(), dft.data(), *wst);
+        EXPECT_EQ(counter.count(), 0u);
+      }
+      jet.residual_directional(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, ndir,
+                               sxd.data(), sx.data(), sz.data(), zero_u ? nullptr : su.data(),
+                               fj.data(), dfj.data(), *wsj);
+      const double s2 = std::max(1.0, dfj.cwiseAbs().maxCoeff());
+      EXPECT_LE((dft - dfj).cwiseAbs().maxCoeff(), 1e-13 * s2) << "ndir " << ndir;
+      EXPECT_LE((ft - f0).cwiseAbs().maxCoeff(), 1e-14 * std::max(1.0, f0.cwiseAbs().maxCoeff()));
+    }
+  }
+}

@@ -93,6 +93,53 @@ void seed8(Jet8* dst, const double* s, int n, int c0, int cn) {
   }
 }
 
+/// seed8 into plain lanes: variable i's 8 direction values at dst + i stride
+/// (stride >= 8 doubles; memcpy only, so dst may be the storage of vectors).
+inline void seed8_lanes(double* dst, std::size_t stride, const double* s, int n, int c0, int cn) {
+  if (s == nullptr) {
+    const v8d z{};
+    for (int i = 0; i < n; ++i) store8(dst + i * stride, z);
+    return;
+  }
+  const double* base = s + static_cast<std::size_t>(c0) * n;
+  int i0 = 0;
+  for (; i0 + 8 <= n; i0 += 8) {
+    v8d r[8];
+    for (int j = 0; j < 8; ++j)
+      r[j] = j < cn ? load8(base + i0 + static_cast<std::size_t>(j) * n) : v8d{};
+    transpose8(r);
+    for (int i = 0; i < 8; ++i) store8(dst + (i0 + i) * stride, r[i]);
+  }
+  for (int i = i0; i < n; ++i) {
+    double v[8];
+    for (int j = 0; j < 8; ++j) v[j] = j < cn ? base[i + static_cast<std::size_t>(j) * n] : 0.0;
+    std::memcpy(dst + i * stride, v, sizeof v);
+  }
+}
+
+/// unseed8 from plain lanes (row r's 8 values at out + r * 8).
+inline void unseed8_lanes(const double* out, int rows, double* d, std::size_t ld, int c0, int cn) {
+  double* base = d + static_cast<std::size_t>(c0) * ld;
+  int r0 = 0;
+  for (; r0 + 8 <= rows; r0 += 8) {
+    v8d q[8];
+    for (int i = 0; i < 8; ++i) q[i] = load8(out + (r0 + i) * 8);
+    transpose8(q);
+    for (int j = 0; j < cn; ++j) store8(base + r0 + j * ld, q[j]);
+  }
+  for (int r = r0; r < rows; ++r) {
+    double v[8];
+    std::memcpy(v, out + r * 8, sizeof v);
+    for (int j = 0; j < cn; ++j) base[r + j * ld] = v[j];
+  }
+}
+
+/// A functor with a hand-written tangent (see DeltaRobot::residual_tangent).
+template <class F>
+concept HasTangent8 = requires(const F& f, const double* a, double* d, const v8d* cv, v8d* v, int n) {
+  f.residual_tangent(a, a, a, a, a, n, cv, n, d, v, n);
+};
+
 /// d[r + (c0 + j) ld] = out[r].v[j] for r < rows, j < cn.
 template <class Jet8>
 void unseed8(const Jet8* out, int rows, double* d, std::size_t ld, int c0, int cn) {
@@ -124,15 +171,25 @@ class ModelAdapter final : public Model {
   }
   const Functor& functor() const { return functor_; }
 
+  /// Chunks of 8 directions per call of a hand-written tangent (HasTangent8):
+  /// 24 directions, enough for the lifted integrators' 1 + nw = 22 of the delta robot.
+  static constexpr int kTangentChunks = 3;
+  static constexpr bool kTangent = Stride == 8 && adapter_detail::HasTangent8<Functor>;
+
   struct Workspace final : ModelWorkspace {
     std::vector<Jet> in;   // xdot | x | z | u
     std::vector<Jet> out;  // f or y
+    std::vector<adapter_detail::v8d> tin, tout;  // tangent seeds / results (kTangent)
   };
 
   std::unique_ptr<ModelWorkspace> make_workspace() const override {
     auto ws = std::make_unique<Workspace>();
     ws->in.resize(static_cast<std::size_t>(n_jac_cols()));
     ws->out.resize(static_cast<std::size_t>(std::max(nk(), ny())));
+    if constexpr (kTangent) {
+      ws->tin.resize(static_cast<std::size_t>(kTangentChunks) * n_jac_cols());
+      ws->tout.resize(static_cast<std::size_t>(kTangentChunks) * nk());
+    }
     return ws;
   }
 
@@ -146,6 +203,25 @@ class ModelAdapter final : public Model {
                          ModelWorkspace& wsb) const override {
     auto& ws = static_cast<Workspace&>(wsb);
     const int nx_ = nx(), nz_ = nz(), nu_ = nu(), nk_ = nk(), nc = n_jac_cols();
+    if constexpr (kTangent) {
+      // Unit seeds, kTangentChunks x 8 columns per tangent call.
+      auto* tin = reinterpret_cast<double*>(ws.tin.data());
+      const auto* tout = reinterpret_cast<const double*>(ws.tout.data());
+      if (nc == 0) functor_.residual(xdot, x, z, u, p, f);
+      for (int b0 = 0; b0 < nc; b0 += 8 * kTangentChunks) {
+        const int nb = std::min(kTangentChunks, (nc - b0 + 7) / 8);
+        std::memset(tin, 0, sizeof(double) * 8 * static_cast<std::size_t>(nb) * nc);
+        for (int c = 0; c < nb; ++c)
+          for (int j = 0; j < 8 && b0 + 8 * c + j < nc; ++j)
+            tin[(static_cast<std::size_t>(c) * nc + b0 + 8 * c + j) * 8 + j] = 1.0;
+        functor_.residual_tangent(xdot, x, z, u, p, nb, ws.tin.data(), nc, f, ws.tout.data(), nk_);
+        for (int c = 0; c < nb; ++c)
+          adapter_detail::unseed8_lanes(tout + static_cast<std::size_t>(c) * nk_ * 8, nk_, jac,
+                                        static_cast<std::size_t>(nk_), b0 + 8 * c,
+                                        std::min(8, nc - b0 - 8 * c));
+      }
+      return;
+    }
     Jet* in = ws.in.data();
     for (int i = 0; i < nx_; ++i) in[i] = Jet(xdot[i]);
     for (int i = 0; i < nx_; ++i) in[nx_ + i] = Jet(x[i]);
@@ -177,6 +253,29 @@ class ModelAdapter final : public Model {
     const int nx_ = nx(), nz_ = nz(), nu_ = nu(), nk_ = nk();
     if (ndir <= 0) {
       functor_.residual(xdot, x, z, u, p, f);
+      return;
+    }
+    if constexpr (kTangent) {
+      const int nc = n_jac_cols();
+      auto* tin = reinterpret_cast<double*>(ws.tin.data());
+      const auto* tout = reinterpret_cast<const double*>(ws.tout.data());
+      for (int b0 = 0; b0 < ndir; b0 += 8 * kTangentChunks) {
+        const int nb = std::min(kTangentChunks, (ndir - b0 + 7) / 8);
+        for (int c = 0; c < nb; ++c) {
+          const int c0 = b0 + 8 * c, cn = std::min(8, ndir - c0);
+          double* t = tin + static_cast<std::size_t>(c) * nc * 8;
+          adapter_detail::seed8_lanes(t, 8, dxdot, nx_, c0, cn);
+          adapter_detail::seed8_lanes(t + nx_ * 8, 8, dx, nx_, c0, cn);
+          adapter_detail::seed8_lanes(t + 2 * nx_ * 8, 8, dz, nz_, c0, cn);
+          adapter_detail::seed8_lanes(t + (2 * nx_ + nz_) * 8, 8, du, nu_, c0, cn);
+        }
+        functor_.residual_tangent(xdot, x, z, u, p, nb, ws.tin.data(), nc, f, ws.tout.data(), nk_);
+        for (int c = 0; c < nb; ++c) {
+          const int c0 = b0 + 8 * c, cn = std::min(8, ndir - c0);
+          adapter_detail::unseed8_lanes(tout + static_cast<std::size_t>(c) * nk_ * 8, nk_, df,
+                                        static_cast<std::size_t>(nk_), c0, cn);
+        }
+      }
       return;
     }
     Jet* in = ws.in.data();

@@ -84,6 +84,90 @@ struct DeltaRobot {
     for (int i = 0; i < 3; ++i) f[18 + i] = xd[15 + i] - (pos[i] - p[PREF_X + i]);
   }
 
+  /// Forward directional derivatives, hand-written (the tangent of residual()):
+  /// f = residual(xd, x, z, u, p) and, for nchunk groups of directions, df_c =
+  /// f_xdot dxd + f_x dx + f_z dz + f_u du. V is a vector of W doubles (one
+  /// direction per lane, e.g. 8 with AVX-512); seeds + c ld holds chunk c's seeds
+  /// in the order [dxd (nx) | dx (nx) | dz (nz) | du (nu)], df + c ldf its nk results.
+  /// The value part (sin/cos, kinematics) is computed once for all chunks, which is
+  /// what makes it cheaper than ceres::Jet passes (ModelAdapter uses it when present:
+  /// residual_directional and residual_jacobian). f is computed by residual()'s own
+  /// formulas; df equals the Jet derivatives up to rounding (tests/models/test_jacobians.cpp).
+  template <class V>
+  void residual_tangent(const double* xd, const double* x, const double* z, const double* u,
+                        const double* p, int nchunk, const V* seeds, int ld, double* f, V* df,
+                        int ldf) const {
+    using namespace delta_robot_detail;
+    const double l_arm = p[L_ARM], m = p[MASS], J = p[INERTIA], g = p[GRAVITY];
+    const double* th = x;
+    const double* pos = x + 3;
+    const double* thd = x + 6;
+    const double* pd = x + 9;
+    const double* tq = x + 12;
+    const double* thdd = xd + 6;
+    const double* pdd = xd + 9;
+    for (int i = 0; i < 6; ++i) f[i] = xd[i] - x[6 + i];
+    double ra[3][3], rap[3][3], d[3][3], dd[3][3], gth[3], dra[3], drap[3];
+    double gpz[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 3; ++k) {
+      const double ct = std::cos(th[k]), st = std::sin(th[k]);
+      ra[k][0] = l_arm * (kCosAlpha[k] * ct), ra[k][1] = l_arm * (kSinAlpha[k] * ct), ra[k][2] = l_arm * st;
+      rap[k][0] = l_arm * (-kCosAlpha[k] * st), rap[k][1] = l_arm * (-kSinAlpha[k] * st), rap[k][2] = l_arm * ct;
+      for (int i = 0; i < 3; ++i) d[k][i] = pos[i] - ra[k][i], dd[k][i] = pd[i] - rap[k][i] * thd[k];
+      gth[k] = -2.0 * (d[k][0] * rap[k][0] + d[k][1] * rap[k][1] + d[k][2] * rap[k][2]);
+      dra[k] = d[k][0] * ra[k][0] + d[k][1] * ra[k][1] + d[k][2] * ra[k][2];
+      drap[k] = -0.5 * gth[k];  // d . rap
+      const double h = 2.0 * (dd[k][0] * dd[k][0] + dd[k][1] * dd[k][1] + dd[k][2] * dd[k][2]) +
+                       2.0 * thd[k] * thd[k] * dra[k];
+      f[12 + k] = gth[k] * thdd[k] + 2.0 * (d[k][0] * pdd[0] + d[k][1] * pdd[1] + d[k][2] * pdd[2]) + h;
+      f[6 + k] = thdd[k] + (gth[k] * z[k] - tq[k]) / J;
+      for (int i = 0; i < 3; ++i) gpz[i] += 2.0 * d[k][i] * z[k];
+    }
+    f[9] = pdd[0] + gpz[0] / m;
+    f[10] = pdd[1] + gpz[1] / m;
+    f[11] = pdd[2] + gpz[2] / m + g;
+    for (int i = 0; i < 3; ++i) f[15 + i] = xd[12 + i] - u[i];
+    for (int i = 0; i < 3; ++i) f[18 + i] = xd[15 + i] - (pos[i] - p[PREF_X + i]);
+    const double inv_J = 1.0 / J, inv_m = 1.0 / m;
+    for (int c = 0; c < nchunk; ++c) {
+      const V* Dxd = seeds + static_cast<std::ptrdiff_t>(c) * ld;
+      const V* Dx = Dxd + kNx;
+      const V* Dz = Dx + kNx;
+      const V* Du = Dz + kNz;
+      V* Df = df + static_cast<std::ptrdiff_t>(c) * ldf;
+      const V* Dpos = Dx + 3;
+      const V* Dpd = Dx + 9;
+      const V* Dpdd = Dxd + 9;
+      for (int i = 0; i < 6; ++i) Df[i] = Dxd[i] - Dx[6 + i];
+      V Dgpz[3] = {Dpdd[0], Dpdd[1], Dpdd[2]};
+      for (int k = 0; k < 3; ++k) {
+        const V Dth = Dx[k], Dthd = Dx[6 + k], Dthdd = Dxd[6 + k];
+        V Dd[3], Ddd[3];
+        for (int i = 0; i < 3; ++i) {
+          Dd[i] = Dpos[i] - rap[k][i] * Dth;                                  // d(pos - R a)
+          Ddd[i] = Dpd[i] + (ra[k][i] * thd[k]) * Dth - rap[k][i] * Dthd;    // d(pd - R a' thd)
+        }
+        // d gth = -2 (Dd . rap + d . D rap), D rap = -ra Dth
+        const V Dgth = -2.0 * (Dd[0] * rap[k][0] + Dd[1] * rap[k][1] + Dd[2] * rap[k][2]) +
+                       (2.0 * dra[k]) * Dth;
+        // d h = 4 dd . Ddd + 4 thd (d . ra) Dthd + 2 thd^2 (Dd . ra + (d . rap) Dth)
+        const V Dh = 4.0 * (dd[k][0] * Ddd[0] + dd[k][1] * Ddd[1] + dd[k][2] * Ddd[2]) +
+                     (4.0 * thd[k] * dra[k]) * Dthd +
+                     (2.0 * thd[k] * thd[k]) *
+                         (Dd[0] * ra[k][0] + Dd[1] * ra[k][1] + Dd[2] * ra[k][2] + drap[k] * Dth);
+        Df[12 + k] = Dgth * thdd[k] + gth[k] * Dthdd +
+                     2.0 * (Dd[0] * pdd[0] + Dd[1] * pdd[1] + Dd[2] * pdd[2] +
+                            d[k][0] * Dpdd[0] + d[k][1] * Dpdd[1] + d[k][2] * Dpdd[2]) +
+                     Dh;
+        Df[6 + k] = Dthdd + (Dgth * z[k] + gth[k] * Dz[k] - Dx[12 + k]) * inv_J;
+        for (int i = 0; i < 3; ++i) Dgpz[i] += (2.0 * inv_m) * (Dd[i] * z[k] + d[k][i] * Dz[k]);
+      }
+      for (int i = 0; i < 3; ++i) Df[9 + i] = Dgpz[i];
+      for (int i = 0; i < 3; ++i) Df[15 + i] = Dxd[12 + i] - Du[i];
+      for (int i = 0; i < 3; ++i) Df[18 + i] = Dxd[15 + i] - Dpos[i];
+    }
+  }
+
   /// y = [theta1..3, px, py, pz, c1..c3] (x only).
   template <class T, class P>
   void outputs(const T* x, const T* /*u*/, const P* p, T* y) const {
