@@ -21,11 +21,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "liftmpc/qp.hpp"
 
 namespace liftmpc {
+
+namespace qp_detail {
+class RiccatiRecursion;  // solver/src/qp/riccati_recursion.hpp (private)
+}
 
 struct OcpQpDims {
   int N = 0, nx = 0, nu = 0;
@@ -110,12 +115,7 @@ class RiccatiIpmSolver {
   const OcpQp* qp_ = nullptr;
   double gscale_ = 0;
   bool have_warm_ = false;  // the last solve ended OPTIMAL: its multipliers are a warm start
-  int ldx_ = 8, ldw_ = 8;  // padded leading dimensions (multiples of 8) of nx and nx + nu
-  // Per-solve scratch shared by the stages (small per-stage data stays in cache
-  // for long horizons): P_{k+1} [A B] (ldx x nw), [A B]' P [A B] (ldw x nw),
-  // (L^{-1} M_ux)' (nx x nu), padded vectors (ldx, ldw, ldx, ldx).
-  Eigen::MatrixXd wPBA_, wW_, wM_, wVt_;  // wM_: nw x nw, the stage's M
-  Eigen::VectorXd wtp_, wmp_, wxp_, wpp_;
+  std::unique_ptr<qp_detail::RiccatiRecursion> rec_;  // the factorization, sweeps and dynamics products (shared code)
 };
 
 
@@ -202,16 +202,14 @@ class RiccatiActiveSetSolver {
   RiccatiActiveSetOptions opt_;
   std::vector<Stage> st_;
   std::vector<Eigen::VectorXd> w_, yb_, yg_, pi_, dpi_;
-  Eigen::VectorXd dx_, dx0_;
+  Eigen::VectorXd dx0_;
   const OcpQp* qp_ = nullptr;
   bool prepared_ = false;
   bool at_zero_ = false;  // w = 0, pi = 0: the next residuals() skips the products
   double hscale_ = 1, bscale_ = 0, gscale_ = 0;
   double n_fact_ = 0;
   int n_ref_ = 0, n_chg_ = 0;
-  int ldx_ = 8, ldw_ = 8;
-  Eigen::MatrixXd wPBA_, wW_, wM_, wVt_;
-  Eigen::VectorXd wtp_, wmp_, wxp_, wpp_;
+  std::unique_ptr<qp_detail::RiccatiRecursion> rec_;  // the factorization, sweeps and dynamics products (shared code)
   char message_[160] = {0};
 
   bool load(const OcpQp& qp);            // checks, bounds, scales, padded dynamics

@@ -24,9 +24,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include "../integrators/small_kernels.hpp"
 #include "liftmpc/ocp_qp.hpp"
 #include "qp_internal.hpp"
+#include "riccati_recursion.hpp"
 
 namespace liftmpc {
 
@@ -34,39 +34,18 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using qp_detail::has_lower;
 using qp_detail::has_upper;
-namespace kern = detail::kern;
 
 namespace {
 enum : int { kInactive = 0, kUpper = 1, kLower = -1, kEquality = 2 };
 constexpr int kWholeSetChanges = 6;
-
-/// x <- M_uu^{-1} x with M_uu = L L' (nu x nu, L lower).
-inline void chol_solve_small(const MatrixXd& L, double* x, int nu) {
-  for (int r = 0; r < nu; ++r) {
-    double v = x[r];
-    for (int q = 0; q < r; ++q) v -= L(r, q) * x[q];
-    x[r] = v / L(r, r);
-  }
-  for (int r = nu - 1; r >= 0; --r) {
-    double v = x[r];
-    for (int q = r + 1; q < nu; ++q) v -= L(q, r) * x[q];
-    x[r] = v / L(r, r);
-  }
-}
 }  // namespace
 
-struct RiccatiActiveSetSolver::Stage {
-  int n = 0, nb = 0, ng = 0, nc = 0;
+// The Riccati data (P, p, [A B], L, K, M_xu, kff, gt, re) in the shared base.
+struct RiccatiActiveSetSolver::Stage : qp_detail::RiccatiStage {
   VectorXd lo, up;         // nc: bounds first, then general rows
   Eigen::VectorXi ws;      // nc: kInactive / kUpper / kLower / kEquality
   VectorXd y, sb, sig, ra; // nc: multiplier (dense convention), penalty, penalty in the factorization, r_a
-  VectorXd r, gt, dw, m;   // n
-  VectorXd re;             // nx (k < N)
-  MatrixXd P;              // ldx x nx
-  VectorXd p;              // nx
-  MatrixXd BAp, BAt;       // ldx x nw, ldw x nx (k < N)
-  MatrixXd L, Kt, Mxu;     // nu x nu, nx x nu, nx x nu
-  VectorXd kff;            // nu
+  VectorXd r, dw, m;       // n
   // The last converged working set and point (restored when a change makes
   // the working set inconsistent).
   Eigen::VectorXi ws0;
@@ -77,51 +56,21 @@ RiccatiActiveSetSolver::RiccatiActiveSetSolver(const OcpQpDims& d, const Riccati
     : dims_(d), opt_(o) {
   OcpQp check(d);  // validates the dimensions (throws std::invalid_argument)
   (void)check;
-  const int N = d.N, nx = d.nx, nu = d.nu, nw = nx + nu;
-  ldx_ = kern::pad8(std::max(nx, 1));
-  ldw_ = kern::pad8(std::max(nw, 1));
-  st_.resize(N + 1);
-  w_.resize(N + 1);
-  yb_.resize(N + 1);
-  yg_.resize(N + 1);
-  pi_.assign(N, VectorXd::Zero(nx));
+  const int N = d.N, nx = d.nx;
+  rec_ = std::make_unique<qp_detail::RiccatiRecursion>();
+  rec_->init(d, st_, w_, yb_, yg_, pi_);
   dpi_.assign(N, VectorXd::Zero(nx));
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
-    s.n = k < N ? nw : nx;
-    s.nb = static_cast<int>(d.idxb[k].size());
-    s.ng = d.ng[k];
-    s.nc = s.nb + s.ng;
     for (VectorXd* v : {&s.lo, &s.up, &s.y, &s.sb, &s.sig, &s.ra}) v->setZero(s.nc);
     s.ws.setZero(s.nc);
-    for (VectorXd* v : {&s.r, &s.gt, &s.dw, &s.m}) v->setZero(s.n);
-    s.re.setZero(nx);
-    s.P.setZero(ldx_, nx);
-    s.p.setZero(nx);
-    s.BAp.setZero(ldx_, k < N ? nw : 0);
-    s.BAt.setZero(ldw_, k < N ? nx : 0);
-    s.L.setZero(nu, nu);
-    s.Kt.setZero(nx, nu);
-    s.Mxu.setZero(nx, nu);
-    s.kff.setZero(nu);
+    for (VectorXd* v : {&s.r, &s.dw, &s.m}) v->setZero(s.n);
     s.ws0.setZero(s.nc);
     s.y0.setZero(s.nc);
     s.w0.setZero(s.n);
     s.pi0.setZero(nx);
-    w_[k].setZero(s.n);
-    yb_[k].setZero(s.nb);
-    yg_[k].setZero(s.ng);
   }
-  dx_.setZero(nx);
   dx0_.setZero(nx);
-  wPBA_.setZero(ldx_, nw);
-  wW_.setZero(ldw_, nw);
-  wM_.setZero(nw, nw);
-  wVt_.setZero(nx, nu);
-  wtp_.setZero(ldx_);
-  wmp_.setZero(ldw_);
-  wxp_.setZero(ldx_);
-  wpp_.setZero(ldx_);
 }
 
 RiccatiActiveSetSolver::~RiccatiActiveSetSolver() = default;
@@ -172,7 +121,7 @@ void RiccatiActiveSetSolver::set_working_set(const std::vector<VectorXd>& yb, co
 }
 
 bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
-  const int N = dims_.N, nx = dims_.nx, nw = nx + dims_.nu;
+  const int N = dims_.N;
   double hs = 0, gmax = 0, bmax = 0;
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
@@ -223,8 +172,7 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
       s.sb[i] = opt_.penalty * hscale_ / (c2 > 0 ? c2 : 1.0);
     }
     if (k < N) {
-      s.BAp.topRows(nx) = qp.BA[k];
-      s.BAt.topRows(nw) = qp.BA[k].transpose();
+      rec_->load_dynamics(s, qp.BA[k]);
     }
   }
   return true;
@@ -232,8 +180,7 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
 
 bool RiccatiActiveSetSolver::factorize(int from) {
   const OcpQp& qp = *qp_;
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
-  const int mrx = ldx_ / 8, mrw = ldw_ / 8;
+  const int N = dims_.N, nx = dims_.nx;
   from = std::min(from, N);
   n_fact_ += static_cast<double>(from + 1) / (N + 1);
   // H_k + sum_active sigma_i c_i c_i' added into M (n x n, full symmetric).
@@ -261,106 +208,22 @@ bool RiccatiActiveSetSolver::factorize(int from) {
     add_penalty(N, PN);
   }
   for (int k = std::min(from, N - 1); k >= 0; --k) {
-    Stage& s = st_[k];
-    const Stage& s1 = st_[k + 1];
-    kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, wPBA_.data(), ldx_);
-    kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, wPBA_.data(), ldx_, wW_.data(), ldw_);
-    wM_ = qp.H[k] + wW_.topRows(nw);
-    add_penalty(k, wM_);
-    s.L = wM_.bottomRightCorner(nu, nu);
-    s.Mxu = wM_.topRightCorner(nx, nu);
-    if (nu > 0 && !qp_detail::cholesky_in_place(s.L, 0.0)) {
-      std::snprintf(message_, sizeof(message_), "stage %d: the Riccati block R + B'PB is not positive definite", k);
-      return false;
-    }
-    for (int r = 0; r < nu; ++r) {
-      double* v = wVt_.col(r).data();
-      const double* mxu = wM_.col(nx + r).data();
-      for (int i = 0; i < nx; ++i) v[i] = mxu[i];
-      for (int q = 0; q < r; ++q) {
-        const double l = s.L(r, q);
-        const double* vq = wVt_.col(q).data();
-        for (int i = 0; i < nx; ++i) v[i] -= l * vq[i];
-      }
-      const double dd = 1.0 / s.L(r, r);
-      for (int i = 0; i < nx; ++i) v[i] *= dd;
-    }
-    for (int r = nu - 1; r >= 0; --r) {
-      double* kt = s.Kt.col(r).data();
-      const double* v = wVt_.col(r).data();
-      for (int i = 0; i < nx; ++i) kt[i] = -v[i];
-      for (int q = r + 1; q < nu; ++q) {
-        const double l = s.L(q, r);
-        const double* kq = s.Kt.col(q).data();
-        for (int i = 0; i < nx; ++i) kt[i] -= l * kq[i];
-      }
-      const double dd = 1.0 / s.L(r, r);
-      for (int i = 0; i < nx; ++i) kt[i] *= dd;
-    }
-    if (k >= 1) {
-      for (int j = 0; j < nx; ++j) {
-        double* pc = s.P.col(j).data();
-        const double* mc = wM_.col(j).data();
-        for (int i = 0; i < nx; ++i) pc[i] = mc[i];
-        for (int r = 0; r < nu; ++r) {
-          const double vj = wVt_(j, r);
-          const double* vr = wVt_.col(r).data();
-          for (int i = 0; i < nx; ++i) pc[i] -= vj * vr[i];
-        }
-      }
-    }
+    add_penalty(k, rec_->stage_hessian(st_[k], st_[k + 1], qp.BA[k], qp.H[k]));
+    if (!rec_->factor_stage(st_[k], k, k >= 1, message_, sizeof(message_))) return false;
   }
   return true;
 }
 
-void RiccatiActiveSetSolver::backward() {
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
-  const int mrx = ldx_ / 8, mrw = ldw_ / 8;
-  st_[N].p = st_[N].gt;
-  for (int k = N - 1; k >= 0; --k) {
-    Stage& s = st_[k];
-    const Stage& s1 = st_[k + 1];
-    wtp_.head(nx) = s1.p;
-    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.re.data(), nx, wtp_.data(), ldx_);
-    wmp_.head(nw) = s.gt;
-    kern::gemm(kern::ADD, mrw, nx, 1, s.BAt.data(), ldw_, wtp_.data(), ldx_, wmp_.data(), ldw_);
-    for (int r = 0; r < nu; ++r) s.kff[r] = -wmp_[nx + r];
-    if (nu > 0) chol_solve_small(s.L, s.kff.data(), nu);
-    if (k >= 1) {
-      s.p = wmp_.head(nx);
-      for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.Mxu.col(r);
-    }
-  }
-}
+void RiccatiActiveSetSolver::backward() { rec_->backward(st_, dims_.N); }
 
 void RiccatiActiveSetSolver::forward(const Eigen::Ref<const VectorXd>& dx0, bool homogeneous) {
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
-  const int mrx = ldx_ / 8;
-  dx_ = dx0;
-  for (int k = 0; k < N; ++k) {
-    Stage& s = st_[k];
-    const Stage& s1 = st_[k + 1];
-    s.dw.head(nx) = dx_;
-    for (int r = 0; r < nu; ++r) s.dw[nx + r] = (homogeneous ? 0.0 : s.kff[r]) + s.Kt.col(r).dot(dx_);
-    if (homogeneous)
-      wxp_.setZero();
-    else
-      wxp_.head(nx) = s.re;
-    kern::gemm(kern::ADD, mrx, nw, 1, s.BAp.data(), ldx_, s.dw.data(), nw, wxp_.data(), ldx_);
-    dx_ = wxp_.head(nx);
-    if (homogeneous)
-      wpp_.setZero();
-    else
-      wpp_.head(nx) = s1.p;
-    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, wxp_.data(), ldx_, wpp_.data(), ldx_);
-    dpi_[k] = wpp_.head(nx);
-  }
-  st_[N].dw = dx_;
+  rec_->forward(st_, dims_.N, dx0, homogeneous, [&](int k) -> VectorXd& { return st_[k].dw; },
+                [&](int k) -> VectorXd& { return dpi_[k]; });
 }
 
 double RiccatiActiveSetSolver::residuals(const Eigen::Ref<const VectorXd>& x0, double* rp_out) {
   const OcpQp& qp = *qp_;
-  const int N = dims_.N, nx = dims_.nx, nw = nx + dims_.nu;
+  const int N = dims_.N, nx = dims_.nx;
   double rd = 0, scale = 0, rp = 0;
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
@@ -397,12 +260,10 @@ double RiccatiActiveSetSolver::residuals(const Eigen::Ref<const VectorXd>& x0, d
       s.re = qp.b[k];
       rp = std::max(rp, s.re.lpNorm<Eigen::Infinity>());
     } else if (k < N) {
-      kern::gemm(kern::SET, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, pi_[k].data(), nx, wmp_.data(), ldw_);
-      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(wmp_[i]));
-      s.r += wmp_.head(s.n);
-      wxp_.head(nx) = qp.b[k];
-      kern::gemm(kern::ADD, ldx_ / 8, nw, 1, s.BAp.data(), ldx_, w_[k].data(), nw, wxp_.data(), ldx_);
-      s.re = wxp_.head(nx) - w_[k + 1].head(nx);
+      const double* atpi = rec_->dynamics_transpose_times(s, pi_[k]);
+      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(atpi[i]));
+      s.r += Eigen::Map<const VectorXd>(atpi, s.n);
+      rec_->dynamics_residual(s, qp.b[k], w_[k], w_[k + 1]);
       rp = std::max(rp, s.re.lpNorm<Eigen::Infinity>());
     }
     if (k >= 1) s.r.head(nx) -= pi_[k - 1];

@@ -25,8 +25,8 @@
 #include <stdexcept>
 
 #include "liftmpc/ocp_qp.hpp"
-#include "../integrators/small_kernels.hpp"
 #include "qp_internal.hpp"
+#include "riccati_recursion.hpp"
 
 namespace liftmpc {
 
@@ -36,7 +36,6 @@ using qp_detail::has_lower;
 using qp_detail::has_upper;
 
 constexpr double kMaxSigma = 1e18;
-namespace kern = detail::kern;
 
 OcpQpDims OcpQpDims::uniform(int N, int nx, int nu) {
   OcpQpDims d;
@@ -87,8 +86,8 @@ OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
   }
 }
 
-struct RiccatiIpmSolver::Stage {
-  int n = 0, nb = 0, ng = 0, nc = 0;
+// The Riccati data (P, p, [A B], L, K, M_xu, kff, gt, re) in the shared base.
+struct RiccatiIpmSolver::Stage : qp_detail::RiccatiStage {
   VectorXd v, lo, up;            // nc: constraint values at w+, bounds (bounds first, then rows)
   VectorXd sl, su, ll, lu;       // slacks, multipliers (absent side: s = 1, lambda = 0)
   VectorXd dsl, dsu, dll, dlu;   // step
@@ -96,77 +95,35 @@ struct RiccatiIpmSolver::Stage {
   VectorXd tl, tu;               // centring targets
   VectorXd rpl, rpu;             // primal residuals of the sides
   VectorXd bw, bsl, bsu, bll, blu, bpi;  // the best point so far (fallback)
-  VectorXd re;                   // nx: dynamics residual A x + B u + b - x_{k+1} (k < N)
   VectorXd hl, hu;               // 1 where the side is present, else 0
   VectorXd sig, gc;              // nc: Sigma_l + Sigma_u, barrier gradient coefficient
   MatrixXd CS;                   // ng x n: diag(sig) C
-  VectorXd gt;                   // n
-  MatrixXd Mxu;                  // nx x nu: M_xu of M = barrier Hessian + BA' P_{k+1} BA (k < N)
-  // Padded column-major storage for the register-blocked kernels
-  // (integrators/small_kernels.hpp): ldx = pad8(nx), ldw = pad8(nw) rows per
-  // column, the padding rows zero.
-  MatrixXd P;                    // ldx x nx cost-to-go (stages 1..N)
-  VectorXd p;                    // nx
-  MatrixXd BAp;                  // ldx x nw: [A B] (k < N), set per solve
-  MatrixXd BAt;                  // ldw x nx: [A B]' (k < N), set per solve
-  MatrixXd L;                    // nu x nu Cholesky of M_uu
-  MatrixXd Kt;                   // nx x nu: K' (K = -M_uu^{-1} M_ux, the feedback)
-  VectorXd kff, m, t, r;         // nu, n, nx, n (stationarity scratch)
+  VectorXd m, t, r;              // n, nx, n (stationarity scratch)
 };
 
 RiccatiIpmSolver::RiccatiIpmSolver(const OcpQpDims& d, const RiccatiIpmOptions& o) : dims_(d), opt_(o) {
   check_dims(d);
-  const int N = d.N, nx = d.nx, nu = d.nu, nw = nx + nu;
-  ldx_ = kern::pad8(std::max(nx, 1));
-  ldw_ = kern::pad8(std::max(nw, 1));
-  st_.resize(N + 1);
-  w_.resize(N + 1);
+  const int N = d.N, nx = d.nx;
+  rec_ = std::make_unique<qp_detail::RiccatiRecursion>();
+  rec_->init(d, st_, w_, yb_, yg_, pi_);
   wn_.resize(N + 1);
-  yb_.resize(N + 1);
-  yg_.resize(N + 1);
-  pi_.assign(N, VectorXd::Zero(nx));
   pin_.assign(N, VectorXd::Zero(nx));
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
-    s.n = k < N ? nw : nx;
-    s.nb = static_cast<int>(d.idxb[k].size());
-    s.ng = d.ng[k];
-    s.nc = s.nb + s.ng;
     for (VectorXd* v : {&s.v, &s.lo, &s.up, &s.sl, &s.su, &s.ll, &s.lu, &s.dsl, &s.dsu, &s.dll, &s.dlu, &s.asl,
                         &s.asu, &s.all, &s.alu, &s.tl, &s.tu, &s.rpl, &s.rpu, &s.hl, &s.hu, &s.sig, &s.gc})
       v->setZero(s.nc);
     s.CS.setZero(s.ng, s.n);
-    s.gt.setZero(s.n);
-    s.Mxu.setZero(nx, nu);
-    s.P.setZero(ldx_, nx);
-    s.p.setZero(nx);
-    s.BAp.setZero(ldx_, k < N ? nw : 0);
-    s.BAt.setZero(ldw_, k < N ? nx : 0);
-    s.L.setZero(nu, nu);
-    s.Kt.setZero(nx, nu);
-    s.kff.setZero(nu);
     s.m.setZero(s.n);
     s.t.setZero(nx);
-    s.re.setZero(nx);
     s.bw.setZero(s.n);
     s.bpi.setZero(nx);
     for (VectorXd* v : {&s.bsl, &s.bsu, &s.bll, &s.blu}) v->setZero(s.nc);
     s.r.setZero(s.n);
-    w_[k].setZero(s.n);
     wn_[k].setZero(s.n);
-    yb_[k].setZero(s.nb);
-    yg_[k].setZero(s.ng);
   }
   tnx_.setZero(nx);
   tnx2_.setZero(nx);
-  wPBA_.setZero(ldx_, nw);
-  wW_.setZero(ldw_, nw);
-  wM_.setZero(nw, nw);
-  wVt_.setZero(nx, nu);
-  wtp_.setZero(ldx_);
-  wmp_.setZero(ldw_);
-  wxp_.setZero(ldx_);
-  wpp_.setZero(ldx_);
   dx0_.setZero(nx);
 }
 
@@ -185,8 +142,7 @@ double max_step(const VectorXd& v, const VectorXd& dv, const VectorXd& h, double
 
 bool RiccatiIpmSolver::factorize() {
   const OcpQp& qp = *qp_;
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
-  const int mrx = ldx_ / 8, mrw = ldw_ / 8;
+  const int N = dims_.N, nx = dims_.nx;
   // Barrier Hessians H_k + E' diag(sig) E + C' diag(sig) C, added to M_k.
   auto add_barrier = [&](int k, auto&& M) {
     Stage& s = st_[k];
@@ -203,112 +159,18 @@ bool RiccatiIpmSolver::factorize() {
     add_barrier(N, PN);
   }
   for (int k = N - 1; k >= 0; --k) {
-    Stage& s = st_[k];
-    const Stage& s1 = st_[k + 1];
-    // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = barrier H + W.
-    kern::gemm(kern::SET, mrx, nx, nw, s1.P.data(), ldx_, qp.BA[k].data(), nx, wPBA_.data(), ldx_);
-    kern::gemm(kern::SET, mrw, nx, nw, s.BAt.data(), ldw_, wPBA_.data(), ldx_, wW_.data(), ldw_);
-    wM_ = qp.H[k] + wW_.topRows(nw);
-    add_barrier(k, wM_);
-    s.L = wM_.bottomRightCorner(nu, nu);
-    s.Mxu = wM_.topRightCorner(nx, nu);
-    if (nu > 0 && !qp_detail::cholesky_in_place(s.L, 0.0)) {
-      std::snprintf(message_, sizeof(message_), "stage %d: the Riccati block R + B'PB is not positive definite", k);
-      return false;
-    }
-    // Vt = (L^{-1} M_ux)' and Kt = K' = -(L^{-T} L^{-1} M_ux)', column by
-    // column (contiguous columns of length nx; M_ux' = M_xu by symmetry).
-    for (int r = 0; r < nu; ++r) {
-      double* v = wVt_.col(r).data();
-      const double* mxu = wM_.col(nx + r).data();
-      for (int i = 0; i < nx; ++i) v[i] = mxu[i];
-      for (int q = 0; q < r; ++q) {
-        const double l = s.L(r, q);
-        const double* vq = wVt_.col(q).data();
-        for (int i = 0; i < nx; ++i) v[i] -= l * vq[i];
-      }
-      const double d = 1.0 / s.L(r, r);
-      for (int i = 0; i < nx; ++i) v[i] *= d;
-    }
-    for (int r = nu - 1; r >= 0; --r) {
-      double* kt = s.Kt.col(r).data();
-      const double* v = wVt_.col(r).data();
-      for (int i = 0; i < nx; ++i) kt[i] = -v[i];
-      for (int q = r + 1; q < nu; ++q) {
-        const double l = s.L(q, r);
-        const double* kq = s.Kt.col(q).data();
-        for (int i = 0; i < nx; ++i) kt[i] -= l * kq[i];
-      }
-      const double d = 1.0 / s.L(r, r);
-      for (int i = 0; i < nx; ++i) kt[i] *= d;
-    }
-    if (k >= 1) {
-      // P_k = M_xx - M_xu M_uu^{-1} M_ux = M_xx - Vt Vt'.
-      for (int j = 0; j < nx; ++j) {
-        double* pc = s.P.col(j).data();
-        const double* mc = wM_.col(j).data();
-        for (int i = 0; i < nx; ++i) pc[i] = mc[i];
-        for (int r = 0; r < nu; ++r) {
-          const double vj = wVt_(j, r);
-          const double* vr = wVt_.col(r).data();
-          for (int i = 0; i < nx; ++i) pc[i] -= vj * vr[i];
-        }
-      }
-    }
+    add_barrier(k, rec_->stage_hessian(st_[k], st_[k + 1], qp.BA[k], qp.H[k]));
+    if (!rec_->factor_stage(st_[k], k, k >= 1, message_, sizeof(message_))) return false;
   }
   return true;
 }
 
-namespace {
-/// x <- M_uu^{-1} x with M_uu = L L' (nu x nu, L lower).
-inline void chol_solve_small(const MatrixXd& L, double* x, int nu) {
-  for (int r = 0; r < nu; ++r) {
-    double v = x[r];
-    for (int q = 0; q < r; ++q) v -= L(r, q) * x[q];
-    x[r] = v / L(r, r);
-  }
-  for (int r = nu - 1; r >= 0; --r) {
-    double v = x[r];
-    for (int q = r + 1; q < nu; ++q) v -= L(q, r) * x[q];
-    x[r] = v / L(r, r);
-  }
-}
-}  // namespace
 
 void RiccatiIpmSolver::sweep(const Eigen::Ref<const VectorXd>& dx0) {
-  // Backward: p_N = gt_N; p_k = m_x + S' k_k with m = gt + BA' (P_{k+1} e_k + p_{k+1}).
-  const int N = dims_.N, nx = dims_.nx, nu = dims_.nu, nw = nx + nu;
-  const int mrx = ldx_ / 8, mrw = ldw_ / 8;
-  st_[N].p = st_[N].gt;
-  for (int k = N - 1; k >= 0; --k) {
-    Stage& s = st_[k];
-    const Stage& s1 = st_[k + 1];
-    wtp_.head(nx) = s1.p;
-    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, s.re.data(), nx, wtp_.data(), ldx_);
-    wmp_.head(nw) = s.gt;
-    kern::gemm(kern::ADD, mrw, nx, 1, s.BAt.data(), ldw_, wtp_.data(), ldx_, wmp_.data(), ldw_);
-    for (int r = 0; r < nu; ++r) s.kff[r] = -wmp_[nx + r];
-    if (nu > 0) chol_solve_small(s.L, s.kff.data(), nu);
-    if (k >= 1) {
-      s.p = wmp_.head(nx);
-      for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.Mxu.col(r);
-    }
-  }
-  // Forward: du_k = K_k dx_k + k_k, dx_{k+1} = A dx + B du + e_k, dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
-  tnx_ = dx0;
-  for (int k = 0; k < N; ++k) {
-    Stage& s = st_[k];
-    const Stage& s1 = st_[k + 1];
-    wn_[k].head(nx) = tnx_;
-    for (int r = 0; r < nu; ++r) wn_[k][nx + r] = s.kff[r] + s.Kt.col(r).dot(tnx_);
-    wxp_.head(nx) = s.re;
-    kern::gemm(kern::ADD, mrx, nw, 1, s.BAp.data(), ldx_, wn_[k].data(), nw, wxp_.data(), ldx_);
-    tnx_ = wxp_.head(nx);
-    wpp_.head(nx) = s1.p;
-    kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, wxp_.data(), ldx_, wpp_.data(), ldx_);
-    pin_[k] = wpp_.head(nx);
-  }
-  wn_[N] = tnx_;
+  // The backward vector sweep (p, kff), then the forward sweep: wn_ = the step, pin_ = its costates.
+  rec_->backward(st_, dims_.N);
+  rec_->forward(st_, dims_.N, dx0, false, [&](int k) -> VectorXd& { return wn_[k]; },
+                [&](int k) -> VectorXd& { return pin_[k]; });
 }
 
 void RiccatiIpmSolver::barrier_gradient(double, bool corrector, double sigma_mu) {
@@ -386,9 +248,9 @@ double RiccatiIpmSolver::stationarity(const OcpQp& qp) {
     }
     if (k < N) {
       // [A B]' pi_k by the padded kernel (BAt: ldw x nx).
-      kern::gemm(kern::SET, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, pi_[k].data(), nx, wmp_.data(), ldw_);
-      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(wmp_[i]));
-      s.r += wmp_.head(s.n);
+      const double* atpi = rec_->dynamics_transpose_times(s, pi_[k]);
+      for (int i = from; i < s.n; ++i) scale = std::max(scale, std::abs(atpi[i]));
+      s.r += Eigen::Map<const VectorXd>(atpi, s.n);
     }
     if (k >= 1) s.r.head(nx) -= pi_[k - 1];
     for (int i = from; i < s.n; ++i) r = std::max(r, std::abs(s.r[i]));
@@ -467,8 +329,7 @@ QpStatus RiccatiIpmSolver::solve_from(const OcpQp& qp, const Eigen::Ref<const Ve
   // The dynamics in the kernels' padded layouts (fixed during the solve).
   for (int k = 0; k < N; ++k) {
     Stage& s = st_[k];
-    s.BAp.topRows(nx) = qp.BA[k];
-    s.BAt.topRows(nx + dims_.nu) = qp.BA[k].transpose();
+    rec_->load_dynamics(s, qp.BA[k]);
   }
   // Stationarity (relative) and primal residual to the tolerance; the mean
   // complementarity 1e4 times tighter (it bounds the error that the barrier
@@ -542,10 +403,7 @@ QpStatus RiccatiIpmSolver::solve_from(const OcpQp& qp, const Eigen::Ref<const Ve
         }
       }
       if (k < N) {
-        wxp_.head(nx) = qp.b[k];
-        kern::gemm(kern::ADD, ldx_ / 8, nx + dims_.nu, 1, s.BAp.data(), ldx_, w_[k].data(), nx + dims_.nu,
-                   wxp_.data(), ldx_);
-        s.re = wxp_.head(nx) - w_[k + 1].head(nx);
+        rec_->dynamics_residual(s, qp.b[k], w_[k], w_[k + 1]);
       }
     }
     dx0_ = x0 - w_[0].head(nx);

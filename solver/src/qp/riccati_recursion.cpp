@@ -1,0 +1,175 @@
+// The Riccati recursion shared by the two stage-wise QP solvers (riccati_recursion.hpp).
+#include "riccati_recursion.hpp"
+
+#include <cstdio>
+
+#include "../integrators/small_kernels.hpp"
+#include "qp_internal.hpp"
+
+namespace liftmpc::qp_detail {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+namespace kern = detail::kern;
+
+namespace {
+/// x <- M_uu^{-1} x with M_uu = L L' (nu x nu, L lower).
+inline void chol_solve_small(const MatrixXd& L, double* x, int nu) {
+  for (int r = 0; r < nu; ++r) {
+    double v = x[r];
+    for (int q = 0; q < r; ++q) v -= L(r, q) * x[q];
+    x[r] = v / L(r, r);
+  }
+  for (int r = nu - 1; r >= 0; --r) {
+    double v = x[r];
+    for (int q = r + 1; q < nu; ++q) v -= L(q, r) * x[q];
+    x[r] = v / L(r, r);
+  }
+}
+}  // namespace
+
+void RiccatiRecursion::init_stage(RiccatiStage& s, const OcpQpDims& d, int k) {
+  const int nx = nx_, nu = nu_, nw = nx + nu;
+  const bool last = k == d.N;
+  s.n = last ? nx : nw;
+  s.nb = static_cast<int>(d.idxb[k].size());
+  s.ng = d.ng[k];
+  s.nc = s.nb + s.ng;
+  s.P.setZero(ldx_, nx);
+  s.p.setZero(nx);
+  s.BAp.setZero(ldx_, last ? 0 : nw);
+  s.BAt.setZero(ldw_, last ? 0 : nx);
+  s.L.setZero(nu, nu);
+  s.Kt.setZero(nx, nu);
+  s.Mxu.setZero(nx, nu);
+  s.kff.setZero(nu);
+  s.gt.setZero(s.n);
+  s.re.setZero(nx);
+}
+
+void RiccatiRecursion::init_scratch() {
+  const int nx = nx_, nu = nu_, nw = nx + nu;
+  wPBA_.setZero(ldx_, nw);
+  wW_.setZero(ldw_, nw);
+  wM_.setZero(nw, nw);
+  wVt_.setZero(nx, nu);
+  wtp_.setZero(ldx_);
+  wmp_.setZero(ldw_);
+  wxp_.setZero(ldx_);
+  wpp_.setZero(ldx_);
+  dx_.setZero(nx);
+}
+
+void RiccatiRecursion::load_dynamics(RiccatiStage& s, const MatrixXd& BA) const {
+  s.BAp.topRows(nx_) = BA;
+  s.BAt.topRows(nx_ + nu_) = BA.transpose();
+}
+
+const double* RiccatiRecursion::dynamics_transpose_times(const RiccatiStage& s, const VectorXd& pi) {
+  kern::gemm(kern::SET, ldw_ / 8, nx_, 1, s.BAt.data(), ldw_, pi.data(), nx_, wmp_.data(), ldw_);
+  return wmp_.data();
+}
+
+void RiccatiRecursion::dynamics_residual(RiccatiStage& s, const VectorXd& b, const VectorXd& w,
+                                         const VectorXd& w_next) {
+  wxp_.head(nx_) = b;
+  kern::gemm(kern::ADD, ldx_ / 8, nx_ + nu_, 1, s.BAp.data(), ldx_, w.data(), nx_ + nu_, wxp_.data(), ldx_);
+  s.re = wxp_.head(nx_) - w_next.head(nx_);
+}
+
+MatrixXd& RiccatiRecursion::stage_hessian(const RiccatiStage& s, const RiccatiStage& s1, const MatrixXd& BA,
+                                          const MatrixXd& H) {
+  const int nx = nx_, nw = nx_ + nu_;
+  // W = [A B]' P_{k+1} [A B] (two register-blocked products), M = H + W.
+  kern::gemm(kern::SET, ldx_ / 8, nx, nw, s1.P.data(), ldx_, BA.data(), nx, wPBA_.data(), ldx_);
+  kern::gemm(kern::SET, ldw_ / 8, nx, nw, s.BAt.data(), ldw_, wPBA_.data(), ldx_, wW_.data(), ldw_);
+  wM_ = H + wW_.topRows(nw);
+  return wM_;
+}
+
+bool RiccatiRecursion::factor_stage(RiccatiStage& s, int k, bool with_P, char* message, std::size_t size) {
+  const int nx = nx_, nu = nu_;
+  s.L = wM_.bottomRightCorner(nu, nu);
+  s.Mxu = wM_.topRightCorner(nx, nu);
+  if (nu > 0 && !cholesky_in_place(s.L, 0.0)) {
+    std::snprintf(message, size, "stage %d: the Riccati block R + B'PB is not positive definite", k);
+    return false;
+  }
+  // Vt = (L^{-1} M_ux)' and Kt = K' = -(L^{-T} L^{-1} M_ux)', column by
+  // column (contiguous columns of length nx; M_ux' = M_xu by symmetry).
+  for (int r = 0; r < nu; ++r) {
+    double* v = wVt_.col(r).data();
+    const double* mxu = wM_.col(nx + r).data();
+    for (int i = 0; i < nx; ++i) v[i] = mxu[i];
+    for (int q = 0; q < r; ++q) {
+      const double l = s.L(r, q);
+      const double* vq = wVt_.col(q).data();
+      for (int i = 0; i < nx; ++i) v[i] -= l * vq[i];
+    }
+    const double d = 1.0 / s.L(r, r);
+    for (int i = 0; i < nx; ++i) v[i] *= d;
+  }
+  for (int r = nu - 1; r >= 0; --r) {
+    double* kt = s.Kt.col(r).data();
+    const double* v = wVt_.col(r).data();
+    for (int i = 0; i < nx; ++i) kt[i] = -v[i];
+    for (int q = r + 1; q < nu; ++q) {
+      const double l = s.L(q, r);
+      const double* kq = s.Kt.col(q).data();
+      for (int i = 0; i < nx; ++i) kt[i] -= l * kq[i];
+    }
+    const double d = 1.0 / s.L(r, r);
+    for (int i = 0; i < nx; ++i) kt[i] *= d;
+  }
+  if (with_P) {
+    // P_k = M_xx - M_xu M_uu^{-1} M_ux = M_xx - Vt Vt'.
+    for (int j = 0; j < nx; ++j) {
+      double* pc = s.P.col(j).data();
+      const double* mc = wM_.col(j).data();
+      for (int i = 0; i < nx; ++i) pc[i] = mc[i];
+      for (int r = 0; r < nu; ++r) {
+        const double vj = wVt_(j, r);
+        const double* vr = wVt_.col(r).data();
+        for (int i = 0; i < nx; ++i) pc[i] -= vj * vr[i];
+      }
+    }
+  }
+  return true;
+}
+
+void RiccatiRecursion::backward_stage(RiccatiStage& s, const RiccatiStage& s1, bool with_p) {
+  // p_k = m_x + S' k_k with m = gt + BA' (P_{k+1} e_k + p_{k+1}).
+  const int nx = nx_, nu = nu_, nw = nx + nu;
+  wtp_.head(nx) = s1.p;
+  kern::gemm(kern::ADD, ldx_ / 8, nx, 1, s1.P.data(), ldx_, s.re.data(), nx, wtp_.data(), ldx_);
+  wmp_.head(nw) = s.gt;
+  kern::gemm(kern::ADD, ldw_ / 8, nx, 1, s.BAt.data(), ldw_, wtp_.data(), ldx_, wmp_.data(), ldw_);
+  for (int r = 0; r < nu; ++r) s.kff[r] = -wmp_[nx + r];
+  if (nu > 0) chol_solve_small(s.L, s.kff.data(), nu);
+  if (with_p) {
+    s.p = wmp_.head(nx);
+    for (int r = 0; r < nu; ++r) s.p += s.kff[r] * s.Mxu.col(r);
+  }
+}
+
+void RiccatiRecursion::forward_stage(const RiccatiStage& s, const RiccatiStage& s1, bool homogeneous,
+                                     VectorXd& w, VectorXd& pi) {
+  const int nx = nx_, nu = nu_, nw = nx + nu;
+  const int mrx = ldx_ / 8;
+  w.head(nx) = dx_;
+  for (int r = 0; r < nu; ++r) w[nx + r] = (homogeneous ? 0.0 : s.kff[r]) + s.Kt.col(r).dot(dx_);
+  if (homogeneous)
+    wxp_.setZero();
+  else
+    wxp_.head(nx) = s.re;
+  kern::gemm(kern::ADD, mrx, nw, 1, s.BAp.data(), ldx_, w.data(), nw, wxp_.data(), ldx_);
+  dx_ = wxp_.head(nx);
+  if (homogeneous)
+    wpp_.setZero();
+  else
+    wpp_.head(nx) = s1.p;
+  kern::gemm(kern::ADD, mrx, nx, 1, s1.P.data(), ldx_, wxp_.data(), ldx_, wpp_.data(), ldx_);
+  pi = wpp_.head(nx);
+}
+
+}  // namespace liftmpc::qp_detail
