@@ -53,7 +53,7 @@ inline void store8(double* p, v8d v) { std::memcpy(p, &v, sizeof v); }
 #endif
 
 /// In place: r[j][i] -> r[i][j].
-inline void transpose8(v8d* r) {
+__attribute__((always_inline)) inline void transpose8(v8d* r) {
   v8d s[8], t[8];
   for (int k = 0; k < 8; k += 2) {
     s[k] = LIFTMPC_SHUFFLE8(r[k], r[k + 1], 0, 8, 2, 10, 4, 12, 6, 14);
@@ -95,21 +95,24 @@ void seed8(Jet8* dst, const double* s, int n, int c0, int cn) {
 
 /// seed8 into plain lanes: variable i's 8 direction values at dst + i stride
 /// (stride >= 8 doubles; memcpy only, so dst may be the storage of vectors).
+/// Whole 8 x 8 transpositions, the last n % 8 rows element by element.
 inline void seed8_lanes(double* dst, std::size_t stride, const double* s, int n, int c0, int cn) {
+  if (n <= 0) return;
   if (s == nullptr) {
     const v8d z{};
     for (int i = 0; i < n; ++i) store8(dst + i * stride, z);
     return;
   }
   const double* base = s + static_cast<std::size_t>(c0) * n;
-  int i0 = 0;
-  for (; i0 + 8 <= n; i0 += 8) {
+  auto block = [&](int i0) {
     v8d r[8];
     for (int j = 0; j < 8; ++j)
       r[j] = j < cn ? load8(base + i0 + static_cast<std::size_t>(j) * n) : v8d{};
     transpose8(r);
     for (int i = 0; i < 8; ++i) store8(dst + (i0 + i) * stride, r[i]);
-  }
+  };
+  int i0 = 0;
+  for (; i0 + 8 <= n; i0 += 8) block(i0);
   for (int i = i0; i < n; ++i) {
     double v[8];
     for (int j = 0; j < 8; ++j) v[j] = j < cn ? base[i + static_cast<std::size_t>(j) * n] : 0.0;
@@ -117,17 +120,22 @@ inline void seed8_lanes(double* dst, std::size_t stride, const double* s, int n,
   }
 }
 
-/// unseed8 from plain lanes (row r's 8 values at out + r * 8).
+/// unseed8 from plain lanes (row r's 8 values at out + r * 8), the same blocking.
 inline void unseed8_lanes(const double* out, int rows, double* d, std::size_t ld, int c0, int cn) {
   double* base = d + static_cast<std::size_t>(c0) * ld;
-  int r0 = 0;
-  for (; r0 + 8 <= rows; r0 += 8) {
+  auto block = [&](int r0) {
     v8d q[8];
     for (int i = 0; i < 8; ++i) q[i] = load8(out + (r0 + i) * 8);
     transpose8(q);
     for (int j = 0; j < cn; ++j) store8(base + r0 + j * ld, q[j]);
+  };
+  if (rows >= 8) {
+    int r0 = 0;
+    for (; r0 + 8 <= rows; r0 += 8) block(r0);
+    if (r0 < rows) block(rows - 8);
+    return;
   }
-  for (int r = r0; r < rows; ++r) {
+  for (int r = 0; r < rows; ++r) {
     double v[8];
     std::memcpy(v, out + r * 8, sizeof v);
     for (int j = 0; j < cn; ++j) base[r + j * ld] = v[j];
@@ -180,6 +188,7 @@ class ModelAdapter final : public Model {
     std::vector<Jet> in;   // xdot | x | z | u
     std::vector<Jet> out;  // f or y
     std::vector<adapter_detail::v8d> tin, tout;  // tangent seeds / results (kTangent)
+    std::vector<adapter_detail::v8d> tunit;      // unit seeds of all Jacobian columns (kTangent)
   };
 
   std::unique_ptr<ModelWorkspace> make_workspace() const override {
@@ -187,8 +196,13 @@ class ModelAdapter final : public Model {
     ws->in.resize(static_cast<std::size_t>(n_jac_cols()));
     ws->out.resize(static_cast<std::size_t>(std::max(nk(), ny())));
     if constexpr (kTangent) {
-      ws->tin.resize(static_cast<std::size_t>(kTangentChunks) * n_jac_cols());
-      ws->tout.resize(static_cast<std::size_t>(kTangentChunks) * nk());
+      const int nc = n_jac_cols(), ncc = (nc + 7) / 8;
+      ws->tin.resize(static_cast<std::size_t>(kTangentChunks) * nc);
+      ws->tout.resize(static_cast<std::size_t>(std::max(kTangentChunks, ncc)) * nk());
+      ws->tunit.assign(static_cast<std::size_t>(ncc) * nc, adapter_detail::v8d{});
+      auto* t = reinterpret_cast<double*>(ws->tunit.data());
+      for (int col = 0; col < nc; ++col)  // chunk col / 8, variable col, lane col % 8
+        t[(static_cast<std::size_t>(col / 8) * nc + col) * 8 + col % 8] = 1.0;
     }
     return ws;
   }
@@ -204,22 +218,17 @@ class ModelAdapter final : public Model {
     auto& ws = static_cast<Workspace&>(wsb);
     const int nx_ = nx(), nz_ = nz(), nu_ = nu(), nk_ = nk(), nc = n_jac_cols();
     if constexpr (kTangent) {
-      // Unit seeds, kTangentChunks x 8 columns per tangent call.
-      auto* tin = reinterpret_cast<double*>(ws.tin.data());
-      const auto* tout = reinterpret_cast<const double*>(ws.tout.data());
-      if (nc == 0) functor_.residual(xdot, x, z, u, p, f);
-      for (int b0 = 0; b0 < nc; b0 += 8 * kTangentChunks) {
-        const int nb = std::min(kTangentChunks, (nc - b0 + 7) / 8);
-        std::memset(tin, 0, sizeof(double) * 8 * static_cast<std::size_t>(nb) * nc);
-        for (int c = 0; c < nb; ++c)
-          for (int j = 0; j < 8 && b0 + 8 * c + j < nc; ++j)
-            tin[(static_cast<std::size_t>(c) * nc + b0 + 8 * c + j) * 8 + j] = 1.0;
-        functor_.residual_tangent(xdot, x, z, u, p, nb, ws.tin.data(), nc, f, ws.tout.data(), nk_);
-        for (int c = 0; c < nb; ++c)
-          adapter_detail::unseed8_lanes(tout + static_cast<std::size_t>(c) * nk_ * 8, nk_, jac,
-                                        static_cast<std::size_t>(nk_), b0 + 8 * c,
-                                        std::min(8, nc - b0 - 8 * c));
+      // All columns in one tangent call (the unit seeds are built once, in make_workspace).
+      if (nc == 0) {
+        functor_.residual(xdot, x, z, u, p, f);
+        return;
       }
+      const int ncc = (nc + 7) / 8;
+      const auto* tout = reinterpret_cast<const double*>(ws.tout.data());
+      functor_.residual_tangent(xdot, x, z, u, p, ncc, ws.tunit.data(), nc, f, ws.tout.data(), nk_);
+      for (int c = 0; c < ncc; ++c)
+        adapter_detail::unseed8_lanes(tout + static_cast<std::size_t>(c) * nk_ * 8, nk_, jac,
+                                      static_cast<std::size_t>(nk_), 8 * c, std::min(8, nc - 8 * c));
       return;
     }
     Jet* in = ws.in.data();

@@ -41,8 +41,17 @@ struct DeltaRobot {
   static ModelInfo make_info(const double* p = nullptr);
   explicit DeltaRobot(const double* /*p*/ = nullptr) {}
 
+  /// Per arm k: R_k a_k (ra), R_k a_k' (rap), d = p - R a, dd = pdot - R a' thetadot_k,
+  /// gth = dc_k/dtheta_k = -2 d^T R a', dra = d^T R a and h_k (residual's c'' terms).
+  template <class T>
+  struct Arm {
+    T ra[3], rap[3], d[3], dd[3], gth, dra, h;
+  };
+
+  /// f and the arms' intermediate values (shared by residual and residual_tangent).
   template <class T, class P>
-  void residual(const T* xd, const T* x, const T* z, const T* u, const P* p, T* f) const {
+  static void values(const T* xd, const T* x, const T* z, const T* u, const P* p, T* f,
+                     Arm<T>* arm) {
     using std::cos;
     using std::sin;
     using namespace delta_robot_detail;
@@ -62,26 +71,30 @@ struct DeltaRobot {
     // Position Lagrange rows accumulate G_p z; angle rows are per arm.
     T gpz[3] = {T(0.0), T(0.0), T(0.0)};
     for (int k = 0; k < 3; ++k) {
+      Arm<T>& a = arm[k];
       const T ct = cos(th[k]), st = sin(th[k]);
-      // R_k a_k and R_k a_k'
-      const T ra[3] = {l_arm * (kCosAlpha[k] * ct), l_arm * (kSinAlpha[k] * ct), l_arm * st};
-      const T rap[3] = {l_arm * (-kCosAlpha[k] * st), l_arm * (-kSinAlpha[k] * st), l_arm * ct};
-      const T d[3] = {pos[0] - ra[0], pos[1] - ra[1], pos[2] - ra[2]};
-      const T dd[3] = {pd[0] - rap[0] * thd[k], pd[1] - rap[1] * thd[k], pd[2] - rap[2] * thd[k]};
-      // dc_k/dtheta_k = -2 d^T R a'
-      const T gth = -2.0 * (d[0] * rap[0] + d[1] * rap[1] + d[2] * rap[2]);
+      a.ra[0] = l_arm * (kCosAlpha[k] * ct), a.ra[1] = l_arm * (kSinAlpha[k] * ct), a.ra[2] = l_arm * st;
+      a.rap[0] = l_arm * (-kCosAlpha[k] * st), a.rap[1] = l_arm * (-kSinAlpha[k] * st), a.rap[2] = l_arm * ct;
+      for (int i = 0; i < 3; ++i) a.d[i] = pos[i] - a.ra[i], a.dd[i] = pd[i] - a.rap[i] * thd[k];
+      a.gth = -2.0 * (a.d[0] * a.rap[0] + a.d[1] * a.rap[1] + a.d[2] * a.rap[2]);
+      a.dra = a.d[0] * a.ra[0] + a.d[1] * a.ra[1] + a.d[2] * a.ra[2];
       // G_k^T qddot + h_k
-      const T h = 2.0 * (dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]) +
-                  2.0 * thd[k] * thd[k] * (d[0] * ra[0] + d[1] * ra[1] + d[2] * ra[2]);
-      f[12 + k] = gth * thdd[k] + 2.0 * (d[0] * pdd[0] + d[1] * pdd[1] + d[2] * pdd[2]) + h;
-      f[6 + k] = thdd[k] + (gth * z[k] - tq[k]) / J;
-      for (int i = 0; i < 3; ++i) gpz[i] += 2.0 * d[i] * z[k];
+      a.h = 2.0 * (a.dd[0] * a.dd[0] + a.dd[1] * a.dd[1] + a.dd[2] * a.dd[2]) + 2.0 * thd[k] * thd[k] * a.dra;
+      f[12 + k] = a.gth * thdd[k] + 2.0 * (a.d[0] * pdd[0] + a.d[1] * pdd[1] + a.d[2] * pdd[2]) + a.h;
+      f[6 + k] = thdd[k] + (a.gth * z[k] - tq[k]) / J;
+      for (int i = 0; i < 3; ++i) gpz[i] += 2.0 * a.d[i] * z[k];
     }
     f[9] = pdd[0] + gpz[0] / m;
     f[10] = pdd[1] + gpz[1] / m;
     f[11] = pdd[2] + gpz[2] / m + g;
     for (int i = 0; i < 3; ++i) f[15 + i] = xd[12 + i] - u[i];
     for (int i = 0; i < 3; ++i) f[18 + i] = xd[15 + i] - (pos[i] - p[PREF_X + i]);
+  }
+
+  template <class T, class P>
+  void residual(const T* xd, const T* x, const T* z, const T* u, const P* p, T* f) const {
+    Arm<T> arm[3];
+    values(xd, x, z, u, p, f, arm);
   }
 
   /// Forward directional derivatives, hand-written (the tangent of residual()):
@@ -97,38 +110,12 @@ struct DeltaRobot {
   void residual_tangent(const double* xd, const double* x, const double* z, const double* u,
                         const double* p, int nchunk, const V* seeds, int ld, double* f, V* df,
                         int ldf) const {
-    using namespace delta_robot_detail;
-    const double l_arm = p[L_ARM], m = p[MASS], J = p[INERTIA], g = p[GRAVITY];
-    const double* th = x;
-    const double* pos = x + 3;
+    Arm<double> arm[3];
+    values(xd, x, z, u, p, f, arm);
     const double* thd = x + 6;
-    const double* pd = x + 9;
-    const double* tq = x + 12;
     const double* thdd = xd + 6;
     const double* pdd = xd + 9;
-    for (int i = 0; i < 6; ++i) f[i] = xd[i] - x[6 + i];
-    double ra[3][3], rap[3][3], d[3][3], dd[3][3], gth[3], dra[3], drap[3];
-    double gpz[3] = {0.0, 0.0, 0.0};
-    for (int k = 0; k < 3; ++k) {
-      const double ct = std::cos(th[k]), st = std::sin(th[k]);
-      ra[k][0] = l_arm * (kCosAlpha[k] * ct), ra[k][1] = l_arm * (kSinAlpha[k] * ct), ra[k][2] = l_arm * st;
-      rap[k][0] = l_arm * (-kCosAlpha[k] * st), rap[k][1] = l_arm * (-kSinAlpha[k] * st), rap[k][2] = l_arm * ct;
-      for (int i = 0; i < 3; ++i) d[k][i] = pos[i] - ra[k][i], dd[k][i] = pd[i] - rap[k][i] * thd[k];
-      gth[k] = -2.0 * (d[k][0] * rap[k][0] + d[k][1] * rap[k][1] + d[k][2] * rap[k][2]);
-      dra[k] = d[k][0] * ra[k][0] + d[k][1] * ra[k][1] + d[k][2] * ra[k][2];
-      drap[k] = -0.5 * gth[k];  // d . rap
-      const double h = 2.0 * (dd[k][0] * dd[k][0] + dd[k][1] * dd[k][1] + dd[k][2] * dd[k][2]) +
-                       2.0 * thd[k] * thd[k] * dra[k];
-      f[12 + k] = gth[k] * thdd[k] + 2.0 * (d[k][0] * pdd[0] + d[k][1] * pdd[1] + d[k][2] * pdd[2]) + h;
-      f[6 + k] = thdd[k] + (gth[k] * z[k] - tq[k]) / J;
-      for (int i = 0; i < 3; ++i) gpz[i] += 2.0 * d[k][i] * z[k];
-    }
-    f[9] = pdd[0] + gpz[0] / m;
-    f[10] = pdd[1] + gpz[1] / m;
-    f[11] = pdd[2] + gpz[2] / m + g;
-    for (int i = 0; i < 3; ++i) f[15 + i] = xd[12 + i] - u[i];
-    for (int i = 0; i < 3; ++i) f[18 + i] = xd[15 + i] - (pos[i] - p[PREF_X + i]);
-    const double inv_J = 1.0 / J, inv_m = 1.0 / m;
+    const double inv_J = 1.0 / p[INERTIA], inv_m = 1.0 / p[MASS];
     for (int c = 0; c < nchunk; ++c) {
       const V* Dxd = seeds + static_cast<std::ptrdiff_t>(c) * ld;
       const V* Dx = Dxd + kNx;
@@ -141,26 +128,27 @@ struct DeltaRobot {
       for (int i = 0; i < 6; ++i) Df[i] = Dxd[i] - Dx[6 + i];
       V Dgpz[3] = {Dpdd[0], Dpdd[1], Dpdd[2]};
       for (int k = 0; k < 3; ++k) {
+        const Arm<double>& a = arm[k];
         const V Dth = Dx[k], Dthd = Dx[6 + k], Dthdd = Dxd[6 + k];
         V Dd[3], Ddd[3];
         for (int i = 0; i < 3; ++i) {
-          Dd[i] = Dpos[i] - rap[k][i] * Dth;                                  // d(pos - R a)
-          Ddd[i] = Dpd[i] + (ra[k][i] * thd[k]) * Dth - rap[k][i] * Dthd;    // d(pd - R a' thd)
+          Dd[i] = Dpos[i] - a.rap[i] * Dth;                                  // d(pos - R a)
+          Ddd[i] = Dpd[i] + (a.ra[i] * thd[k]) * Dth - a.rap[i] * Dthd;    // d(pd - R a' thd)
         }
         // d gth = -2 (Dd . rap + d . D rap), D rap = -ra Dth
-        const V Dgth = -2.0 * (Dd[0] * rap[k][0] + Dd[1] * rap[k][1] + Dd[2] * rap[k][2]) +
-                       (2.0 * dra[k]) * Dth;
+        const V Dgth = -2.0 * (Dd[0] * a.rap[0] + Dd[1] * a.rap[1] + Dd[2] * a.rap[2]) +
+                       (2.0 * a.dra) * Dth;
         // d h = 4 dd . Ddd + 4 thd (d . ra) Dthd + 2 thd^2 (Dd . ra + (d . rap) Dth)
-        const V Dh = 4.0 * (dd[k][0] * Ddd[0] + dd[k][1] * Ddd[1] + dd[k][2] * Ddd[2]) +
-                     (4.0 * thd[k] * dra[k]) * Dthd +
+        const V Dh = 4.0 * (a.dd[0] * Ddd[0] + a.dd[1] * Ddd[1] + a.dd[2] * Ddd[2]) +
+                     (4.0 * thd[k] * a.dra) * Dthd +
                      (2.0 * thd[k] * thd[k]) *
-                         (Dd[0] * ra[k][0] + Dd[1] * ra[k][1] + Dd[2] * ra[k][2] + drap[k] * Dth);
-        Df[12 + k] = Dgth * thdd[k] + gth[k] * Dthdd +
+                         (Dd[0] * a.ra[0] + Dd[1] * a.ra[1] + Dd[2] * a.ra[2] + (-0.5 * a.gth) * Dth);
+        Df[12 + k] = Dgth * thdd[k] + a.gth * Dthdd +
                      2.0 * (Dd[0] * pdd[0] + Dd[1] * pdd[1] + Dd[2] * pdd[2] +
-                            d[k][0] * Dpdd[0] + d[k][1] * Dpdd[1] + d[k][2] * Dpdd[2]) +
+                            a.d[0] * Dpdd[0] + a.d[1] * Dpdd[1] + a.d[2] * Dpdd[2]) +
                      Dh;
-        Df[6 + k] = Dthdd + (Dgth * z[k] + gth[k] * Dz[k] - Dx[12 + k]) * inv_J;
-        for (int i = 0; i < 3; ++i) Dgpz[i] += (2.0 * inv_m) * (Dd[i] * z[k] + d[k][i] * Dz[k]);
+        Df[6 + k] = Dthdd + (Dgth * z[k] + a.gth * Dz[k] - Dx[12 + k]) * inv_J;
+        for (int i = 0; i < 3; ++i) Dgpz[i] += (2.0 * inv_m) * (Dd[i] * z[k] + a.d[i] * Dz[k]);
       }
       for (int i = 0; i < 3; ++i) Df[9 + i] = Dgpz[i];
       for (int i = 0; i < 3; ++i) Df[15 + i] = Dxd[12 + i] - Du[i];
