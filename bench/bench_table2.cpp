@@ -1,5 +1,5 @@
 // requires: liftmpc_solver
-// liftmpc-bench table2 [--json FILE|-] [--reps R] [--only SCHEME:S:NS]
+// liftmpc-bench table2 [--json FILE|-] [--reps R] [--only SCHEME:S:NS] [--qp auto|dense|riccati] [--threads T]
 // The seed paper's Table 2 on this machine: the delta-robot closed loop of
 // the benchmark (200 samples) for every scheme, S = 4 / N_s = 1 and
 // S = 3 / N_s = 2, repetitions interleaved; medians per RTI step.
@@ -47,6 +47,10 @@ int liftmpc_bench_table2(int argc, char** argv) {
   cli.add_option("--qp", qp_path_option, "QP path: auto (the solver's choice by N), dense or riccati")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "dense", "riccati"}));
+  int threads = 1;
+  cli.add_option("--threads", threads, "preparation threads of the solver (ExecutionOptions::threads; 1 = serial)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   cli.add_option("--only", only, "one row only, SCHEME:S:NS (e.g. single:4:1; profiling); default: empty, all rows");
   if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   liftmpc::bench::finish_json_option(json_opt, json_path);
@@ -80,6 +84,7 @@ int liftmpc_bench_table2(int argc, char** argv) {
     rows = kept;
   }
   ClosedLoopOptions opt;
+  opt.exec.threads = threads;
   opt.exec.qp_solver = qp_path_option == "dense" ? QpSolverKind::DENSE : (qp_path_option == "riccati" ? QpSolverKind::RICCATI : QpSolverKind::AUTO);
   for (int rep = 0; rep < reps; ++rep) {
     for (Row& r : rows) {
@@ -117,8 +122,8 @@ int liftmpc_bench_table2(int argc, char** argv) {
     }
   }
   const std::string machine = bench::machine_description();
-  std::printf("Table 2 (delta robot, N = 20, Ts = 0.02, 200-sample closed loop x %d reps) on %s\n", reps,
-              machine.c_str());
+  std::printf("Table 2 (delta robot, N = 20, Ts = 0.02, 200-sample closed loop x %d reps, %d preparation thread(s)) on %s\n",
+              reps, threads, machine.c_str());
   std::printf("medians in us; paper: ms on i7-3720QM (ACADO 2015); ACADO: side-by-side median us, 2-vCPU EPYC VM;\n"
               "ratio = rti / ACADO, goal = issue 11 (<= 0.4x ACADO; single S=4 <= 250 us)\n\n");
   std::printf("%-4s %-11s %9s %9s %9s %9s %9s %9s %9s %9s | %8s %8s %6s %6s %6s | %7s %7s | %6s %s\n", "S,Ns", "scheme",
@@ -143,7 +148,7 @@ int liftmpc_bench_table2(int argc, char** argv) {
   std::printf("\ncpu = the controller thread's CPU time per RTI step (prepare + feedback with the estimate's checks;\n"
               "preemption left out: the figure to compare on a loaded machine)\n");
   if (!json_path.empty()) {
-    std::string js = "{\"machine\": \"" + machine + "\", \"reps\": " + std::to_string(reps) + ", \"rows\": [";
+    std::string js = "{\"machine\": \"" + machine + "\", \"reps\": " + std::to_string(reps) + ", \"threads\": " + std::to_string(threads) + ", \"rows\": [";
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const Row& r = rows[i];
       const auto it = summarize(r.integration), qp = summarize(r.qp), rt = summarize(r.rti),

@@ -104,7 +104,7 @@ inline void seed8_lanes(double* dst, std::size_t stride, const double* s, int n,
     return;
   }
   const double* base = s + static_cast<std::size_t>(c0) * n;
-  auto block = [&](int i0) {
+  auto block = [&](int i0) __attribute__((always_inline)) {
     v8d r[8];
     for (int j = 0; j < 8; ++j)
       r[j] = j < cn ? load8(base + i0 + static_cast<std::size_t>(j) * n) : v8d{};
@@ -123,7 +123,7 @@ inline void seed8_lanes(double* dst, std::size_t stride, const double* s, int n,
 /// unseed8 from plain lanes (row r's 8 values at out + r * 8), the same blocking.
 inline void unseed8_lanes(const double* out, int rows, double* d, std::size_t ld, int c0, int cn) {
   double* base = d + static_cast<std::size_t>(c0) * ld;
-  auto block = [&](int r0) {
+  auto block = [&](int r0) __attribute__((always_inline)) {
     v8d q[8];
     for (int i = 0; i < 8; ++i) q[i] = load8(out + (r0 + i) * 8);
     transpose8(q);
