@@ -6,7 +6,8 @@
 // estimates at --rate Hz (default 50, staggered over the period) for T
 // seconds by one raw-DDS client process (this one). Per configuration: sent,
 // answered (SUCCESS / NOT_READY / other), lost (sent but never answered within
-// 2 s after the end: must be 0), answers twice (must be 0), median / p99
+// 6 s after the end: must be 0; the service answers within ~1.1 x its 2 s
+// --max-wait-ms), answers twice (must be 0), median / p99
 // round-trip latency of the SUCCESS answers, and the service's CPU use
 // (utime + stime from /proc over the run, in cores). The service is started
 // fresh for every configuration. "Saturated" marks rows where the service
@@ -61,7 +62,13 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
   liftmpc::bench::start_child(svc, args);
   const pid_t pid = svc.pid();
   LoadClient c;
-  if (!c.init(domain, 32) || !c.wait_matched(20s)) {
+  // The client's estimate writer keeps kBacklog unacknowledged estimates per OCP
+  // (5 s at 50 Hz) before it replaces the oldest (then lost): docs/dds.md,
+  // "Overload". KEEP_ALL (refuse instead) was tried: a Fast DDS 2.9 deadlock in
+  // StatefulWriter::matched_reader_remove hung this client once when the
+  // service stopped.
+  constexpr int kBacklog = 256;
+  if (!c.init(domain, kBacklog) || !c.wait_matched(20s)) {
     row.error = "service not matched";
     svc.stop(5s, SIGTERM);
     return row;
@@ -74,7 +81,11 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
     svc.stop(5s, SIGTERM);
     return row;
   }
-  row = liftmpc::bench::load::drive(c, mc, ids, rate, seconds, {pid});
+  // The service answers NOT_READY within about 1.1 x --max-wait-ms (2 s).
+  row = liftmpc::bench::load::drive(c, mc, ids, rate, seconds, {pid}, 6s);
+  // This client leaves first: its writers then never drop a stopped service's
+  // readers (where the deadlock above was).
+  c.p.reset();
   svc.stop(5s, SIGTERM);
   return row;
 }

@@ -2,7 +2,7 @@
 // bench_group.cpp): K OCPs of one model defined, then fed estimates at a rate
 // (staggered over the period) for T seconds; every answer counted (SUCCESS /
 // NOT_READY / other, twice, by which service), lost = sent but never answered
-// within 2 s after the end. The service processes are the caller's.
+// within `answer_wait` after the end (2 s; `load`: 6 s). The service processes are the caller's.
 #pragma once
 
 #include <sys/types.h>
@@ -221,10 +221,11 @@ inline std::string define_all(LoadClient& c, const ModelCase& mc, const std::vec
 }
 
 /// Feeds the defined `ids` at `rate` Hz each for `seconds` (OCP k offset by k/K
-/// of the period), waits up to 2 s for the last answers, and fills the counts,
+/// of the period), waits up to `answer_wait` for the last answers, and fills the counts,
 /// the SUCCESS latencies and the CPU use of `pids` (cores, summed).
 inline Row drive(LoadClient& c, const ModelCase& mc, const std::vector<std::string>& ids, double rate,
-                 double seconds, const std::vector<pid_t>& pids) {
+                 double seconds, const std::vector<pid_t>& pids,
+                 std::chrono::milliseconds answer_wait = std::chrono::seconds(2)) {
   Row row;
   row.model = mc.name;
   row.ocps = static_cast<int>(ids.size());
@@ -266,7 +267,7 @@ inline Row drive(LoadClient& c, const ModelCase& mc, const std::vector<std::stri
   const double t_end = now_us();
   {
     std::unique_lock<std::mutex> l(c.m);
-    c.cv.wait_for(l, std::chrono::seconds(2), [&] { return c.ok + c.not_ready + c.other >= row.sent; });
+    c.cv.wait_for(l, answer_wait, [&] { return c.ok + c.not_ready + c.other >= row.sent; });
   }
   row.cpu_cores = (cpu() - cpu0) / ((t_end - t_start) * 1e-6 + 1e-9);
   {

@@ -430,12 +430,35 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     fdds::DataWriter** slot = t == dds::TopicId::DEFINITION ? &def_w : t == dds::TopicId::REMOVAL ? &rem_w : &est_w;
     if (*slot == nullptr) {
       std::string err;
-      *slot = part->create_writer(t, this, fdds::StatusMask::publication_matched(), &err);
+      if (t == dds::TopicId::ESTIMATE) {
+        *slot = part->publisher()->create_datawriter(part->topic(t), estimate_writer_qos(), this,
+                                                     fdds::StatusMask::publication_matched());
+        if (*slot == nullptr) err = "writer: cannot create a writer on " + std::string(part->topic_name(t));
+      } else {
+        *slot = part->create_writer(t, this, fdds::StatusMask::publication_matched(), &err);
+      }
       if (*slot == nullptr) throw Error(std::string("cannot create the DDS writer on ") + part->topic_name(t) + ": " +
                                         err + "; with DDS Security, the permissions must allow publishing it (" +
                                         where() + ")");
     }
     return *slot;
+  }
+  /// liftmpc/estimate: KEEP_LAST with at least kEstimateBacklog estimates
+  /// per OCP (docs/client.md, "Overload"). A writer replaces the oldest
+  /// estimate the service has not acknowledged yet when its history is full;
+  /// that estimate then never gets an answer (its solve times out). With 64
+  /// that takes 64 unacknowledged estimates of one OCP (1.3 s at 50 Hz of a
+  /// service that does not acknowledge); the topic's default 8 took 0.16 s.
+  /// Memory: at most kEstimateBacklog estimates per OCP in the history. A
+  /// profile's deeper or KEEP_ALL history is kept.
+  static constexpr int kEstimateBacklog = 64;
+  fdds::DataWriterQos estimate_writer_qos() const {
+    fdds::DataWriterQos q = part->writer_qos(dds::TopicId::ESTIMATE);
+    if (q.history().kind == fdds::KEEP_LAST_HISTORY_QOS && q.history().depth < kEstimateBacklog) {
+      q.history().depth = kEstimateBacklog;
+      q.resource_limits().max_samples_per_instance = kEstimateBacklog;
+    }
+    return q;
   }
   /// liftmpc/solution: EXCLUSIVE ownership with a finite MANUAL_BY_TOPIC
   /// liveliness lease (docs/scale-out.md, "Hot standby"): this reader takes
@@ -635,8 +658,8 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       std::lock_guard<std::mutex> g(mu);
       auto it = pending.find(key);
       if (it != pending.end()) {
-        it->second.promise.set_exception(
-            std::make_exception_ptr(Error(what + ": the DDS write failed (" + where() + ")")));
+        it->second.promise.set_exception(std::make_exception_ptr(
+            Error(what + ": the DDS write failed (" + where() + ")")));
         pending.erase(it);
       }
     }

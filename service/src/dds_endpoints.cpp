@@ -47,6 +47,19 @@ std::size_t held_bytes(const StateEstimate& e) {
   return e.ocp_id.capacity() + bytes_of(e.x0) + bytes_of(e.yref) + bytes_of(e.yref_N) + bytes_of(e.parameters);
 }
 
+// True while this thread runs the estimate listener: error answers are then
+// handed to the answer thread (header comment).
+thread_local bool t_in_estimate_listener = false;
+
+// A sample written longer ago than this (its source timestamp) means the
+// receive thread is behind: no inline feedback for it.
+constexpr double kBehindLagUs = 2000;
+
+double realtime_us() {
+  using namespace std::chrono;
+  return duration<double, std::micro>(system_clock::now().time_since_epoch()).count();
+}
+
 // The participant that wrote a sample: the GUID prefix of its writer.
 ParticipantId writer_participant(const fdds::SampleInfo& info) {
   ParticipantId p{};
@@ -316,6 +329,10 @@ struct DdsEndpoints::Impl {
     auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
     if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod) hb = kWriterHeartbeat;
     q.writer_data_lifecycle().autodispose_unregistered_instances = false;
+    if (opts.solution_depth > q.history().depth && q.history().kind == fdds::KEEP_LAST_HISTORY_QOS) {
+      q.history().depth = opts.solution_depth;
+      q.resource_limits().max_samples_per_instance = opts.solution_depth;
+    }
     if (stream < 0) {  // SHARED, whatever a profile says
       q.ownership().kind = fdds::SHARED_OWNERSHIP_QOS;
       q.liveliness() = fdds::LivelinessQosPolicy();
@@ -365,6 +382,11 @@ struct DdsEndpoints::Impl {
   }
   void write_error(int stream, const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
                    const std::string& message) {
+    if (t_in_estimate_listener && defer_error(stream, ocp_id, sequence, stamp_ns, status, message)) return;
+    write_error_now(stream, ocp_id, sequence, stamp_ns, status, message);
+  }
+  void write_error_now(int stream, const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns,
+                       SolveStatus status, const std::string& message) {
     std::lock_guard<std::mutex> l(solution_m);
     msg::RtiSolution& o = solution_out;
     o.ocp_id().assign(ocp_id);
@@ -382,6 +404,72 @@ struct DdsEndpoints::Impl {
       release_unknown(stream);
       note_unknown(ocp_id);
     }
+  }
+
+  // Error answers of the estimate listener (header comment): a ring of
+  // opts.answer_queue entries (strings keep their capacity), served FIFO by
+  // the answer thread. Full: the listener writes the answer itself.
+  struct DeferredAnswer {
+    int stream = 0;
+    std::string id;
+    uint64_t sequence = 0;
+    int64_t stamp_ns = 0;
+    SolveStatus status = SolveStatus::NOT_READY;
+    std::string message;
+  };
+  std::mutex answer_m;
+  std::condition_variable answer_cv;
+  std::vector<DeferredAnswer> answer_ring;
+  std::size_t answer_head = 0, answer_count = 0;
+  bool answer_stop = false;
+  std::atomic<std::size_t> answers_waiting{0};  // answer_count, read without the lock by the listener
+  std::thread answer_thread;
+  bool defer_error(int stream, const std::string& id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
+                   const std::string& message) {
+    {
+      std::lock_guard<std::mutex> l(answer_m);
+      if (answer_stop || answer_count == answer_ring.size()) return false;
+      DeferredAnswer& a = answer_ring[(answer_head + answer_count) % answer_ring.size()];
+      a.stream = stream;
+      a.id.assign(id);
+      a.sequence = sequence;
+      a.stamp_ns = stamp_ns;
+      a.status = status;
+      a.message.assign(message);
+      ++answer_count;
+      answers_waiting.store(answer_count, std::memory_order_relaxed);
+    }
+    answer_cv.notify_one();
+    return true;
+  }
+  void answer_loop() {
+    pthread_setname_np(pthread_self(), "liftmpc-answer");
+    DeferredAnswer a;
+    std::unique_lock<std::mutex> l(answer_m);
+    for (;;) {
+      answer_cv.wait(l, [&] { return answer_stop || answer_count > 0; });
+      if (answer_count == 0) return;  // stopping, everything answered
+      std::swap(a, answer_ring[answer_head]);
+      answer_head = (answer_head + 1) % answer_ring.size();
+      --answer_count;
+      l.unlock();
+      try {
+        write_error_now(a.stream, a.id, a.sequence, a.stamp_ns, a.status, a.message);
+      } catch (...) {
+        log("error: answer thread: exception while writing an error answer");
+      }
+      l.lock();
+      answers_waiting.store(answer_count, std::memory_order_relaxed);
+    }
+  }
+  /// Writes what is queued, then joins the answer thread (after the listeners stopped).
+  void stop_answering() {
+    {
+      std::lock_guard<std::mutex> l(answer_m);
+      answer_stop = true;
+    }
+    answer_cv.notify_all();
+    if (answer_thread.joinable()) answer_thread.join();
   }
 
   // The hot standby's sink (DdsEndpoints::standby_sink).
@@ -522,14 +610,21 @@ struct DdsEndpoints::Impl {
   static inline const eprosima::fastrtps::Duration_t kWriterHeartbeat{0, 250000000};
 
   void on_estimates(fdds::DataReader* r) {
+    struct InListener {  // error answers go to the answer thread (header comment)
+      InListener() { t_in_estimate_listener = true; }
+      ~InListener() { t_in_estimate_listener = false; }
+    } in_listener;
     try {
       std::lock_guard<std::mutex> l(estimate_m);
       fdds::SampleInfo info;
       while (dds::ok(r->take_next_sample(&estimate_in, &info))) {
         if (!info.valid_data) continue;
         const double arrival = now_us();
+        const double lag_us = realtime_us() - static_cast<double>(info.source_timestamp.to_ns()) * 1e-3;
+        const bool behind = r->get_unread_count() > 0 || lag_us > kBehindLagUs ||
+                            answers_waiting.load(std::memory_order_relaxed) > 0;
         dds::from_msg(estimate_in, estimate_plain);
-        inbox->on_estimate(estimate_plain, arrival);
+        inbox->on_estimate(estimate_plain, arrival, !behind);
         release_if_large();
       }
     } catch (const std::exception& ex) {
@@ -618,6 +713,8 @@ std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& option
   {
     Impl* m = impl.get();
     impl->assert_thread = std::thread([m] { m->assert_loop(); });
+    impl->answer_ring.resize(std::max<std::size_t>(1, options.answer_queue));
+    impl->answer_thread = std::thread([m] { m->answer_loop(); });
   }
   impl->inbox = &inbox;
   // Diagnostics are optional: without the writer (e.g. DDS Security permissions
@@ -656,6 +753,11 @@ void DdsEndpoints::stop() {
   for (auto* r : {impl_->estimate_reader, impl_->definition_reader, impl_->removal_reader})
     if (r) r->set_listener(nullptr);
   impl_->participant->participant()->set_listener(nullptr);
+  // Fast DDS 2.9's set_listener(nullptr) does not wait for a callback in
+  // flight: take the estimate lock once so that none is, then answer what the
+  // listener queued.
+  { std::lock_guard<std::mutex> l(impl_->estimate_m); }
+  impl_->stop_answering();
 }
 
 void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, const std::string& message,

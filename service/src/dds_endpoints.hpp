@@ -38,6 +38,18 @@
 // thread asserts the liveliness of each EXCLUSIVE writer with matched readers
 // every lease / 4 unless it wrote meanwhile (a write asserts it too).
 //
+// Overload (docs/dds.md, "Overload"): the estimate listener runs in Fast DDS's
+// receive thread, which also takes every other sample and sends the
+// acknowledgements; a writer whose samples are not acknowledged in time
+// replaces them (KEEP_LAST) or refuses new ones (KEEP_ALL). So the listener
+// writes nothing but an inline solution while it keeps up: the error answers it
+// produces (UNKNOWN_OCP, INVALID_INPUT, NOT_READY for a full queue) go to a
+// bounded ring served by the answer thread, and it tells the Inbox that it is
+// behind (no inline feedback) when more samples wait in the reader, the sample
+// was written more than kBehindLagUs ago (source timestamp; on one host the
+// clocks agree, across hosts a skewed clock only changes whether feedback runs
+// inline), or error answers wait for the answer thread.
+//
 // Thread safety: Fast DDS calls the listeners from its threads (one per
 // reader at a time); the publish_* members may be called from any thread
 // (one mutex per outgoing topic guards its conversion buffer).
@@ -77,8 +89,11 @@ class Inbox {
   /// A remote participant left discovery (clean shutdown, or its lease expired).
   virtual void on_participant_gone(const ParticipantId& who) = 0;
   /// An estimate (valid for the duration of the call); `arrival_us` on the
-  /// steady clock.
-  virtual void on_estimate(const StateEstimate& est, double arrival_us) = 0;
+  /// steady clock. `may_inline` false: the listener is behind (more samples
+  /// are waiting, the sample is late, or error answers are waiting to be
+  /// written): do not solve in this thread. Error answers published from
+  /// this call are written by the endpoints' answer thread (header comment).
+  virtual void on_estimate(const StateEstimate& est, double arrival_us, bool may_inline) = 0;
   virtual void log(const std::string& line) = 0;
 };
 
@@ -97,6 +112,13 @@ struct EndpointOptions {
   /// Liveliness lease (MANUAL_BY_TOPIC) offered by the EXCLUSIVE solution
   /// writers; readers must request at least this much (docs/scale-out.md).
   double solution_lease_ms = 20;
+  /// KEEP_LAST depth per OCP of the solution writers (0 or less than the
+  /// participant's history_depth: that depth). Sized for the answers of one
+  /// OCP a starved reader may not have acknowledged yet (docs/dds.md, "Overload").
+  int solution_depth = 0;
+  /// Error answers of the estimate listener waiting for the answer thread;
+  /// beyond, the listener writes them itself (back-pressure).
+  std::size_t answer_queue = 8192;
 };
 
 class DdsEndpoints : public SolutionSink {

@@ -51,7 +51,7 @@ std::size_t OcpRunner::max_estimate_values() const {
          static_cast<std::size_t>(dims_.ny_N) + (N + 1) * static_cast<std::size_t>(dims_.np);
 }
 
-bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
+bool OcpRunner::offer(const StateEstimate& in, double arrival_us, bool allow_inline) {
   // 1. Invalid estimates are answered here and never reach the queue.
   {
     const std::vector<ValidationError> errs = validate_estimate(in, dims_);
@@ -70,7 +70,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
     return false;
   }
   // 2. Inline feedback in the caller's thread.
-  const bool inline_ok = !sqp_ && opts_.inline_limit_us > 0 &&
+  const bool inline_ok = allow_inline && !sqp_ && opts_.inline_limit_us > 0 &&
                          last_feedback_us_.load(std::memory_order_relaxed) < opts_.inline_limit_us;
   if (!busy_ && count_ == 0 && inline_ok) {
     busy_ = true;
@@ -101,7 +101,8 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us) {
   return true;
 }
 
-void OcpRunner::run() noexcept {
+bool OcpRunner::run() noexcept {
+  bool solved = false;  // this turn solved an estimate (its preparation follows)
   for (;;) {
     std::unique_lock<std::mutex> l(m_);
     if (failed_) {  // answer what is queued, then stop
@@ -120,7 +121,7 @@ void OcpRunner::run() noexcept {
         l.lock();
       }
       busy_ = false;
-      return;
+      return false;
     }
     if (need_prepare_) {
       need_prepare_ = false;
@@ -128,6 +129,7 @@ void OcpRunner::run() noexcept {
       prepare();
       continue;
     }
+    if (count_ > 0 && solved) return true;  // still busy: the pool runs the next turn later
     if (count_ > 0) {
       Pending& q = ring_[head_];
       std::swap(est_, q.est);  // both reserved to this OCP's sizes
@@ -137,25 +139,49 @@ void OcpRunner::run() noexcept {
       --count_;
       l.unlock();
       if (opts_.max_wait_us > 0 && waited > opts_.max_wait_us) {
-        try {
-          char buf[200];
-          std::snprintf(buf, sizeof buf,
-                        "': waited %.0f ms in the queue (limit %.0f ms): the service is overloaded", waited * 1e-3,
-                        opts_.max_wait_us * 1e-3);
-          sink()->publish_error(id_, est_.sequence, est_.stamp_ns, SolveStatus::NOT_READY, "ocp '" + id_ + buf);
-        } catch (...) {
-        }
-        stats_.overload();
+        answer_overload(est_.sequence, est_.stamp_ns, waited);
         continue;  // no feedback: the next estimate (if any) is newer
       }
       feedback(false);
+      solved = true;
       l.lock();
       need_prepare_ = true;
       continue;
     }
     busy_ = false;
-    return;
+    return false;
   }
+}
+
+void OcpRunner::answer_overload(uint64_t sequence, int64_t stamp_ns, double waited_us) noexcept {
+  try {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "': waited %.0f ms in the queue (limit %.0f ms): the service is overloaded",
+                  waited_us * 1e-3, opts_.max_wait_us * 1e-3);
+    sink()->publish_error(id_, sequence, stamp_ns, SolveStatus::NOT_READY, "ocp '" + id_ + buf);
+  } catch (...) {
+  }
+  stats_.overload();
+}
+
+std::size_t OcpRunner::expire(double now) noexcept {
+  if (opts_.max_wait_us <= 0) return 0;
+  std::size_t n = 0;
+  std::unique_lock<std::mutex> l(m_);
+  // FIFO: the oldest is at the head; the worker pops the head under m_ too.
+  while (count_ > 0 && now - ring_[head_].arrival_us > opts_.max_wait_us) {
+    const Pending& q = ring_[head_];
+    const uint64_t seq = q.est.sequence;
+    const int64_t stamp = q.est.stamp_ns;
+    const double waited = now - q.arrival_us;
+    head_ = (head_ + 1) % ring_.size();
+    --count_;
+    l.unlock();
+    answer_overload(seq, stamp, waited);
+    ++n;
+    l.lock();
+  }
+  return n;
 }
 
 void OcpRunner::feedback(bool in_listener) {

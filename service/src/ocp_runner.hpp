@@ -4,15 +4,19 @@
 // Life of an estimate (offer()):
 //   1. sizes/finiteness are checked against the OCP (validate_estimate): an
 //      invalid estimate is answered INVALID_INPUT at once, never queued;
-//   2. the OCP is idle, nothing is queued and its last feedback took less than
-//      inline_limit_us: the feedback runs in the caller's thread (the DDS
-//      listener), the solution is published, and offer() returns true (the
-//      caller schedules the runner so that a worker prepares the next sample);
+//   2. the caller allows it (the listener is not behind, the workers are not
+//      saturated: service.cpp), the OCP is idle, nothing is queued and its
+//      last feedback took less than inline_limit_us: the feedback runs in the
+//      caller's thread (the DDS listener), the solution is published, and
+//      offer() returns true (the caller schedules the runner so that a worker
+//      prepares the next sample);
 //   3. otherwise it is queued (bounded ring, preallocated). A full queue is
 //      answered NOT_READY at once; an estimate that waited longer than
-//      max_wait_us when a worker reaches it is answered NOT_READY ("the
-//      service is overloaded"). offer() returns true when the runner must be
-//      scheduled (it was idle).
+//      max_wait_us is answered NOT_READY ("the service is overloaded") by
+//      expire() (the service's deadline thread calls it every few ms, so the
+//      answer does not wait for a worker) or by the worker that reaches it
+//      first. offer() returns true when the runner must be scheduled (it was
+//      idle).
 // Every estimate offered gets exactly one answer through the SolutionSink.
 // Answers: a solver status other than SUCCESS / MAX_ITERATIONS carries no
 // trajectory (u0, U, X empty: carries_trajectory()), so nobody can apply a
@@ -20,7 +24,8 @@
 //
 // Threading: `busy` (under m_) marks the thread that owns the solver and the
 // work buffers (est_, sol_): the listener for an inline feedback, else the
-// worker running run(). run() drains queued work until idle. A preparation
+// worker running run(). run() is one turn (one solved estimate and its
+// preparation); the runner stays busy between turns while work is queued. A preparation
 // that throws marks the OCP FAILED (status published; later estimates answered
 // NOT_READY). No allocation in offer()/run() after construction in steady state.
 #pragma once
@@ -81,9 +86,17 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
 
   /// See the header comment. `now_us`: the caller's clock (steady, us).
   /// Returns true when the caller must schedule this runner on the pool.
-  bool offer(const StateEstimate& est, double now_us);
-  /// Worker: runs the pending preparation and queued estimates until idle.
-  void run() noexcept override;
+  bool offer(const StateEstimate& est, double now_us, bool allow_inline = true);
+  /// Answers NOT_READY every queued estimate that arrived before
+  /// `now_us - max_wait_us` (none when max_wait_us <= 0); any thread but the
+  /// DDS listener (it writes). Returns how many.
+  std::size_t expire(double now_us) noexcept;
+  /// Worker: one turn: the pending preparation, then queued estimates until
+  /// one was solved (expired ones answered NOT_READY on the way) and its
+  /// preparation ran. Returns true when estimates are still queued (the pool
+  /// reschedules it behind the other OCPs: round robin, so one OCP that
+  /// cannot keep up does not hold a worker while others wait), false when idle.
+  bool run() noexcept override;
 
   OcpStatistics statistics() const;
   /// When the first SUCCESS answer of this runner was published (steady clock,
@@ -101,6 +114,7 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   void feedback(bool in_listener);  // owner only; publishes; never throws
   void prepare();                   // owner only; never throws
   void fail(const std::string& why);
+  void answer_overload(uint64_t sequence, int64_t stamp_ns, double waited_us) noexcept;
   void reserve(StateEstimate& s) const;
 
   const std::string id_, model_;

@@ -132,6 +132,13 @@ class OcpTable {
     for (auto& kv : table_) out.push_back(kv.second);
     return out;
   }
+  /// The same into `out` (cleared; its capacity reused: no allocation once
+  /// it held as many entries).
+  void snapshot(std::vector<Ptr>& out) const {
+    out.clear();
+    std::shared_lock<std::shared_mutex> l(table_m_);
+    for (auto& kv : table_) out.push_back(kv.second);
+  }
   std::size_t size() const {
     std::shared_lock<std::shared_mutex> l(table_m_);
     return table_.size();

@@ -2,6 +2,7 @@
 // implements the flow of definitions, removals and estimates.
 #include "liftmpc/service/service.hpp"
 
+#include <pthread.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -76,6 +77,74 @@ struct Service::Impl : Inbox {
   OwnershipTable owners;
   std::unique_ptr<WorkerPool> pool;
   std::unique_ptr<SetupQueue> setup;
+
+  // The deadline thread (docs/dds.md, "Overload"): every `deadline_tick_us`
+  // it answers NOT_READY each queued estimate that waited longer than
+  // --max-wait-ms (OcpRunner::expire), so an estimate that cannot be solved
+  // in time is answered within about max-wait + one tick whatever the workers
+  // are doing. Normal priority (not the workers' nice value).
+  std::thread deadline_thread;
+  std::mutex deadline_m;
+  std::condition_variable deadline_cv;
+  bool deadline_quit = false;
+  double deadline_tick_us = 0;
+  void deadline_loop() {
+    pthread_setname_np(pthread_self(), "liftmpc-deadline");
+    std::vector<std::shared_ptr<OcpRunner>> runners;  // reused: no allocation once sized
+    std::unique_lock<std::mutex> l(deadline_m);
+    while (!deadline_quit) {
+      deadline_cv.wait_for(l, std::chrono::microseconds(static_cast<long long>(deadline_tick_us)));
+      if (deadline_quit) break;
+      l.unlock();
+      table.snapshot(runners);
+      const double now = now_us();
+      for (const auto& r : runners) r->expire(now);
+      runners.clear();  // no reference kept between ticks (a removed OCP is freed)
+      if (now - load_checked_us >= kLoadCheckUs) check_load(now);
+      l.lock();
+    }
+  }
+
+  // Admission (docs/dds.md, "Overload"): every kLoadCheckUs the measured load
+  // (estimate_load: rate x solver time per OCP) against the workers; logged
+  // when the OCPs need more than the workers have or estimates were answered
+  // NOT_READY for it (at most every 10 s while it lasts), and when it ends.
+  static constexpr double kLoadCheckUs = 5e6;
+  double load_checked_us = 0, overload_logged_us = -1e300;
+  bool overloaded = false;
+  std::vector<OcpStatistics> load_previous;
+  void check_load(double now) {
+    try {
+      std::vector<OcpStatistics> cur = statistics();
+      const double interval_s = (now - load_checked_us) * 1e-6;
+      const bool first = load_checked_us == 0;
+      load_checked_us = now;
+      if (!first) {
+        const LoadEstimate e = estimate_load(cur, &load_previous, interval_s);
+        const int workers = pool->threads();
+        const bool over = e.overloads > 0 || e.demand_workers > workers;
+        if (over && now - overload_logged_us >= 10e6) {
+          char buf[400];
+          std::snprintf(buf, sizeof buf,
+                        "warning: overloaded: the %zu OCPs need about %.2f workers at the rates they are fed "
+                        "(estimates per second x median feedback + preparation), this service has %d; %llu of %llu "
+                        "estimates in the last %.1f s were answered NOT_READY for it (option --threads, more "
+                        "services, lower rates or shorter horizons; docs/dds.md, \"Overload\")",
+                        cur.size(), e.demand_workers, workers, static_cast<unsigned long long>(e.overloads),
+                        static_cast<unsigned long long>(e.answered), interval_s);
+          log(buf);
+          overload_logged_us = now;
+        } else if (!over && overloaded) {
+          log("no longer overloaded: the OCPs need about " + std::to_string(e.demand_workers).substr(0, 4) +
+              " of " + std::to_string(workers) + " workers");
+          overload_logged_us = -1e300;
+        }
+        overloaded = over;
+      }
+      load_previous = std::move(cur);
+    } catch (...) {
+    }
+  }
 
   // Group placement (docs/scale-out.md). group_m guards held and orders every
   // placement decision; it is taken before own_m and the table's locks, and it
@@ -458,7 +527,7 @@ struct Service::Impl : Inbox {
   }
 
   // ------------------------------------------------------------ estimates
-  void on_estimate(const StateEstimate& est, double arrival_us) override {
+  void on_estimate(const StateEstimate& est, double arrival_us, bool may_inline) override {
     std::shared_ptr<OcpRunner> r = table.find(est.ocp_id);
     if (!r) {
       {
@@ -485,7 +554,10 @@ struct Service::Impl : Inbox {
           return;
       }
     }
-    if (r->offer(est, arrival_us)) pool->schedule(r);
+    // No inline feedback while the listener is behind (may_inline false) or
+    // every worker is busy and runners wait for one (pending > 0): the
+    // receive thread then only queues (docs/dds.md, "Overload").
+    if (r->offer(est, arrival_us, may_inline && pool->pending() == 0)) pool->schedule(r);
   }
 
   // ------------------------------------------------------------ definitions
@@ -732,6 +804,12 @@ struct Service::Impl : Inbox {
     diagnostics.reset();
     if (dds) dds->stop();
     {
+      std::lock_guard<std::mutex> l(deadline_m);
+      deadline_quit = true;
+    }
+    deadline_cv.notify_all();
+    if (deadline_thread.joinable()) deadline_thread.join();
+    {
       std::lock_guard<std::mutex> l(group_thread_m);
       group_quit = true;
     }
@@ -785,6 +863,10 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   if (!(options.solution_lease_ms >= 1 && options.solution_lease_ms <= 3.6e6))
     return fail("solution_lease_ms: " + std::to_string(options.solution_lease_ms) + " is outside 1..3600000");
   eo.solution_lease_ms = options.solution_lease_ms;
+  // A burst of answers for one OCP (a full queue expired at once, NOT_READY
+  // answers while a client's reader is starved) must not replace answers its
+  // reader has not acknowledged yet (docs/dds.md, "Overload").
+  eo.solution_depth = std::max(options.participant.history_depth, 2 * options.queue_capacity);
   impl->dds = DdsEndpoints::create(eo, *impl, error);
   if (!impl->dds) return nullptr;
   impl->pool = std::make_unique<WorkerPool>(n_threads, options.worker_nice);
@@ -816,6 +898,10 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
         options.service_name.empty() ? default_service_name() : options.service_name, std::move(src));
   }
   impl->group_thread = std::thread([p] { p->group_loop(); });
+  if (impl->runner_opts.max_wait_us > 0) {
+    impl->deadline_tick_us = std::clamp(impl->runner_opts.max_wait_us / 10, 2e3, 50e3);
+    impl->deadline_thread = std::thread([p] { p->deadline_loop(); });
+  }
   return std::unique_ptr<Service>(new Service(std::move(impl)));
 }
 

@@ -88,6 +88,27 @@ OcpStatistics OcpStatsRecorder::snapshot() const {
   return s;
 }
 
+LoadEstimate estimate_load(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
+                           double interval_s) {
+  LoadEstimate e;
+  if (!(interval_s > 0)) return e;
+  for (const auto& o : now) {
+    const OcpStatistics* before = nullptr;
+    if (previous) {
+      for (const auto& p : *previous)
+        if (p.ocp_id == o.ocp_id) before = &p;
+    }
+    const uint64_t answered = o.samples + o.errors;
+    const uint64_t answered_before = before ? before->samples + before->errors : 0;
+    const uint64_t d = answered >= answered_before ? answered - answered_before : answered;
+    const uint64_t over_before = before ? before->overloads : 0;
+    e.answered += d;
+    e.overloads += o.overloads >= over_before ? o.overloads - over_before : o.overloads;
+    e.demand_workers += static_cast<double>(d) / interval_s * (o.median_feedback_us + o.median_preparation_us) * 1e-6;
+  }
+  return e;
+}
+
 std::string format_report(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
                           double interval_s, int workers) {
   std::ostringstream s;
@@ -121,7 +142,8 @@ std::string format_report(const std::vector<OcpStatistics>& now, const std::vect
     // Solver time per second of wall time and per worker: > 1 means the OCPs
     // need more than the workers have (answers become NOT_READY).
     char buf[128];
-    std::snprintf(buf, sizeof buf, ", solver load %.2f of %d workers", busy_delta * 1e-6 / interval_s, workers);
+    std::snprintf(buf, sizeof buf, ", solver load %.2f of %d workers, demand %.2f workers",
+                  busy_delta * 1e-6 / interval_s, workers, estimate_load(now, previous, interval_s).demand_workers);
     s << buf;
   }
   return s.str();

@@ -62,6 +62,19 @@ class OcpStatsRecorder {
   RollingWindow feedback_{kWindow}, preparation_{kWindow}, roundtrip_{kWindow};
 };
 
+/// The measured load between two snapshots (admission, docs/dds.md "Overload").
+struct LoadEstimate {
+  /// Workers the OCPs need at the rates they are fed: the sum over the OCPs
+  /// of (estimates answered per second) x (median feedback + median
+  /// preparation). Above the worker count the service cannot keep up.
+  double demand_workers = 0;
+  uint64_t answered = 0;   ///< estimates answered in the interval (solutions + errors)
+  uint64_t overloads = 0;  ///< of them: NOT_READY because an OCP could not keep up
+};
+/// `previous` may be null (every counter counts from 0); `interval_s` > 0.
+LoadEstimate estimate_load(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
+                           double interval_s);
+
 /// The stats lines: one per OCP ("stats ocp 'robot' (delta_robot): samples 1200
 /// (+100), errors 0, ...") and a summary line with the worker load since
 /// `previous` (null: no deltas). `interval_s` is the time since `previous`

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <exception>
 
+#include <pthread.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -61,6 +62,7 @@ void WorkerPool::stop() {
 }
 
 void WorkerPool::loop(int nice) {
+  pthread_setname_np(pthread_self(), "liftmpc-worker");  // for top -H / perf
   // `nice` is added to the value this thread inherited (the service's own, e.g. -10
   // under `nice -n -10`): the workers stay below the service's DDS threads whatever
   // the service runs at. Raising one's own nice value is always allowed.
@@ -80,7 +82,7 @@ void WorkerPool::loop(int nice) {
       head_ = (head_ + 1) % ring_.size();
       --count_;
     }
-    t->run();
+    if (t->run()) schedule(std::move(t));  // its turn is over: behind the others (round robin)
   }
 }
 
@@ -115,6 +117,7 @@ void SetupQueue::stop() {
 }
 
 void SetupQueue::loop() {
+  pthread_setname_np(pthread_self(), "liftmpc-setup");
   for (;;) {
     std::function<void()> job;
     {

@@ -1,8 +1,10 @@
 // The solving threads of liftmpc-service and the set-up thread.
 //
-// WorkerPool runs Tasks (an OcpRunner draining its estimates and preparation):
-// a task is scheduled at most once at a time (the runner's `busy` flag
-// guarantees it), so the ready ring needs one slot per OCP; reserve() sizes it
+// WorkerPool runs Tasks (an OcpRunner taking its turn: one estimate and the
+// preparation after it): a task is scheduled at most once at a time (the
+// runner's `busy` flag guarantees it; a task that returns true from run() is
+// put back at the tail by the pool itself), so the ready ring needs one slot
+// per OCP; reserve() sizes it
 // when OCPs are added, and schedule() does not allocate below that size.
 // SetupQueue runs control jobs (definition set-ups) on their own thread, FIFO:
 // a slow set-up (a long horizon can take seconds) never occupies a solving
@@ -25,10 +27,13 @@
 namespace liftmpc::service {
 
 /// Work a WorkerPool runs; run() must not throw (it is a thread boundary).
+/// run() returns true when it stopped with work left (a turn of a
+/// round robin): the pool appends it to the ready ring again, behind the
+/// tasks already waiting.
 class Task {
  public:
   virtual ~Task() = default;
-  virtual void run() noexcept = 0;
+  virtual bool run() noexcept = 0;
 };
 
 class WorkerPool {

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <map>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -621,6 +622,153 @@ TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
   EXPECT_GT(not_ready, 0) << "not overloaded: make the OCPs longer";
   EXPECT_GT(ok, 0);
   EXPECT_EQ(other, 0);
+}
+
+// A client that cannot lose an estimate itself: its estimate writer and its
+// solution reader keep 4096 samples per OCP (more than the test sends), so an
+// estimate without an answer was lost or left unanswered by the service. It
+// records, per (ocp, sequence), the send time and each answer's arrival time.
+class DeepClient : public fdds::DataReaderListener {
+ public:
+  explicit DeepClient(int domain) {
+    liftmpc::dds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.name = "liftmpc-test-deep-client";
+    o.history_depth = 4096;
+    std::string err;
+    part_ = liftmpc::dds::Participant::create(o, &err);
+    if (!part_) throw std::runtime_error("deep client: " + err);
+    est_w_ = part_->create_writer(liftmpc::dds::TopicId::ESTIMATE);
+    sol_r_ = part_->create_reader(liftmpc::dds::TopicId::SOLUTION, this);
+    if (!est_w_ || !sol_r_) throw std::runtime_error("deep client: endpoints");
+  }
+  ~DeepClient() override { part_.reset(); }
+  struct Record {
+    double sent_us = 0;
+    std::vector<std::pair<double, SolveStatus>> answers;  // arrival (steady us), status
+  };
+  static double now_us() {
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  /// Sends "__ping__" estimates until one is answered (both directions matched).
+  bool ping(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (uint64_t seq = 1; std::chrono::steady_clock::now() < deadline; ++seq) {
+      StateEstimate e;
+      e.ocp_id = "__ping__";
+      e.sequence = seq;
+      e.x0 = {0.0};
+      send(e);
+      std::unique_lock<std::mutex> l(m_);
+      if (cv_.wait_for(l, 200ms, [&] { return pings_ > 0; })) return true;
+    }
+    return false;
+  }
+  void send(const StateEstimate& e) {
+    msg::StateEstimate m;
+    liftmpc::dds::to_msg(e, m);
+    if (e.ocp_id != "__ping__") {
+      std::lock_guard<std::mutex> l(m_);
+      records_[{e.ocp_id, e.sequence}].sent_us = now_us();
+    }
+    if (!part_->write(est_w_, &m)) throw std::runtime_error("deep client: write failed");
+  }
+  bool wait_answered(std::size_t n, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> l(m_);
+    return cv_.wait_for(l, timeout, [&] { return answered_ >= n; });
+  }
+  std::map<std::pair<std::string, uint64_t>, Record> records() {
+    std::lock_guard<std::mutex> l(m_);
+    return records_;
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    msg::RtiSolution m;
+    fdds::SampleInfo info;
+    while (liftmpc::dds::ok(r->take_next_sample(&m, &info))) {
+      if (!info.valid_data) continue;
+      const double t = now_us();
+      std::lock_guard<std::mutex> l(m_);
+      if (m.ocp_id() == "__ping__") {
+        ++pings_;
+        continue;
+      }
+      Record& rec = records_[{m.ocp_id(), m.sequence()}];
+      if (rec.answers.empty()) ++answered_;
+      rec.answers.emplace_back(t, static_cast<SolveStatus>(m.status()));
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  std::unique_ptr<liftmpc::dds::Participant> part_;
+  fdds::DataWriter* est_w_ = nullptr;
+  fdds::DataReader* sol_r_ = nullptr;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::map<std::pair<std::string, uint64_t>, Record> records_;
+  std::size_t answered_ = 0, pings_ = 0;
+};
+
+TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
+  // issue 10 part 3: 24 delta robots (S = 4, N = 60, two with N = 400) at
+  // 50 Hz on one worker need several times what it gives. Every estimate must get exactly one
+  // answer, and no answer may come later than --max-wait-ms (300) plus a
+  // bound (1200 ms: the deadline thread's tick, the write, and the
+  // scheduling of this shared machine): NOT_READY by a deadline, not when a
+  // worker gets round to the queue. The client keeps every sample (DeepClient),
+  // so nothing is lost on its side.
+  constexpr double kMaxWaitMs = 300, kSlackMs = 1200;
+  start_service(21, {"--threads", "1", "--max-wait-ms", "300", "--queue", "32"});
+  TestClient c(21);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  DeepClient deep(21);
+  ASSERT_TRUE(deep.ping(15s));
+  const int K = 24, samples = 150;
+  for (int k = 0; k < K; ++k) {
+    OcpDefinition d = robot("h" + std::to_string(k), 4);
+    d.N = k < 2 ? 400 : 60;  // two that alone need more than the worker: it must not stay with them
+    ASSERT_EQ(define(c, d).code, OcpStatusCode::ACCEPTED);
+  }
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 1; i <= samples; ++i) {
+    for (int k = 0; k < K; ++k) deep.send(ddstest::delta_robot_estimate("h" + std::to_string(k), i));
+    next += 20ms;
+    std::this_thread::sleep_until(next);
+  }
+  const std::size_t total = static_cast<std::size_t>(K) * samples;
+  const bool all = deep.wait_answered(total, std::chrono::milliseconds(static_cast<int>(kMaxWaitMs + 15000)));
+  std::this_thread::sleep_for(500ms);  // a second answer, if any, arrives too
+  int ok = 0, not_ready = 0, other = 0, unanswered = 0, twice = 0, late = 0;
+  double worst_ms = 0;
+  for (const auto& [key, rec] : deep.records()) {
+    if (rec.answers.empty()) {
+      ++unanswered;
+      continue;
+    }
+    if (rec.answers.size() > 1) ++twice;
+    const double ms = (rec.answers.front().first - rec.sent_us) * 1e-3;
+    worst_ms = std::max(worst_ms, ms);
+    if (ms > kMaxWaitMs + kSlackMs) ++late;
+    const SolveStatus st = rec.answers.front().second;
+    if (st == SolveStatus::SUCCESS)
+      ++ok;
+    else if (st == SolveStatus::NOT_READY)
+      ++not_ready;
+    else
+      ++other;
+  }
+  std::cerr << "heavy overload: " << total << " sent, " << ok << " solved, " << not_ready << " NOT_READY, " << other
+            << " other, " << unanswered << " unanswered, " << twice << " answered twice, " << late
+            << " later than " << kMaxWaitMs + kSlackMs << " ms (worst " << worst_ms << " ms)\n";
+  EXPECT_TRUE(all);
+  EXPECT_EQ(unanswered, 0);
+  EXPECT_EQ(twice, 0);
+  EXPECT_EQ(late, 0) << "worst answer after " << worst_ms << " ms";
+  EXPECT_EQ(other, 0);
+  EXPECT_GT(not_ready, static_cast<int>(total / 4)) << "not overloaded: make the OCPs longer";
+  EXPECT_GT(ok, 0);
+  EXPECT_EQ(service_.log().find("sample(s) lost"), std::string::npos);
 }
 
 }  // namespace

@@ -113,7 +113,10 @@ TEST(OcpTable, RejectionsRememberedBoundedAndForgottenOnRemoval) {
 namespace {
 struct CountingTask : Task {
   std::atomic<int> runs{0};
-  void run() noexcept override { ++runs; }
+  bool run() noexcept override {
+    ++runs;
+    return false;
+  }
 };
 }  // namespace
 
@@ -216,6 +219,31 @@ TEST(Statistics, MediansOverTheWindowAndReport) {
   EXPECT_NE(rep.find("samples 2000 (+500)"), std::string::npos) << rep;
   EXPECT_NE(rep.find("overload 1"), std::string::npos) << rep;
   EXPECT_NE(rep.find("solver load 0.50 of 2 workers"), std::string::npos) << rep;
+}
+
+TEST(Statistics, EstimateLoadIsRateTimesSolverTimePerOcp) {
+  OcpStatistics a, b;
+  a.ocp_id = "a";
+  a.samples = 300;
+  a.errors = 100;
+  a.overloads = 100;
+  a.median_feedback_us = 500;
+  a.median_preparation_us = 1500;  // 2 ms per estimate
+  b.ocp_id = "b";                  // new in the interval: counts from 0
+  b.samples = 100;
+  b.median_feedback_us = 1000;
+  b.median_preparation_us = 9000;  // 10 ms per estimate
+  OcpStatistics a0 = a;
+  a0.samples = 100;
+  a0.errors = 0;
+  a0.overloads = 0;
+  std::vector<OcpStatistics> prev{a0};
+  const LoadEstimate e = estimate_load({a, b}, &prev, 2.0);
+  EXPECT_EQ(e.answered, 400u);   // a: 300 in the interval, b: 100
+  EXPECT_EQ(e.overloads, 100u);
+  // a: 150 estimates/s x 2 ms = 0.3 workers; b: 50/s x 10 ms = 0.5 workers
+  EXPECT_NEAR(e.demand_workers, 0.8, 1e-9);
+  EXPECT_EQ(estimate_load({a}, nullptr, 0).demand_workers, 0.0);
 }
 
 // ------------------------------------------------------------------ OcpRunner
@@ -341,6 +369,49 @@ TEST(OcpRunner, OverloadIsAnsweredNotReadyFullQueueAndTooLongWait) {
   for (auto& [seq, n] : sink.count) EXPECT_EQ(n, 1) << seq;
   const OcpStatistics st = r->statistics();
   EXPECT_EQ(st.overloads, 10u);
+}
+
+TEST(OcpRunner, ExpireAnswersTheQueuedEstimatesPastTheWaitLimitOnceWithoutAWorker) {
+  RecordingSink sink;
+  RunnerOptions o;
+  o.inline_limit_us = 0;
+  o.queue_capacity = 8;
+  o.max_wait_us = 50e3;
+  auto r = robot_runner(sink, o);
+  const double t0 = now_us();
+  EXPECT_TRUE(r->offer(robot_estimate(1), t0 - 200e3));  // waited 200 ms already
+  EXPECT_FALSE(r->offer(robot_estimate(2), t0 - 100e3));
+  EXPECT_FALSE(r->offer(robot_estimate(3), t0));          // not yet
+  EXPECT_EQ(r->expire(t0), 2u);                           // the deadline thread, no worker
+  {
+    std::lock_guard<std::mutex> l(sink.m);
+    ASSERT_EQ(sink.count.size(), 2u);
+    for (uint64_t s = 1; s <= 2; ++s) {
+      EXPECT_EQ(sink.last[s].sol.status, SolveStatus::NOT_READY) << s;
+      EXPECT_NE(sink.last[s].sol.message.find("waited"), std::string::npos) << sink.last[s].sol.message;
+    }
+  }
+  EXPECT_EQ(r->expire(t0 + 10e3), 0u);
+  EXPECT_FALSE(r->run());  // solves #3 (in time), idle afterwards
+  ASSERT_TRUE(sink.wait(3, 5s));
+  std::lock_guard<std::mutex> l(sink.m);
+  EXPECT_EQ(sink.last[3].sol.status, SolveStatus::SUCCESS);
+  for (auto& [seq, n] : sink.count) EXPECT_EQ(n, 1) << seq;
+}
+
+TEST(OcpRunner, ATurnSolvesOneEstimateAndYieldsWhileMoreAreQueued) {
+  RecordingSink sink;
+  RunnerOptions o;
+  o.inline_limit_us = 0;
+  o.max_wait_us = 0;
+  auto r = robot_runner(sink, o);
+  const double t0 = now_us();
+  EXPECT_TRUE(r->offer(robot_estimate(1), t0));
+  EXPECT_FALSE(r->offer(robot_estimate(2), t0));
+  EXPECT_TRUE(r->run());   // #1 solved and prepared; #2 waits for the next turn
+  EXPECT_FALSE(r->run());  // #2, then idle
+  ASSERT_TRUE(sink.wait(2, 5s));
+  EXPECT_EQ(r->statistics().samples, 2u);
 }
 
 TEST(OcpRunner, InlineFeedbackThenWorkerPreparesAndMaxEstimateValues) {

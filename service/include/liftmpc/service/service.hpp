@@ -16,7 +16,10 @@
 //   (UNKNOWN_OCP / INVALID_INPUT / NOT_READY with a message) whose u0, U and X
 //   are EMPTY (only SUCCESS and SQP's MAX_ITERATIONS carry a trajectory).
 //   Overload is answered: an estimate that finds its OCP's queue full, or that
-//   waited longer than max_wait_ms, is answered NOT_READY ("overloaded").
+//   waited longer than max_wait_ms, is answered NOT_READY ("overloaded"), the
+//   latter by a deadline thread within about max_wait_ms + max_wait_ms / 10
+//   (at most + 50 ms), whatever the workers do; a log warning says when the
+//   measured load exceeds the workers (docs/dds.md, "Overload").
 // - Nothing escapes: exceptions are caught at every DDS callback and thread
 //   boundary, logged and answered (error solution or FAILED status); no
 //   sample of any content or size can terminate the service (the type
@@ -39,8 +42,10 @@
 // - One OcpSolver per OCP, used by one thread at a time (OcpRunner's busy flag).
 // - Hot path: the Fast DDS listener thread that receives an estimate runs the
 //   feedback itself when the OCP is idle and its previous feedback took less
-//   than inline_feedback_limit_us; preparation goes to a worker. Otherwise
-//   the estimate is queued on the OCP and a worker runs feedback + prepare.
+//   than inline_feedback_limit_us, unless the listener is behind or every
+//   worker is busy; preparation goes to a worker. Otherwise the estimate is
+//   queued on the OCP and a worker runs feedback + prepare, one estimate per
+//   OCP per turn (round robin over the OCPs with work).
 // - Hot-path buffers are allocated when an OCP is set up; feedback/prepare/
 //   publish do not allocate in steady state (beyond Fast DDS internals).
 // Thread safety: create()/destructor from one thread; the rest from any.
