@@ -340,9 +340,9 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
         double* rows = ST + static_cast<std::size_t>(first[b]) * K;
         const int n = ld[b];
         if (sd) transpose_seeds(sd + static_cast<std::size_t>(c0) * n, n, cn, K, rows);
+        const int z0 = sd ? cn : 0;  // lanes [z0, K) of every row are zero (a plain loop: 0-4 lanes)
         for (int i = 0; i < n; ++i)
-          std::fill(rows + static_cast<std::size_t>(i) * K + (sd ? cn : 0), rows + static_cast<std::size_t>(i + 1) * K,
-                    0.0);
+          for (int d = z0; d < K; ++d) rows[static_cast<std::size_t>(i) * K + d] = 0.0;
       }
       apply_sparse(K, J, sj, ST, c0, cn, ws.sym_out.data(), df);
     }
