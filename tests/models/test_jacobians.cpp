@@ -197,17 +197,29 @@ TEST(JetParameters, ResidualCompilesAndDifferentiates) {
   }
 }
 
-// DeltaRobot's hand-written tangent (ModelAdapter<DeltaRobot, 8> uses it for
-// residual_jacobian and residual_directional) against ceres::Jet through the same
-// adapter with another stride (ModelAdapter<DeltaRobot, 7>: Jet passes only).
-TEST(DeltaRobotTangent, MatchesJetDerivatives) {
-  static_assert(ModelAdapter<DeltaRobot, 8>::kTangent);
-  static_assert(!ModelAdapter<DeltaRobot, 7>::kTangent);
+// The hand-written tangents (ModelAdapter uses them for residual_jacobian and
+// residual_directional when the functor has one) against ceres::Jet through the same
+// adapter with a wrapper functor that only forwards residual() (so: Jet passes only).
+template <class F>
+struct JetOnly {
+  F f;
+  static ModelInfo make_info(const double* p) { return F::make_info(p); }
+  explicit JetOnly(const double* p) : f(p) {}
+  template <class T, class P>
+  void residual(const T* xd, const T* x, const T* z, const T* u, const P* p, T* r) const {
+    f.residual(xd, x, z, u, p, r);
+  }
+};
+
+template <class F, int Stride>
+void check_tangent(const char* name) {
+  static_assert(ModelAdapter<F, Stride>::kTangent);
+  static_assert(!ModelAdapter<JetOnly<F>, Stride>::kTangent);
   std::string err;
-  auto ref = create_model("delta_robot", {}, &err);
+  auto ref = create_model(name, {}, &err);
   ASSERT_TRUE(ref) << err;
-  const ModelAdapter<DeltaRobot, 8> tan(ref->parameters());
-  const ModelAdapter<DeltaRobot, 7> jet(ref->parameters());
+  const ModelAdapter<F, Stride> tan(ref->parameters());
+  const ModelAdapter<JetOnly<F>, Stride> jet(ref->parameters());
   const int nk = tan.nk(), nc = tan.n_jac_cols(), nx = tan.nx(), nz = tan.nz(), nu = tan.nu();
   const double* p = tan.parameters().data();
   auto wst = tan.make_workspace(), wsj = jet.make_workspace();
@@ -215,8 +227,10 @@ TEST(DeltaRobotTangent, MatchesJetDerivatives) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
     Point pt = random_point(tan, rng);
-    for (auto& v : pt.x) v *= 1.0 + 3.0 * (trial % 4);  // large angles and rates too
-    pt.x[5] = -0.55 + 0.05 * U(rng);
+    if (std::string(name) == "delta_robot") {
+      for (auto& v : pt.x) v *= 1.0 + 3.0 * (trial % 4);  // large angles and rates too
+      pt.x[5] = -0.55 + 0.05 * U(rng);
+    }
     Eigen::MatrixXd Jt(nk, nc), Jj(nk, nc);
     Eigen::VectorXd ft(nk), fj(nk), f0(nk);
     {
@@ -229,7 +243,7 @@ TEST(DeltaRobotTangent, MatchesJetDerivatives) {
                           Jj.data(), *wsj);
     tan.residual(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, f0.data());
     const double sc = std::max(1.0, Jj.cwiseAbs().maxCoeff());
-    EXPECT_LE((Jt - Jj).cwiseAbs().maxCoeff(), 1e-13 * sc) << "trial " << trial;
+    EXPECT_LE((Jt - Jj).cwiseAbs().maxCoeff(), 1e-13 * sc) << name << " trial " << trial;
     EXPECT_LE((ft - fj).cwiseAbs().maxCoeff(), 1e-14 * std::max(1.0, fj.cwiseAbs().maxCoeff()));
     EXPECT_LE((ft - f0).cwiseAbs().maxCoeff(), 1e-14 * std::max(1.0, f0.cwiseAbs().maxCoeff()));
     // Directional derivatives for 1..30 directions (1, 2 or 4 tangent calls), zero seeds too.
@@ -242,16 +256,19 @@ TEST(DeltaRobotTangent, MatchesJetDerivatives) {
       {
         test::AllocationCounter counter;
         tan.residual_directional(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, ndir,
-                                 sxd.data(), sx.data(), sz.data(), zero_u ? nullptr : su.data(),
-                                 ft.data(), dft.data(), *wst);
+                                 sxd.data(), sx.data(), nz > 0 ? sz.data() : nullptr,
+                                 zero_u ? nullptr : su.data(), ft.data(), dft.data(), *wst);
         EXPECT_EQ(counter.count(), 0u);
       }
       jet.residual_directional(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, ndir,
-                               sxd.data(), sx.data(), sz.data(), zero_u ? nullptr : su.data(),
-                               fj.data(), dfj.data(), *wsj);
+                               sxd.data(), sx.data(), nz > 0 ? sz.data() : nullptr,
+                               zero_u ? nullptr : su.data(), fj.data(), dfj.data(), *wsj);
       const double s2 = std::max(1.0, dfj.cwiseAbs().maxCoeff());
-      EXPECT_LE((dft - dfj).cwiseAbs().maxCoeff(), 1e-13 * s2) << "ndir " << ndir;
+      EXPECT_LE((dft - dfj).cwiseAbs().maxCoeff(), 1e-13 * s2) << name << " ndir " << ndir;
       EXPECT_LE((ft - f0).cwiseAbs().maxCoeff(), 1e-14 * std::max(1.0, f0.cwiseAbs().maxCoeff()));
     }
   }
 }
+
+TEST(DeltaRobotTangent, MatchesJetDerivatives) { check_tangent<DeltaRobot, 8>("delta_robot"); }
+TEST(ChainTangent, MatchesJetDerivatives) { check_tangent<Chain, 16>("chain"); }

@@ -182,7 +182,9 @@ class ModelAdapter final : public Model {
   /// Chunks of 8 directions per call of a hand-written tangent (HasTangent8):
   /// 24 directions, enough for the lifted integrators' 1 + nw = 22 of the delta robot.
   static constexpr int kTangentChunks = 3;
-  static constexpr bool kTangent = Stride == 8 && adapter_detail::HasTangent8<Functor>;
+  /// A hand-written tangent replaces the Jet passes of residual_jacobian and
+  /// residual_directional (it works in 8-lane chunks whatever the Jet Stride).
+  static constexpr bool kTangent = adapter_detail::HasTangent8<Functor>;
 
   struct Workspace final : ModelWorkspace {
     std::vector<Jet> in;   // xdot | x | z | u

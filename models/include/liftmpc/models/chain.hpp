@@ -58,6 +58,50 @@ struct Chain {
     }
   }
 
+  /// Forward directional derivatives, hand-written (the tangent of residual(); the
+  /// interface of DeltaRobot::residual_tangent): link i's force F = s d with
+  /// s = D (1 - L / |d|) has dF = s dd + (D L / |d|^3) (d . dd) d.
+  template <class V>
+  void residual_tangent(const double* xd, const double* x, const double* z, const double* u,
+                        const double* p, int nchunk, const V* seeds, int ld, double* f, V* df,
+                        int ldf) const {
+    residual(xd, x, z, u, p, f);
+    const double D = p[STIFFNESS], L = p[REST_LENGTH], inv_m = 1.0 / p[MASS];
+    const int nx = 6 * nmf_;
+    double d[kMaxMasses][3], s[kMaxMasses], c[kMaxMasses];
+    for (int i = 0; i < nmf_; ++i) {
+      for (int j = 0; j < 3; ++j) d[i][j] = i == 0 ? x[j] : x[6 * i + j] - x[6 * (i - 1) + j];
+      const double n = std::sqrt(d[i][0] * d[i][0] + d[i][1] * d[i][1] + d[i][2] * d[i][2]);
+      s[i] = D * (1.0 - L / n);
+      c[i] = D * L / (n * n * n);
+    }
+    for (int ch = 0; ch < nchunk; ++ch) {
+      const V* Dxd = seeds + static_cast<std::ptrdiff_t>(ch) * ld;
+      const V* Dx = Dxd + nx;
+      const V* Du = Dx + nx;  // nz = 0
+      V* Df = df + static_cast<std::ptrdiff_t>(ch) * ldf;
+      auto dforce = [&](int i, V* dF) {
+        V dd[3];
+        for (int j = 0; j < 3; ++j) dd[j] = i == 0 ? Dx[j] : Dx[6 * i + j] - Dx[6 * (i - 1) + j];
+        const V dot = d[i][0] * dd[0] + d[i][1] * dd[1] + d[i][2] * dd[2];
+        for (int j = 0; j < 3; ++j) dF[j] = s[i] * dd[j] + (c[i] * d[i][j]) * dot;
+      };
+      V dFi[3], dFn[3];
+      dforce(0, dFi);
+      for (int i = 0; i < nmf_; ++i) {
+        const int o = 6 * i;
+        for (int j = 0; j < 3; ++j) Df[o + j] = Dxd[o + j] - Dx[o + 3 + j];
+        if (i + 1 < nmf_) {
+          dforce(i + 1, dFn);
+          for (int j = 0; j < 3; ++j) Df[o + 3 + j] = Dxd[o + 3 + j] - (dFn[j] - dFi[j]) * inv_m;
+          for (int j = 0; j < 3; ++j) dFi[j] = dFn[j];
+        } else {
+          for (int j = 0; j < 3; ++j) Df[o + 3 + j] = Dxd[o + 3 + j] - Du[j];
+        }
+      }
+    }
+  }
+
  private:
   int nmf_ = 3;
 };
