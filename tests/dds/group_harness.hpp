@@ -115,8 +115,18 @@ class GroupClient : public ddstest::RawClient {
   /// (a writer alive before, not alive after: a killed service, or a
   /// starved one whose assertion came late).
   int liveliness_lost() const { return lost_.load(); }
+  /// Every liveliness change the reader reported: when, and +1 (a writer
+  /// became alive) or -1 (one lapsed) per writer.
+  std::vector<std::pair<Clock::time_point, int>> liveliness_events() {
+    std::lock_guard<std::mutex> l(m_);
+    return liveliness_events_;
+  }
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& st) override {
     if (st.not_alive_count_change > 0) lost_ += st.not_alive_count_change;
+    const auto now = Clock::now();
+    std::lock_guard<std::mutex> l(m_);
+    for (int i = 0; i < st.alive_count_change; ++i) liveliness_events_.push_back({now, +1});
+    for (int i = 0; i < st.not_alive_count_change; ++i) liveliness_events_.push_back({now, -1});
   }
 
  protected:
@@ -143,6 +153,7 @@ class GroupClient : public ddstest::RawClient {
   std::map<std::string, std::vector<std::pair<Clock::time_point, std::string>>> arrivals_;
   uint64_t ping_seq_ = 1000000;
   std::atomic<int> lost_{0};
+  std::vector<std::pair<Clock::time_point, int>> liveliness_events_;
 };
 
 /// The expected primary of `id` over the live service names.

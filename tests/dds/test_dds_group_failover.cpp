@@ -80,7 +80,10 @@ LoopResult closed_loop(client::Client& c, const OcpDefinition& def, int samples,
       ++r.unanswered;
     }
     r.samples.push_back(s);
-    EXPECT_TRUE(plant->step(x.data(), u.data(), est.parameters.data(), x_next.data())) << plant->last_error();
+    const bool stepped = plant->step(x.data(), u.data(), est.parameters.data(), x_next.data());
+    // (A failure here follows a run of timeouts holding a saturated u: the loop starved.)
+    EXPECT_TRUE(stepped) << plant->last_error() << " (sample " << k << ", u = " << u[0] << ", " << u[1] << ", "
+                         << u[2] << ", answered by '" << s.service << "', " << r.unanswered << " timeouts so far)";
     x = x_next;
   }
   r.end_error = position_error(x, target);
@@ -284,15 +287,34 @@ TEST_F(Failover, HotStandbyTakesOverWithinTheLivelinessLeaseAndEachEstimateIsAns
     for (const auto& [seq, n] : seen) twice += n > 1;
     for (const auto& [seq, sv] : seen_by) both += sv.size() > 1;
   }
+  const auto events = raw.liveliness_events();
   for (const auto& [key, a] : raw.answers()) {
     if (key.first != "arm") continue;
     raw_twice += a.count > 1;
     raw_both += a.services.size() > 1;
-    if (a.services.size() > 1) std::printf("raw: sequence %llu answered by both services\n",
-                                           static_cast<unsigned long long>(key.second));
+    if (a.services.size() > 1) {
+      // The nearest liveliness change of a solution writer before it: the raw
+      // reader takes either service's answer while the instance has no owner
+      // (its first sample; after a lapse of the owner's writer), and then the
+      // stronger one's too (docs/scale-out.md, "Duplicates").
+      double since = -1;
+      for (const auto& [t, d] : events)
+        if (t <= a.first) since = std::chrono::duration<double, std::milli>(a.first - t).count();
+      char last[64] = "none before it";
+      if (since >= 0) std::snprintf(last, sizeof last, "%.1f ms before it", since);
+      std::printf("raw: sequence %llu answered by both services, %.1f ms after the loop's start; the last "
+                  "liveliness change of a solution writer: %s\n",
+                  static_cast<unsigned long long>(key.second),
+                  std::chrono::duration<double, std::milli>(a.first - r.samples.front().sent).count(), last);
+    }
   }
   std::printf("raw EXCLUSIVE reader: %d liveliness losses of solution writers (1 expected: the kill)\n",
               raw.liveliness_lost());
+  int lapses_before_kill = 0;
+  for (const auto& [t, d] : events) lapses_before_kill += d < 0 && t < killed;
+  std::printf("raw EXCLUSIVE reader: %d lapses of solution writers before the kill (a starved reader or writer: "
+              "lease 25 ms)\n",
+              lapses_before_kill);
   std::printf("hot standby failover (solution lease 20/25 ms, group lease 500 ms): gap %.1f ms between the last "
               "solution of '%s' and the first of '%s' (%d estimates without a solution; first %.1f ms after the "
               "SIGKILL), unanswered %d (timeouts of 15 ms), not SUCCESS %d, answered twice: client %d, raw %d "
