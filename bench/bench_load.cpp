@@ -68,7 +68,11 @@ Row run_one(const ModelCase& mc, int K, double rate, double seconds, int threads
   // StatefulWriter::matched_reader_remove hung this client once when the
   // service stopped.
   constexpr int kBacklog = 256;
-  if (!c.init(domain, kBacklog) || !c.wait_matched(20s)) {
+  // A lost estimate (a starved service's full shared-memory port) is repaired
+  // at the writer's next heartbeat; meanwhile every later estimate waits
+  // (in-order delivery per writer). Fast DDS's 3 s default: seconds of stall.
+  constexpr double kHeartbeatMs = 50;
+  if (!c.init(domain, kBacklog, "liftmpc-bench-load", kHeartbeatMs) || !c.wait_matched(20s)) {
     row.error = "service not matched";
     svc.stop(5s, SIGTERM);
     return row;

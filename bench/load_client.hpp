@@ -118,7 +118,11 @@ struct LoadClient : fdds::DataReaderListener {
 
   static uint64_t key(int ocp, uint64_t seq) { return (static_cast<uint64_t>(ocp) << 40) | seq; }
 
-  bool init(int domain, int depth, const char* name = "liftmpc-bench-load") {
+  /// `estimate_heartbeat_ms` > 0: the estimate writer's heartbeat period (Fast
+  /// DDS's default is 3 s): a sample lost on the way (a full shared-memory port
+  /// of a starved reader) is repaired after the next heartbeat, and until then
+  /// the reader holds back every later sample of the writer (all OCPs).
+  bool init(int domain, int depth, const char* name = "liftmpc-bench-load", double estimate_heartbeat_ms = 0) {
     ldds::ParticipantOptions o;
     o.domain_id = domain;
     o.name = name;
@@ -126,7 +130,14 @@ struct LoadClient : fdds::DataReaderListener {
     p = liftmpc::bench::bench_participant(o, "load client");
     if (!p) return false;
     def_w = p->create_writer(ldds::TopicId::DEFINITION);
-    est_w = p->create_writer(ldds::TopicId::ESTIMATE);
+    if (estimate_heartbeat_ms > 0) {
+      fdds::DataWriterQos q = p->writer_qos(ldds::TopicId::ESTIMATE);
+      q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(estimate_heartbeat_ms * 1e-3);
+      est_w = p->publisher()->create_datawriter(p->topic(ldds::TopicId::ESTIMATE), q, nullptr,
+                                                fdds::StatusMask::none());
+    } else {
+      est_w = p->create_writer(ldds::TopicId::ESTIMATE);
+    }
     sol_r = p->create_reader(ldds::TopicId::SOLUTION, this);
     status_r = p->create_reader(ldds::TopicId::STATUS, this);
     return def_w && est_w && sol_r && status_r;

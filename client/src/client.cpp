@@ -452,12 +452,20 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   /// Memory: at most kEstimateBacklog estimates per OCP in the history. A
   /// profile's deeper or KEEP_ALL history is kept.
   static constexpr int kEstimateBacklog = 64;
+  static constexpr double kEstimateHeartbeatMs = 50;
   fdds::DataWriterQos estimate_writer_qos() const {
     fdds::DataWriterQos q = part->writer_qos(dds::TopicId::ESTIMATE);
     if (q.history().kind == fdds::KEEP_LAST_HISTORY_QOS && q.history().depth < kEstimateBacklog) {
       q.history().depth = kEstimateBacklog;
       q.resource_limits().max_samples_per_instance = kEstimateBacklog;
     }
+    // A lost estimate (e.g. a starved service's full shared-memory port) is
+    // repaired at the writer's next heartbeat, and the reader holds back every
+    // later estimate of this writer (all OCPs) until then: 50 ms instead of
+    // Fast DDS's 3 s default (unless a profile set another period).
+    auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
+    if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod)
+      hb = eprosima::fastrtps::Duration_t(kEstimateHeartbeatMs * 1e-3);
     return q;
   }
   /// liftmpc/solution: EXCLUSIVE ownership with a finite MANUAL_BY_TOPIC

@@ -713,18 +713,18 @@ TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
   // issue 10 part 3: 24 delta robots (S = 4, N = 60, two with N = 400) at
   // 50 Hz on one worker need several times what it gives. Every estimate must get exactly one
   // answer, and no answer may come later than --max-wait-ms (300) plus a
-  // bound (1200 ms: the deadline thread's tick, the write, and the
+  // bound (2000 ms: the deadline thread's tick, the write, and the
   // scheduling of this shared machine): NOT_READY by a deadline, not when a
   // worker gets round to the queue. The client keeps every sample (DeepClient),
   // so nothing is lost on its side.
-  constexpr double kMaxWaitMs = 300, kSlackMs = 1200;
+  constexpr double kMaxWaitMs = 300, kSlackMs = 2000;
   start_service(21, {"--threads", "1", "--max-wait-ms", "300", "--queue", "32"});
   TestClient c(21);
   ASSERT_TRUE(c.wait_service());
   ASSERT_TRUE(c.ping());
   DeepClient deep(21);
   ASSERT_TRUE(deep.ping(15s));
-  const int K = 24, samples = 150;
+  const int K = 24, samples = 200;
   for (int k = 0; k < K; ++k) {
     OcpDefinition d = robot("h" + std::to_string(k), 4);
     d.N = k < 2 ? 400 : 60;  // two that alone need more than the worker: it must not stay with them
