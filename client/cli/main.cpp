@@ -441,6 +441,9 @@ int main(int argc, char** argv) {
                   << std::endl;
       auto sub = c.subscribe(ocp_id, [&](const liftmpc::RtiSolution& s) {
         std::lock_guard<std::mutex> lk(mu);
+        // --count N prints exactly N: solutions that arrive together (a burst after
+        // a repair) must not overshoot before the loop below sees the count.
+        if (watch_count > 0 && received.load() >= watch_count) return;
         if (watch_format == "json") {
           std::cout << liftmpc::to_json(s, -1) << std::endl;
         } else {
