@@ -47,8 +47,13 @@ struct LoopResult {
 };
 
 // A 50 Hz closed loop through liftmpc::client::Client: estimate, solve() with
-// a 15 ms timeout, u0 applied (the last u held when no SUCCESS came), the plant
-// (Simulator) stepped. `at_sample(k)` runs before estimate k is sent.
+// a 15 ms timeout, u0 applied, the plant (Simulator) stepped. `at_sample(k)` runs
+// before estimate k is sent. As a robot stack does: the loop is engaged once the
+// service answers (solves at the resting state until one SUCCESS, not counted),
+// and when an answer is late the next control of the last solution's predicted
+// trajectory U is applied (U[j] after j late answers; its last entry beyond it),
+// not the first control held (a saturated torque held through a run of late
+// answers made the simulated robot diverge under load).
 LoopResult closed_loop(client::Client& c, const OcpDefinition& def, int samples,
                        const std::function<void(int)>& at_sample) {
   LoopResult r;
@@ -57,8 +62,18 @@ LoopResult closed_loop(client::Client& c, const OcpDefinition& def, int samples,
   EXPECT_TRUE(plant) << err;
   if (!plant) return r;
   std::vector<double> x = problems::delta_robot_equilibrium_state(), x_next(x.size());
-  std::vector<double> u(3, 0.0);
+  std::vector<double> u(3, 0.0), U_last;
+  int late = 0;  // consecutive estimates without SUCCESS
   const std::array<double, 3> target = problems::delta_robot_targets()[0];
+  bool engaged = false;
+  for (int i = 0; i < 100 && !engaged; ++i) {
+    try {
+      const RtiSolution sol = c.solve(delta_robot_estimate(def, x, target, 1 + static_cast<uint64_t>(i)), 100ms);
+      engaged = sol.status == SolveStatus::SUCCESS;
+    } catch (const client::TimeoutError&) {
+    }
+  }
+  EXPECT_TRUE(engaged) << "no SUCCESS at the resting state within 100 solves of 100 ms";
   const auto t0 = Clock::now();
   for (int k = 0; k < samples; ++k) {
     std::this_thread::sleep_until(t0 + std::chrono::milliseconds(20 * k));
@@ -72,12 +87,20 @@ LoopResult closed_loop(client::Client& c, const OcpDefinition& def, int samples,
       s.answered = true;
       s.service = sol.service;
       s.success = sol.status == SolveStatus::SUCCESS && sol.u0.size() == 3;
-      if (s.success)
+      if (s.success) {
         u = sol.u0;
-      else
+        U_last = sol.U;
+        late = 0;
+      } else {
         ++r.not_success;
+      }
     } catch (const client::TimeoutError&) {
       ++r.unanswered;
+    }
+    if (!s.success && U_last.size() >= 3) {
+      ++late;
+      const std::size_t j = std::min<std::size_t>(static_cast<std::size_t>(late), U_last.size() / 3 - 1);
+      u.assign(U_last.begin() + static_cast<std::ptrdiff_t>(3 * j), U_last.begin() + static_cast<std::ptrdiff_t>(3 * j + 3));
     }
     r.samples.push_back(s);
     const bool stepped = plant->step(x.data(), u.data(), est.parameters.data(), x_next.data());
