@@ -104,7 +104,7 @@ struct ServiceOptions {
   int capacity = 0;
   /// After start, the service only listens this long (ms) before it serves,
   /// so that it knows the group first (no OCP served twice at start).
-  double group_settle_ms = 1000;
+  double group_settle_ms = 500;
   /// Log sink, one line per call (no trailing newline). Empty = std::cerr.
   /// Called from any thread (serialize inside if needed).
   std::function<void(const std::string&)> log;
