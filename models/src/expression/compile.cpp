@@ -32,7 +32,11 @@ std::string num(double v) {
   return std::string(buf, r.ptr);
 }
 
-double apply(Op op, double a, double b) {
+// The value of one operation on doubles: the one definition of the operations' semantics,
+// used by the constant folding at definition time (apply) and by the evaluation
+// (eval_value), so that a folded constant equals what the program would compute.
+// SINCOS: its sine (the evaluation also writes the cosine slot).
+inline double scalar_op(Op op, double a, double b) {
   switch (op) {
     case Op::ADD: return a + b;
     case Op::SUB: return a - b;
@@ -65,6 +69,8 @@ double apply(Op op, double a, double b) {
   }
   return NAN;
 }
+
+double apply(Op op, double a, double b) { return scalar_op(op, a, b); }
 
 struct FunctionSpec {
   const char* name;
@@ -1119,40 +1125,12 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
 namespace {
 // The value of one instruction (SINCOS also writes its cosine slot).
 inline double eval_value(Op op, double a, double b, double* s, std::int32_t bslot) {
-  switch (op) {
-    case Op::ADD: return a + b;
-    case Op::SUB: return a - b;
-    case Op::MUL: return a * b;
-    case Op::DIV: return a / b;
-    case Op::NEG: return -a;
-    case Op::SQ: return a * a;
-    case Op::POWC: case Op::POW: return std::pow(a, b);
-    case Op::SIN: return std::sin(a);
-    case Op::COS: return std::cos(a);
-    case Op::TAN: return std::tan(a);
-    case Op::ASIN: return std::asin(a);
-    case Op::ACOS: return std::acos(a);
-    case Op::ATAN: return std::atan(a);
-    case Op::ATAN2: return std::atan2(a, b);
-    case Op::SINH: return std::sinh(a);
-    case Op::COSH: return std::cosh(a);
-    case Op::TANH: return std::tanh(a);
-    case Op::EXP: return std::exp(a);
-    case Op::LOG: return std::log(a);
-    case Op::SQRT: return std::sqrt(a);
-    case Op::ABS: return std::abs(a);
-    case Op::MIN: return std::min(a, b);
-    case Op::MAX: return std::max(a, b);
-    case Op::SIGN: return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : 0.0);
-    case Op::NLT: return !(b < a) ? 1.0 : 0.0;
-    case Op::POWLOG: return a == 0.0 ? 0.0 : a * std::log(b);
-    case Op::SINCOS: {
-      double r;
-      ::sincos(a, &r, &s[bslot]);
-      return r;
-    }
+  if (op == Op::SINCOS) {
+    double r;
+    ::sincos(a, &r, &s[bslot]);
+    return r;
   }
-  return NAN;
+  return scalar_op(op, a, b);
 }
 }  // namespace
 
