@@ -145,10 +145,14 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   // The last sequences delivered per OCP (mu): an answer repeated by another
   // service (an EXCLUSIVE-ownership switch between a primary and its hot
   // standby while both answered the same estimate, docs/scale-out.md) is
-  // dropped, so every estimate gets exactly one answer here.
+  // dropped, so every estimate gets exactly one answer here. 256 answers (5 s
+  // of a 50 Hz loop, 4.3 KB per OCP): a starved reader got repeats more than 16
+  // answers late (9 and 19 delivered twice in two `liftmpc-bench group` runs
+  // under load with the 16 of before).
   struct RecentAnswers {
-    std::array<uint64_t, 16> seq{}, from{};  // sequence, hash of the answering service
-    std::array<bool, 16> used{};
+    static constexpr std::size_t kWindow = 256;
+    std::array<uint64_t, kWindow> seq{}, from{};  // sequence, hash of the answering service
+    std::array<bool, kWindow> used{};
     std::size_t next = 0;
     // True when `s` was delivered from another service (a repeat by the same
     // service, e.g. a retried request, is delivered).
