@@ -13,6 +13,7 @@
 #include <map>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 
 #include <malloc.h>
 
@@ -240,30 +241,35 @@ struct DdsEndpoints::Impl {
     // or a CPU-starved machine). They get no answer. Logged at most once per
     // second, with the count (a burst of losses must not add a burst of log lines).
     void on_sample_lost(fdds::DataReader* r, const fdds::SampleLostStatus& st) override {
-      lost_since_log += st.total_count_change;
-      const double now = now_us();
-      if (now - last_lost_log_us < 1e6) return;
-      last_lost_log_us = now;
-      const uint64_t n = lost_since_log;
-      lost_since_log = 0;
+      const uint64_t n = lost.add(st.total_count_change);
+      if (n == 0) return;
       s->log(std::string("warning: ") + std::to_string(n) + " sample(s) lost on " +
              r->get_topicdescription()->get_name() +
              " before the service received them (total " + std::to_string(st.total_count) +
              "): larger than the topic's maximum sample size, or replaced in the writer's KEEP_LAST history "
              "while the service was behind (overloaded or starved of CPU); they get no answer");
     }
-    uint64_t lost_since_log = 0;  // one reader's listener runs at a time
-    double last_lost_log_us = -1e300;
+    // A count logged at most once a second: add() returns the count since the
+    // last log line when one is due now, else 0. Fast DDS calls one reader's
+    // listener at a time, so no lock.
+    struct ThrottledCount {
+      uint64_t since_log = 0;
+      double last_log_us = -1e300;
+      uint64_t add(int64_t change) {
+        since_log += static_cast<uint64_t>(change > 0 ? change : 0);
+        const double now = now_us();
+        if (since_log == 0 || now - last_log_us < 1e6) return 0;
+        last_log_us = now;
+        return std::exchange(since_log, 0);
+      }
+    };
+    ThrottledCount lost, rejected;
     // The reader's instance limit (--max-ids): Fast DDS drops samples of new
     // ids while that many ids are registered by live writers. Logged at most
     // once per second (a flood must not flood the log), with the count.
     void on_sample_rejected(fdds::DataReader* r, const fdds::SampleRejectedStatus& st) override {
-      rejected_since_log += st.total_count_change;
-      const double now = now_us();
-      if (now - last_rejected_log_us < 1e6) return;
-      last_rejected_log_us = now;
-      const uint64_t n = rejected_since_log;
-      rejected_since_log = 0;
+      const uint64_t n = rejected.add(st.total_count_change);
+      if (n == 0) return;
       if (st.last_reason == fdds::REJECTED_BY_INSTANCES_LIMIT)
         s->log("warning: " + std::to_string(n) + " sample(s) of new ids dropped on " +
                r->get_topicdescription()->get_name() + ": " + std::to_string(s->opts.max_ids) +
@@ -273,8 +279,6 @@ struct DdsEndpoints::Impl {
         s->log("warning: " + std::to_string(n) + " sample(s) rejected on " + r->get_topicdescription()->get_name() +
                " (reader resource limits)");
     }
-    uint64_t rejected_since_log = 0;  // Fast DDS calls one reader's listener at a time
-    double last_rejected_log_us = -1e300;
   };
   Listener estimate_listener{this, &Impl::on_estimates};
   Listener definition_listener{this, &Impl::on_definitions};
