@@ -168,6 +168,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       next = (next + 1) % seq.size();
     }
   };
+  static constexpr std::size_t kMaxTrackedOcps = 1024;
   std::map<std::string, RecentAnswers> recent_answers;
   int matched_def = 0, matched_rem = 0, matched_est = 0, matched_status = 0, matched_sol = 0;
   bool stopping = false;
@@ -365,6 +366,11 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       }
       {
         std::lock_guard<std::mutex> lk(mu);
+        // Bounded whatever the wire carries: answers for many distinct ids (any
+        // participant may write on liftmpc/solution) evict the tracking of
+        // another id rather than grow the map (at most kMaxTrackedOcps x 4.3 KB).
+        if (recent_answers.size() >= kMaxTrackedOcps && recent_answers.find(sol.ocp_id) == recent_answers.end())
+          recent_answers.erase(recent_answers.begin());
         RecentAnswers& ra = recent_answers[sol.ocp_id];
         const uint64_t from = std::hash<std::string>{}(sol.service);
         if (ra.repeated(sol.sequence, from)) continue;  // answered already, by the other stream
