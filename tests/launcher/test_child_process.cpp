@@ -14,6 +14,17 @@
 namespace ls = liftmpc::support;
 using namespace std::chrono_literals;
 
+namespace {
+bool wait_for_file(const std::string& path, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (access(path.c_str(), F_OK) != 0) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(5ms);
+  }
+  return true;
+}
+}  // namespace
+
 TEST(ChildProcess, WaitsAndCapturesBothStreams) {
   const std::string log = ls::temp_file("liftmpc-launcher-test-");
   ls::ChildProcess p({"/bin/sh", "-c", "echo to-stdout; echo to-stderr >&2; exit 3"}, log);
@@ -55,16 +66,24 @@ TEST(ChildProcess, StopSendsTheSignalThenKillsAfterTheTimeout) {
   EXPECT_TRUE(WIFSIGNALED(a.wait_status()));
   EXPECT_EQ(WTERMSIG(a.wait_status()), SIGINT);
   // Handles SIGTERM and exits 0: stop(SIGTERM) returns its exit code.
-  ls::ChildProcess b({"/bin/sh", "-c", "trap 'exit 0' TERM; while :; do sleep 0.05; done"}, quiet);
-  std::this_thread::sleep_for(200ms);  // let the shell install the trap
+  // The shells create a file once their trap is installed: a fixed sleep for that was a race
+  // (under load the shell had not run `trap` yet, and the signal's default action killed it).
+  const std::string ready_b = ls::temp_file("liftmpc-launcher-ready-");
+  unlink(ready_b.c_str());
+  ls::ChildProcess b({"/bin/sh", "-c", "trap 'exit 0' TERM; : > " + ready_b + "; while :; do sleep 0.05; done"}, quiet);
+  ASSERT_TRUE(wait_for_file(ready_b, 30s)) << "the shell never installed its trap";
   EXPECT_EQ(b.stop(10s, SIGTERM), 0);
   EXPECT_FALSE(b.killed());
   // Ignores SIGINT: SIGKILL after the timeout.
-  ls::ChildProcess c({"/bin/sh", "-c", "trap '' INT; while :; do sleep 0.05; done"}, quiet);
-  std::this_thread::sleep_for(200ms);
+  const std::string ready_c = ls::temp_file("liftmpc-launcher-ready-");
+  unlink(ready_c.c_str());
+  ls::ChildProcess c({"/bin/sh", "-c", "trap '' INT; : > " + ready_c + "; while :; do sleep 0.05; done"}, quiet);
+  ASSERT_TRUE(wait_for_file(ready_c, 30s)) << "the shell never installed its trap";
   EXPECT_EQ(c.stop(300ms), -1);
   EXPECT_TRUE(c.killed());
   EXPECT_FALSE(c.running());
+  unlink(ready_b.c_str());
+  unlink(ready_c.c_str());
 }
 
 TEST(ChildProcess, ExecFailureIs127AndPathSearch) {
