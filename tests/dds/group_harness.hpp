@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <ctime>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -161,6 +162,41 @@ inline std::string expected_primary(std::vector<std::string> members, const std:
   std::sort(members.begin(), members.end());
   const service::Placement p = service::place(members, id, {}, false);
   return p.primary ? *p.primary : std::string();
+}
+
+struct Round {
+  bool answered = false;                   // every estimate answered within the timeout
+  std::map<std::string, int> per_service;  // answers per service
+};
+
+/// One estimate `seq` per id; each must be answered exactly once, with `status`, by
+/// the service `by(id)` (`note` is added to a wrong status's message). After the
+/// answers, waits `settle` for a second answer of any of them.
+inline Round answer_round(GroupClient& c, const std::vector<std::string>& ids, uint64_t seq, SolveStatus status,
+                          const std::function<std::string(const std::string&)>& by,
+                          std::chrono::milliseconds timeout, const std::string& note = "",
+                          std::chrono::milliseconds settle = std::chrono::milliseconds(300)) {
+  std::vector<std::pair<std::string, uint64_t>> keys;
+  for (const auto& id : ids) {
+    c.send(ddstest::delta_robot_estimate(id, seq));
+    keys.push_back({id, seq});
+  }
+  Round r;
+  r.answered = c.wait_answers(keys, timeout);
+  std::this_thread::sleep_for(settle);
+  const auto answers = c.answers();
+  for (const auto& k : keys) {
+    auto it = answers.find(k);
+    if (it == answers.end()) {
+      ADD_FAILURE() << k.first << " #" << seq << " unanswered";
+      continue;
+    }
+    EXPECT_EQ(it->second.count, 1) << k.first << " #" << seq << " answered " << it->second.count << " times";
+    EXPECT_EQ(it->second.status, status) << k.first << " #" << seq << note;
+    EXPECT_EQ(it->second.service, by(k.first)) << k.first << " #" << seq;
+    ++r.per_service[it->second.service];
+  }
+  return r;
 }
 
 /// Service processes named by the test; logs printed when the test failed.

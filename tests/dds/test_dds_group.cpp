@@ -28,39 +28,6 @@ bool wait_placement(GroupClient& c, const std::vector<std::string>& ids, const s
       timeout);
 }
 
-struct Round {
-  bool answered = false;                 // every estimate answered within the timeout
-  std::map<std::string, int> per_service;  // answers per service
-};
-
-// One estimate `seq` per id; each must be answered exactly once, with `status`, by
-// the service `by(id)` (`note` is added to a wrong status's message).
-Round answer_round(GroupClient& c, const std::vector<std::string>& ids, uint64_t seq, SolveStatus status,
-                   const std::function<std::string(const std::string&)>& by, std::chrono::milliseconds timeout,
-                   const std::string& note = "") {
-  std::vector<std::pair<std::string, uint64_t>> keys;
-  for (const auto& id : ids) {
-    c.send(liftmpc::ddstest::delta_robot_estimate(id, seq));
-    keys.push_back({id, seq});
-  }
-  Round r;
-  r.answered = c.wait_answers(keys, timeout);
-  std::this_thread::sleep_for(300ms);  // a second answer would arrive meanwhile
-  const auto answers = c.answers();
-  for (const auto& k : keys) {
-    auto it = answers.find(k);
-    if (it == answers.end()) {
-      ADD_FAILURE() << k.first << " #" << seq << " unanswered";
-      continue;
-    }
-    EXPECT_EQ(it->second.count, 1) << k.first << " #" << seq << " answered " << it->second.count << " times";
-    EXPECT_EQ(it->second.status, status) << k.first << " #" << seq << note;
-    EXPECT_EQ(it->second.service, by(k.first)) << k.first << " #" << seq;
-    ++r.per_service[it->second.service];
-  }
-  return r;
-}
-
 // One estimate per id; each must be answered exactly once, SUCCESS, by the
 // expected primary. Returns the number of OCPs each service answered.
 std::map<std::string, int> solve_round(GroupClient& c, const std::vector<std::string>& ids,

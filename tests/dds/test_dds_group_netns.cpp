@@ -184,34 +184,13 @@ struct VethHosts {
   }
 };
 
-std::vector<std::pair<std::string, uint64_t>> send_round(GroupClient& c, const std::vector<std::string>& ids,
-                                                         uint64_t seq) {
-  std::vector<std::pair<std::string, uint64_t>> keys;
-  for (const auto& id : ids) {
-    c.send(ddstest::delta_robot_estimate(id, seq));
-    keys.push_back({id, seq});
-  }
-  return keys;
-}
-
 // Each estimate of the round answered exactly once, SUCCESS, by the expected primary.
 void check_round(GroupClient& c, const std::vector<std::string>& ids, const std::vector<std::string>& members,
                  uint64_t seq) {
-  const auto keys = send_round(c, ids, seq);
-  EXPECT_TRUE(c.wait_answers(keys, 20s)) << "round " << seq;
-  std::this_thread::sleep_for(500ms);
-  const auto answers = c.answers();
-  for (const auto& k : keys) {
-    auto it = answers.find(k);
-    if (it == answers.end()) {
-      ADD_FAILURE() << k.first << " #" << seq << " unanswered";
-      continue;
-    }
-    EXPECT_EQ(it->second.count, 1) << k.first << " #" << seq << " answered by " << it->second.services.size()
-                                   << " service(s)";
-    EXPECT_EQ(it->second.status, SolveStatus::SUCCESS) << k.first;
-    EXPECT_EQ(it->second.service, expected_primary(members, k.first)) << k.first << " #" << seq;
-  }
+  const Round r = answer_round(
+      c, ids, seq, SolveStatus::SUCCESS, [&](const std::string& id) { return expected_primary(members, id); }, 20s,
+      "", 500ms);
+  EXPECT_TRUE(r.answered) << "round " << seq;
 }
 
 }  // namespace
