@@ -311,7 +311,9 @@ enum class SolveStatus : int32_t {
   NUMERICAL_ERROR = 4,    ///< singular Newton matrix, non-finite values, Hessian not PD
   INVALID_INPUT = 5,      ///< the estimate is malformed (size, NaN/Inf): see message
   UNKNOWN_OCP = 6,        ///< no accepted OCP has this id
-  NOT_READY = 7,          ///< the OCP exists but could not be set up (see message)
+  NOT_READY = 7,          ///< the OCP is being set up or failed (see message)
+  OVERLOADED = 8,         ///< the OCP runs, but the service could not solve this estimate in time (its queue
+                          ///< was full or it waited longer than --max-wait-ms): docs/dds.md, "Overload"
 };
 
 inline constexpr EnumName<SolveStatus> kSolveStatusNames[] = {
@@ -323,6 +325,7 @@ inline constexpr EnumName<SolveStatus> kSolveStatusNames[] = {
     {SolveStatus::INVALID_INPUT, "INVALID_INPUT"},
     {SolveStatus::UNKNOWN_OCP, "UNKNOWN_OCP"},
     {SolveStatus::NOT_READY, "NOT_READY"},
+    {SolveStatus::OVERLOADED, "OVERLOADED"},
 };
 constexpr const auto& enum_names(SolveStatus) { return kSolveStatusNames; }
 
@@ -430,7 +433,7 @@ struct OcpDiagnostics {
   std::string model;
   uint64_t samples = 0;             ///< estimates answered with a solver solution (total)
   uint64_t errors = 0;              ///< estimates answered with an error status (total)
-  uint64_t overloads = 0;           ///< of the errors: NOT_READY because the OCP could not keep up
+  uint64_t overloads = 0;           ///< of the errors: OVERLOADED (the OCP could not keep up)
   double rate_hz = 0;               ///< answered estimates (samples + errors) per second over the last period
   double feedback_p50_us = 0;
   double feedback_p99_us = 0;
@@ -439,6 +442,9 @@ struct OcpDiagnostics {
   double roundtrip_p50_us = 0;      ///< in the service: estimate received -> its solution written
   double roundtrip_p99_us = 0;
   int32_t queue_depth = 0;          ///< estimates waiting for this OCP now
+  double demand_workers = 0;        ///< workers this OCP needs at the rate it is fed: rate_hz x (feedback_p50_us +
+                                    ///< preparation_p50_us) x 1e-6 (docs/dds.md, "Admission")
+  int32_t overloaded = 0;           ///< 1: estimates of this OCP were answered OVERLOADED in the last period
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -455,6 +461,8 @@ struct OcpDiagnostics {
     LIFTMPC_FIELD(roundtrip_p50_us);
     LIFTMPC_FIELD(roundtrip_p99_us);
     LIFTMPC_FIELD(queue_depth);
+    LIFTMPC_FIELD(demand_workers);
+    LIFTMPC_FIELD(overloaded);
   }
 };
 
@@ -472,6 +480,11 @@ struct ServiceDiagnostics {
   int32_t threads = 0;              ///< worker threads
   uint64_t samples = 0;             ///< totals over the OCPs
   uint64_t errors = 0;
+  double demand_workers = 0;        ///< workers the OCPs need at the rates they are fed (sum of the OCPs')
+  double capacity_workers = 0;      ///< workers that can solve at once: min(threads, CPUs the process may use)
+  int32_t overloaded = 0;           ///< 1: demand above capacity or OVERLOADED answers in the last period
+  std::string admission;            ///< --admission: "reject", "warn" or "off" (docs/dds.md, "Admission")
+  uint64_t admission_rejections = 0;  ///< definitions REJECTED by admission control (total)
   std::vector<OcpDiagnostics> ocps; ///< sorted by id
 
   template <class S, class V>
@@ -487,6 +500,11 @@ struct ServiceDiagnostics {
     LIFTMPC_FIELD(threads);
     LIFTMPC_FIELD(samples);
     LIFTMPC_FIELD(errors);
+    LIFTMPC_FIELD(demand_workers);
+    LIFTMPC_FIELD(capacity_workers);
+    LIFTMPC_FIELD(overloaded);
+    LIFTMPC_FIELD(admission);
+    LIFTMPC_FIELD(admission_rejections);
     LIFTMPC_FIELD(ocps);
   }
 };

@@ -13,3 +13,5 @@ float64 preparation_p99_us
 float64 roundtrip_p50_us
 float64 roundtrip_p99_us
 int32 queue_depth
+float64 demand_workers
+int32 overloaded
