@@ -12,11 +12,19 @@ shift
 failures=0
 fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
 
+# The patterns are matched with bash's own [[ =~ ]] (POSIX extended regular expressions, as
+# grep -E), not a grep process per line: with ~1000 help lines the forks took over the
+# 120 s timeout on a loaded machine.
+re_value_option='^ +(-[a-zA-Z], ?)?--[a-z0-9-]+ [A-Z][A-Z0-9_]*([: =]|$)'
+re_default='=[^ ]|REQUIRED|default|empty'
+re_option_line='^  (-[a-zA-Z], ?)?--[a-z0-9-]'
+re_block_end='^[^ ]|^$'
+
 check_block() {  # check_block WHAT "option line + continuation"
   local what=$1 block=$2
   [ -n "$block" ] || return 0
-  grep -Eq '^ +(-[a-zA-Z], ?)?--[a-z0-9-]+ [A-Z][A-Z0-9_]*([: =]|$)' <<<"$block" || return 0  # a flag
-  grep -Eq '=[^ ]|REQUIRED|default|empty' <<<"$block" || fail "$what --help: no default shown: '$block'"
+  [[ $block =~ $re_value_option ]] || return 0  # a flag
+  [[ $block =~ $re_default ]] || fail "$what --help: no default shown: '$block'"
 }
 
 check() {  # check BINARY [SUBCOMMAND]
@@ -25,16 +33,16 @@ check() {  # check BINARY [SUBCOMMAND]
   local what="$name${sub:+ $sub}"
   out=$("$bin" $sub --help 2>&1); rc=$?
   [ $rc -eq 0 ] || fail "$what --help: exit code $rc"
-  grep -q "Usage:" <<<"$out" || fail "$what --help: no 'Usage:' line"
+  [[ $out == *"Usage:"* ]] || fail "$what --help: no 'Usage:' line"
   # Option blocks: "  [-x,]--name TYPE..." and its indented continuation lines. A value
   # option must show its default ("=value"), say it in words ("default", "empty") or
   # be REQUIRED.
   local block="" line
   while IFS= read -r line; do
-    if grep -Eq '^  (-[a-zA-Z], ?)?--[a-z0-9-]|^[^ ]|^$' <<<"$line"; then
+    if [[ $line =~ $re_option_line || $line =~ $re_block_end ]]; then
       check_block "$what" "$block"
       block=""
-      grep -Eq '^  (-[a-zA-Z], ?)?--[a-z0-9-]' <<<"$line" && block=$line
+      [[ $line =~ $re_option_line ]] && block=$line
     elif [ -n "$block" ]; then
       block="$block $line"
     fi
@@ -45,7 +53,7 @@ check() {  # check BINARY [SUBCOMMAND]
   [ "$out" = "$name $version" ] || fail "$what --version: printed '$out', expected '$name $version'"
   out=$("$bin" $sub --no-such-option 2>&1); rc=$?
   [ $rc -eq 2 ] || fail "$what --no-such-option: exit code $rc (expected 2)"
-  grep -q -- "--no-such-option" <<<"$out" || fail "$what --no-such-option: message does not name it: $out"
+  [[ $out == *"--no-such-option"* ]] || fail "$what --no-such-option: message does not name it: $out"
   echo "ok: $what"
 }
 
