@@ -1,7 +1,7 @@
 // The raw-DDS load client of `liftmpc-bench load` and `group` (bench_load.cpp,
 // bench_group.cpp): K OCPs of one model defined, then fed estimates at a rate
 // (staggered over the period) for T seconds; every answer counted (SUCCESS /
-// NOT_READY / other, twice, by which service), lost = sent but never answered
+// not_ready = OVERLOADED or NOT_READY / other, twice, by which service), lost = sent but never answered
 // within `answer_wait` after the end (2 s; `load`: 6 s). The service processes are the caller's.
 #pragma once
 
@@ -164,7 +164,8 @@ struct LoadClient : fdds::DataReaderListener {
         if (sol.status() == static_cast<int32_t>(liftmpc::SolveStatus::SUCCESS)) {
           ++ok;
           latencies.push_back(t - s->second);
-        } else if (sol.status() == static_cast<int32_t>(liftmpc::SolveStatus::NOT_READY)) {
+        } else if (sol.status() == static_cast<int32_t>(liftmpc::SolveStatus::OVERLOADED) ||
+                   sol.status() == static_cast<int32_t>(liftmpc::SolveStatus::NOT_READY)) {
           ++not_ready;
         } else {
           ++other;

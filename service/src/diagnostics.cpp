@@ -66,6 +66,23 @@ ServiceDiagnostics make_diagnostics(const std::vector<OcpStatistics>& now, const
   return d;
 }
 
+void apply_load(ServiceDiagnostics& d, const LoadState& s) {
+  d.capacity_workers = s.capacity_workers;
+  d.demand_workers = s.measured ? s.load.demand_workers : 0;
+  d.overloaded = s.measured && s.overloaded ? 1 : 0;
+  for (OcpDiagnostics& o : d.ocps) {
+    o.demand_workers = 0;
+    o.overloaded = 0;
+    if (!s.measured) continue;
+    for (const OcpLoad& l : s.load.ocps)
+      if (l.ocp_id == o.ocp) {
+        o.demand_workers = l.demand_workers;
+        o.overloaded = l.overloads > 0 ? 1 : 0;
+        break;
+      }
+  }
+}
+
 DiagnosticsPublisher::DiagnosticsPublisher(double period_s, std::string service_name, Sources sources)
     : period_s_(period_s), name_(std::move(service_name)), sources_(std::move(sources)) {
   thread_ = std::thread([this] { run(); });

@@ -19,6 +19,7 @@
 
 #include "liftmpc/service/service.hpp"
 #include "liftmpc/types.hpp"
+#include "statistics.hpp"
 
 namespace liftmpc::service {
 
@@ -37,6 +38,12 @@ std::string default_service_name();
 /// ocp_count / samples / errors / period_s are left for the caller.
 ServiceDiagnostics make_diagnostics(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
                                     double interval_s);
+
+/// The load fields of `d` from the latest measurement (docs/dds.md,
+/// "Admission"): demand_workers, capacity_workers, overloaded, and per OCP
+/// (matched by id) demand_workers and overloaded; OCPs the measurement does
+/// not know (set up since) get 0. Before the first measurement: the capacity only.
+void apply_load(ServiceDiagnostics& d, const LoadState& s);
 
 class DiagnosticsPublisher {
  public:

@@ -3,7 +3,7 @@
 //   liftmpc-service [--domain D] [--profile FILE.xml] [--participant-profile NAME]
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
-//                   [--max-wait-ms W] [--memory-budget-mb M] [--worker-nice N]
+//                   [--max-wait-ms W] [--admission reject|warn|off] [--memory-budget-mb M] [--worker-nice N]
 //                   [--diagnostics-period S] [--log-level L] [--ros2-names]
 //                   [--name NAME] [--group-lease-ms L] [--group-settle-ms S]
 //
@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   app.add_option("--inline-limit-us", opts.inline_feedback_limit_us,
                  "run feedback in the DDS listener thread when the last one took less (0 = never)")
       ->check(CLI::Range(0.0, 1e9));
-  app.add_option("--queue", opts.queue_capacity, "pending estimates per OCP before NOT_READY answers")
+  app.add_option("--queue", opts.queue_capacity, "pending estimates per OCP before OVERLOADED answers")
       ->check(CLI::Range(1, 100000));
   app.add_option("--worker-nice", opts.worker_nice,
                  "added to the nice value of the worker threads (preparation yields to the DDS threads; 0 = unchanged)")
@@ -145,8 +145,15 @@ int main(int argc, char** argv) {
       ->type_name("DIR")
       ->check(CLI::ExistingDirectory);
   app.add_option("--max-wait-ms", opts.max_wait_ms,
-                 "queued estimates older than this are answered NOT_READY (overload; 0 = no limit)")
+                 "queued estimates older than this are answered OVERLOADED (0 = no limit)")
       ->check(CLI::Range(0.0, 1e7));
+  std::string admission = "reject";
+  app.add_option("--admission", admission,
+                 "a definition of a new id while the measured load (rate x solver time of the OCPs) exceeds the "
+                 "workers that can run at once, or estimates were answered OVERLOADED in the last second: reject "
+                 "(REJECTED naming the load), warn (accepted, the status and the log say so), off (accepted); "
+                 "docs/dds.md, \"Admission\"")
+      ->check(CLI::IsMember({"reject", "warn", "off"}));
   app.add_option("--retire-ms", opts.retire_after_ms,
                  "the DDS writer instances of an id without an OCP are unregistered this long after its "
                  "REMOVED status, final REJECTED status or UNKNOWN_OCP answer (Fast DDS keeps per-instance memory until then; "
@@ -208,12 +215,13 @@ int main(int argc, char** argv) {
     ~FastDdsLogStop() { liftmpc::service::shutdown_fastdds_log(); }
   } fastdds_log_stop;
   log->debug("options: domain {}, transport {}, profile '{}', threads {}, queue {}, depth {}, inline limit {} us, "
-             "max wait {} ms, memory budget {} MB (-1: default), worker nice {}, stats period {} s, diagnostics period {} s, "
+             "max wait {} ms, admission {}, memory budget {} MB (-1: default), worker nice {}, stats period {} s, diagnostics period {} s, "
              "definitions '{}'",
              opts.participant.domain_id, transport, opts.participant.profile_file, opts.threads, opts.queue_capacity,
-             opts.participant.history_depth, opts.inline_feedback_limit_us, opts.max_wait_ms, budget_mb,
+             opts.participant.history_depth, opts.inline_feedback_limit_us, opts.max_wait_ms, admission, budget_mb,
              opts.worker_nice, stats_period, opts.diagnostics_period_s, definitions_dir);
   if (budget_mb >= 0) opts.memory_budget_bytes = budget_mb * 1048576.0;
+  liftmpc::service::parse_admission(admission, &opts.admission);
   // Large blocks (an oversized sample, a removed OCP's solver) always come from
   // their own mappings and go back to the kernel when freed (glibc would
   // otherwise raise the threshold after the first such free and keep them).

@@ -85,7 +85,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us, bool allow_inl
   // 3. Queue.
   if (count_ == ring_.size()) {
     l.unlock();
-    sink()->publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::NOT_READY,
+    sink()->publish_error(in.ocp_id, in.sequence, in.stamp_ns, SolveStatus::OVERLOADED,
                         "ocp '" + id_ + "': " + std::to_string(ring_.size()) +
                             " estimates already pending (the service is overloaded: the solver is slower than the "
                             "estimate rate)");
@@ -158,7 +158,7 @@ void OcpRunner::answer_overload(uint64_t sequence, int64_t stamp_ns, double wait
     char buf[200];
     std::snprintf(buf, sizeof buf, "': waited %.0f ms in the queue (limit %.0f ms): the service is overloaded",
                   waited_us * 1e-3, opts_.max_wait_us * 1e-3);
-    sink()->publish_error(id_, sequence, stamp_ns, SolveStatus::NOT_READY, "ocp '" + id_ + buf);
+    sink()->publish_error(id_, sequence, stamp_ns, SolveStatus::OVERLOADED, "ocp '" + id_ + buf);
   } catch (...) {
   }
   stats_.overload();

@@ -11,8 +11,8 @@
 //      offer() returns true (the caller schedules the runner so that a worker
 //      prepares the next sample);
 //   3. otherwise it is queued (bounded ring, preallocated). A full queue is
-//      answered NOT_READY at once; an estimate that waited longer than
-//      max_wait_us is answered NOT_READY ("the service is overloaded") by
+//      answered OVERLOADED at once; an estimate that waited longer than
+//      max_wait_us is answered OVERLOADED ("the service is overloaded") by
 //      expire() (the service's deadline thread calls it every few ms, so the
 //      answer does not wait for a worker) or by the worker that reaches it
 //      first. offer() returns true when the runner must be scheduled (it was
@@ -66,7 +66,7 @@ bool carries_trajectory(SolveStatus s);
 struct RunnerOptions {
   std::size_t queue_capacity = 64;     ///< pending estimates per OCP
   double inline_limit_us = 250;        ///< inline feedback when the last one took less; 0 = never
-  double max_wait_us = 2e6;            ///< queued longer: NOT_READY; <= 0 = no limit
+  double max_wait_us = 2e6;            ///< queued longer: OVERLOADED; <= 0 = no limit
 };
 
 class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
@@ -87,12 +87,12 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   /// See the header comment. `now_us`: the caller's clock (steady, us).
   /// Returns true when the caller must schedule this runner on the pool.
   bool offer(const StateEstimate& est, double now_us, bool allow_inline = true);
-  /// Answers NOT_READY every queued estimate that arrived before
+  /// Answers OVERLOADED every queued estimate that arrived before
   /// `now_us - max_wait_us` (none when max_wait_us <= 0); any thread but the
   /// DDS listener (it writes). Returns how many.
   std::size_t expire(double now_us) noexcept;
   /// Worker: one turn: the pending preparation, then queued estimates until
-  /// one was solved (expired ones answered NOT_READY on the way) and its
+  /// one was solved (expired ones answered OVERLOADED on the way) and its
   /// preparation ran. Returns true when estimates are still queued (the pool
   /// reschedules it behind the other OCPs: round robin, so one OCP that
   /// cannot keep up does not hold a worker while others wait), false when idle.

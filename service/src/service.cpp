@@ -63,6 +63,27 @@ std::string default_group_name() {
 
 }  // namespace
 
+const char* to_string(AdmissionMode m) {
+  switch (m) {
+    case AdmissionMode::OFF:
+      return "off";
+    case AdmissionMode::WARN:
+      return "warn";
+    case AdmissionMode::REJECT:
+      return "reject";
+  }
+  return "reject";
+}
+
+bool parse_admission(const std::string& s, AdmissionMode* m) {
+  for (AdmissionMode v : {AdmissionMode::OFF, AdmissionMode::WARN, AdmissionMode::REJECT})
+    if (s == to_string(v)) {
+      *m = v;
+      return true;
+    }
+  return false;
+}
+
 struct Service::Impl : Inbox {
   ServiceOptions opts;
   RunnerOptions runner_opts;
@@ -79,10 +100,12 @@ struct Service::Impl : Inbox {
   std::unique_ptr<SetupQueue> setup;
 
   // The deadline thread (docs/dds.md, "Overload"): every `deadline_tick_us`
-  // it answers NOT_READY each queued estimate that waited longer than
+  // it answers OVERLOADED each queued estimate that waited longer than
   // --max-wait-ms (OcpRunner::expire), so an estimate that cannot be solved
   // in time is answered within about max-wait + one tick whatever the workers
-  // are doing. Normal priority (not the workers' nice value).
+  // are doing; every kLoadCheckUs it measures the load (check_load). Normal
+  // priority (not the workers' nice value). Runs also without --max-wait-ms
+  // (then only the load).
   std::thread deadline_thread;
   std::mutex deadline_m;
   std::condition_variable deadline_cv;
@@ -91,6 +114,7 @@ struct Service::Impl : Inbox {
   void deadline_loop() {
     pthread_setname_np(pthread_self(), "liftmpc-deadline");
     std::vector<std::shared_ptr<OcpRunner>> runners;  // reused: no allocation once sized
+    check_load(now_us());  // starts the first interval
     std::unique_lock<std::mutex> l(deadline_m);
     while (!deadline_quit) {
       deadline_cv.wait_for(l, std::chrono::microseconds(static_cast<long long>(deadline_tick_us)));
@@ -105,45 +129,49 @@ struct Service::Impl : Inbox {
     }
   }
 
-  // Admission (docs/dds.md, "Overload"): every kLoadCheckUs the measured load
-  // (estimate_load: rate x solver time per OCP) against the workers; logged
-  // when the OCPs need more than the workers have or estimates were answered
-  // NOT_READY for it (at most every 10 s while it lasts), and when it ends.
-  static constexpr double kLoadCheckUs = 5e6;
-  double load_checked_us = 0, overload_logged_us = -1e300;
-  bool overloaded = false;
-  std::vector<OcpStatistics> load_previous;
+  // Admission (docs/dds.md, "Admission"): every kLoadCheckUs the measured load
+  // (LoadMonitor: rate x median solver time per OCP) against the workers that
+  // can run at once. The admission of new definitions (build) and the
+  // diagnostics read the latest measurement; logged when the OCPs need more
+  // than the capacity or estimates were answered OVERLOADED for it (at most
+  // every 10 s while it lasts), and when it ends.
+  static constexpr double kLoadCheckUs = 1e6;
+  // A measurement older than this (the deadline thread starved) is not used
+  // to reject a definition.
+  static constexpr double kLoadStaleUs = 5e6;
+  std::unique_ptr<LoadMonitor> load_monitor;
+  std::atomic<uint64_t> admission_rejections{0};
+  double load_checked_us = 0, overload_logged_us = -1e300;  // deadline thread
+  bool overloaded = false;                                   // deadline thread
   void check_load(double now) {
     try {
-      std::vector<OcpStatistics> cur = statistics();
-      const double interval_s = (now - load_checked_us) * 1e-6;
-      const bool first = load_checked_us == 0;
       load_checked_us = now;
-      if (!first) {
-        const LoadEstimate e = estimate_load(cur, &load_previous, interval_s);
-        const int workers = pool->threads();
-        const bool over = e.overloads > 0 || e.demand_workers > workers;
-        if (over && now - overload_logged_us >= 10e6) {
-          char buf[400];
-          std::snprintf(buf, sizeof buf,
-                        "warning: overloaded: the %zu OCPs need about %.2f workers at the rates they are fed "
-                        "(estimates per second x median feedback + preparation), this service has %d; %llu of %llu "
-                        "estimates in the last %.1f s were answered NOT_READY for it (option --threads, more "
-                        "services, lower rates or shorter horizons; docs/dds.md, \"Overload\")",
-                        cur.size(), e.demand_workers, workers, static_cast<unsigned long long>(e.overloads),
-                        static_cast<unsigned long long>(e.answered), interval_s);
-          log(buf);
-          overload_logged_us = now;
-        } else if (!over && overloaded) {
-          log("no longer overloaded: the OCPs need about " + std::to_string(e.demand_workers).substr(0, 4) +
-              " of " + std::to_string(workers) + " workers");
-          overload_logged_us = -1e300;
-        }
-        overloaded = over;
+      const LoadState st = load_monitor->update(statistics(), now);
+      if (!st.measured) return;
+      if (st.overloaded && now - overload_logged_us >= 10e6) {
+        log("warning: overloaded: " + describe_load(st) +
+            " (option --threads, more services, lower rates or shorter horizons; new definitions: --admission " +
+            to_string(opts.admission) + "; docs/dds.md, \"Admission\")");
+        overload_logged_us = now;
+      } else if (!st.overloaded && overloaded) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "no longer overloaded: the OCPs need about %.2f of %g workers",
+                      st.load.demand_workers, st.capacity_workers);
+        log(buf);
+        overload_logged_us = -1e300;
       }
-      load_previous = std::move(cur);
+      overloaded = st.overloaded;
     } catch (...) {
     }
+  }
+
+  // The admission of a new definition (build, set-up thread): empty when it
+  // may be set up; else why not (REJECT) or the warning (WARN).
+  std::string admission_problem() const {
+    if (opts.admission == AdmissionMode::OFF) return {};
+    const LoadState st = load_monitor->latest();
+    if (!st.measured || !st.overloaded || now_us() - st.at_us > kLoadStaleUs) return {};
+    return "the service is overloaded: " + describe_load(st) + " (option --admission; docs/dds.md, \"Admission\")";
   }
 
   // Group placement (docs/scale-out.md). group_m guards held and orders every
@@ -507,11 +535,12 @@ struct Service::Impl : Inbox {
   }
 
   // Under group_m.
-  void start_build(const Held& h) {
+  // `admit`: the definition goes through the admission (a new id).
+  void start_build(const Held& h, bool admit = false) {
     const uint64_t gen = table.begin_setup(h.def->id);
     auto def = h.def;
     auto wire_errors = h.wire_errors;
-    setup->post([this, def, gen, wire_errors] { build(*def, gen, wire_errors); });
+    setup->post([this, def, gen, wire_errors, admit] { build(*def, gen, wire_errors, admit); });
   }
 
   void log(const std::string& line) override {
@@ -599,7 +628,9 @@ struct Service::Impl : Inbox {
       dds->release_status(id);
     }
     if (r != Role::NONE) {
-      start_build(h);
+      // Admission applies to a new id this service serves as primary (not to a
+      // redefinition, which replaces an OCP it runs, nor to a standby).
+      start_build(h, /*admit=*/r == Role::PRIMARY && !table.find(id));
     } else {
       if (was != Role::NONE) {  // the new definition names another service
         dropped.push_back(table.remove(id, nullptr));
@@ -615,10 +646,20 @@ struct Service::Impl : Inbox {
   }
 
   // Runs on the set-up thread.
-  void build(const OcpDefinition& def, uint64_t gen, const std::string& wire_errors) {
+  void build(const OcpDefinition& def, uint64_t gen, const std::string& wire_errors, bool admit) {
     const double t0 = now_us();
     std::string err = wire_errors;
     std::shared_ptr<OcpRunner> runner;
+    std::string admission_warning;
+    if (err.empty() && admit) {
+      std::string why = admission_problem();
+      if (!why.empty() && opts.admission == AdmissionMode::REJECT) {
+        err = "admission: " + why;
+        admission_rejections.fetch_add(1, std::memory_order_relaxed);
+      } else if (!why.empty()) {
+        admission_warning = "accepted while " + why;
+      }
+    }
     if (err.empty()) {
       try {
         // Validate first (cheap: no solver memory), then the budget, then set up.
@@ -676,6 +717,7 @@ struct Service::Impl : Inbox {
             } else if (tk != takeovers.end()) {
               takeovers.erase(tk);
             }
+            if (!admission_warning.empty()) note = note.empty() ? admission_warning : note + "; " + admission_warning;
             if (primary) dds->publish_status(def.id, OcpStatusCode::ACCEPTED, note, runner->dims());
             if (!note.empty()) takeover_note = note;
           } else {
@@ -708,6 +750,7 @@ struct Service::Impl : Inbox {
         << static_cast<long long>(runner->lease_bytes() / 1048576.0 + 0.5) << " MB)";
       if (!takeover_note.empty()) s << ", " << takeover_note;
       log(s.str());
+      if (!admission_warning.empty()) log("warning: ocp '" + def.id + "' " + admission_warning);
     } else {
       log("rejected ocp '" + def.id + "': " + err);
     }
@@ -870,6 +913,7 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
   impl->dds = DdsEndpoints::create(eo, *impl, error);
   if (!impl->dds) return nullptr;
   impl->pool = std::make_unique<WorkerPool>(n_threads, options.worker_nice);
+  impl->load_monitor = std::make_unique<LoadMonitor>(capacity_workers(n_threads));
   Impl* p = impl.get();
   impl->setup = std::make_unique<SetupQueue>([p](const std::string& l) { p->log(l); });
   {
@@ -891,6 +935,9 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
       d.threads = p->pool->threads();
       d.memory_budget_mb = p->budget->total() / 1048576.0;
       d.memory_used_mb = p->budget->used() / 1048576.0;
+      d.admission = to_string(p->opts.admission);
+      d.admission_rejections = p->admission_rejections.load(std::memory_order_relaxed);
+      apply_load(d, p->load_monitor->latest());
     };
     src.publish = [p](const ServiceDiagnostics& d) { p->dds->publish_diagnostics(d); };
     impl->diagnostics = std::make_unique<DiagnosticsPublisher>(
@@ -898,10 +945,9 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
         options.service_name.empty() ? default_service_name() : options.service_name, std::move(src));
   }
   impl->group_thread = std::thread([p] { p->group_loop(); });
-  if (impl->runner_opts.max_wait_us > 0) {
-    impl->deadline_tick_us = std::clamp(impl->runner_opts.max_wait_us / 10, 2e3, 50e3);
-    impl->deadline_thread = std::thread([p] { p->deadline_loop(); });
-  }
+  impl->deadline_tick_us =
+      impl->runner_opts.max_wait_us > 0 ? std::clamp(impl->runner_opts.max_wait_us / 10, 2e3, 50e3) : 100e3;
+  impl->deadline_thread = std::thread([p] { p->deadline_loop(); });
   return std::unique_ptr<Service>(new Service(std::move(impl)));
 }
 
@@ -935,7 +981,10 @@ std::string Service::describe() const {
   const double total = impl_->budget->total();
   s += total > 0 ? ", memory budget " + std::to_string(static_cast<long long>(total / 1048576.0 + 0.5)) + " MB"
                  : ", no memory budget";
-  return s;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, ", admission %s (capacity %g workers)", to_string(impl_->opts.admission),
+                impl_->load_monitor->capacity());
+  return s + buf;
 }
 
 }  // namespace liftmpc::service

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <thread>
+
+#include <sched.h>
 
 namespace liftmpc::service {
 
@@ -88,25 +91,87 @@ OcpStatistics OcpStatsRecorder::snapshot() const {
   return s;
 }
 
+double demand_workers(double rate_hz, double median_feedback_us, double median_preparation_us) {
+  return rate_hz * (median_feedback_us + median_preparation_us) * 1e-6;
+}
+
 LoadEstimate estimate_load(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
                            double interval_s) {
   LoadEstimate e;
   if (!(interval_s > 0)) return e;
+  e.ocps.reserve(now.size());
   for (const auto& o : now) {
     const OcpStatistics* before = nullptr;
     if (previous) {
       for (const auto& p : *previous)
         if (p.ocp_id == o.ocp_id) before = &p;
     }
+    // A replaced OCP starts its counters again: count from zero then.
     const uint64_t answered = o.samples + o.errors;
     const uint64_t answered_before = before ? before->samples + before->errors : 0;
     const uint64_t d = answered >= answered_before ? answered - answered_before : answered;
     const uint64_t over_before = before ? before->overloads : 0;
+    OcpLoad l;
+    l.ocp_id = o.ocp_id;
+    l.rate_hz = static_cast<double>(d) / interval_s;
+    l.demand_workers = demand_workers(l.rate_hz, o.median_feedback_us, o.median_preparation_us);
+    l.overloads = o.overloads >= over_before ? o.overloads - over_before : o.overloads;
     e.answered += d;
-    e.overloads += o.overloads >= over_before ? o.overloads - over_before : o.overloads;
-    e.demand_workers += static_cast<double>(d) / interval_s * (o.median_feedback_us + o.median_preparation_us) * 1e-6;
+    e.overloads += l.overloads;
+    e.demand_workers += l.demand_workers;
+    e.ocps.push_back(std::move(l));
   }
   return e;
+}
+
+std::string describe_load(const LoadState& s) {
+  char buf[400];
+  const double cap = s.capacity_workers;
+  std::snprintf(buf, sizeof buf,
+                "its %zu OCPs need about %.2f workers at the rates they are fed (estimates per second x median "
+                "feedback + preparation), this service can run %.*f at once; %llu of %llu estimates in the last "
+                "%.1f s were answered OVERLOADED",
+                s.load.ocps.size(), s.load.demand_workers, cap == std::floor(cap) ? 0 : 2, cap,
+                static_cast<unsigned long long>(s.load.overloads), static_cast<unsigned long long>(s.load.answered),
+                s.interval_s);
+  return buf;
+}
+
+LoadMonitor::LoadMonitor(double capacity_workers) : capacity_(capacity_workers) {
+  state_.capacity_workers = capacity_;
+}
+
+LoadState LoadMonitor::update(std::vector<OcpStatistics> now, double now_us) {
+  std::lock_guard<std::mutex> l(m_);
+  if (started_ && now_us > previous_us_) {
+    LoadState s;
+    s.measured = true;
+    s.at_us = now_us;
+    s.interval_s = (now_us - previous_us_) * 1e-6;
+    s.capacity_workers = capacity_;
+    s.load = estimate_load(now, &previous_, s.interval_s);
+    s.overloaded = s.load.overloads > 0 || s.load.demand_workers > capacity_;
+    state_ = std::move(s);
+  }
+  started_ = true;
+  previous_ = std::move(now);
+  previous_us_ = now_us;
+  return state_;
+}
+
+LoadState LoadMonitor::latest() const {
+  std::lock_guard<std::mutex> l(m_);
+  return state_;
+}
+
+double capacity_workers(int threads) {
+  int cpus = 0;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cpus = CPU_COUNT(&set);
+  if (cpus <= 0) cpus = static_cast<int>(std::thread::hardware_concurrency());
+  if (cpus <= 0) cpus = threads;
+  return static_cast<double>(std::max(1, std::min(threads, cpus)));
 }
 
 std::string format_report(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
@@ -140,7 +205,7 @@ std::string format_report(const std::vector<OcpStatistics>& now, const std::vect
     << " overload)";
   if (interval_s > 0 && workers > 0) {
     // Solver time per second of wall time and per worker: > 1 means the OCPs
-    // need more than the workers have (answers become NOT_READY).
+    // need more than the workers have (answers become OVERLOADED).
     char buf[128];
     std::snprintf(buf, sizeof buf, ", solver load %.2f of %d workers, demand %.2f workers",
                   busy_delta * 1e-6 / interval_s, workers, estimate_load(now, previous, interval_s).demand_workers);

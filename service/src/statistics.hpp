@@ -47,7 +47,7 @@ class OcpStatsRecorder {
   void solution(double feedback_us, bool in_listener, double roundtrip_us = 0);
   /// An estimate answered with an error (INVALID_INPUT, NUMERICAL_ERROR, ...).
   void error();
-  /// An estimate answered NOT_READY because the OCP could not keep up
+  /// An estimate answered OVERLOADED because the OCP could not keep up
   /// (queue full or waited longer than the limit). Also counts as an error.
   void overload();
   void preparation(double us);
@@ -62,18 +62,68 @@ class OcpStatsRecorder {
   RollingWindow feedback_{kWindow}, preparation_{kWindow}, roundtrip_{kWindow};
 };
 
-/// The measured load between two snapshots (admission, docs/dds.md "Overload").
+/// Workers one OCP needs at the rate it is fed: estimates per second x (median
+/// feedback + median preparation) (docs/dds.md, "Admission").
+double demand_workers(double rate_hz, double median_feedback_us, double median_preparation_us);
+
+/// One OCP's measured load over an interval.
+struct OcpLoad {
+  std::string ocp_id;
+  double rate_hz = 0;         ///< estimates answered per second (solutions + errors)
+  double demand_workers = 0;  ///< demand_workers(rate_hz, medians)
+  uint64_t overloads = 0;     ///< of them answered OVERLOADED in the interval
+};
+
+/// The measured load between two snapshots (admission, docs/dds.md "Admission").
 struct LoadEstimate {
-  /// Workers the OCPs need at the rates they are fed: the sum over the OCPs
-  /// of (estimates answered per second) x (median feedback + median
-  /// preparation). Above the worker count the service cannot keep up.
+  /// Workers the OCPs need at the rates they are fed: the sum of the OCPs'
+  /// demand_workers. Above the capacity the service cannot keep up.
   double demand_workers = 0;
   uint64_t answered = 0;   ///< estimates answered in the interval (solutions + errors)
-  uint64_t overloads = 0;  ///< of them: NOT_READY because an OCP could not keep up
+  uint64_t overloads = 0;  ///< of them: OVERLOADED because an OCP could not keep up
+  std::vector<OcpLoad> ocps;  ///< in the order of `now`
 };
 /// `previous` may be null (every counter counts from 0); `interval_s` > 0.
 LoadEstimate estimate_load(const std::vector<OcpStatistics>& now, const std::vector<OcpStatistics>* previous,
                            double interval_s);
+
+/// The service's load as last measured (LoadMonitor).
+struct LoadState {
+  bool measured = false;        ///< false until a full interval was measured
+  double at_us = 0;             ///< steady clock (us) of the measurement
+  double interval_s = 0;        ///< the interval it covers
+  double capacity_workers = 0;  ///< workers that can solve at once
+  bool overloaded = false;      ///< demand above capacity, or OVERLOADED answers in the interval
+  LoadEstimate load;
+};
+/// "its 12 OCPs need about 4.21 workers at the rates they are fed (estimates
+/// per second x median feedback + preparation), this service can run 1 at
+/// once; 310 of 600 estimates in the last 1.0 s were answered OVERLOADED".
+std::string describe_load(const LoadState& s);
+
+/// The measured load, renewed by update() (the service's deadline thread,
+/// every second) and read by the admission (set-up thread), the diagnostics
+/// and the log. Thread safety: every member locks.
+class LoadMonitor {
+ public:
+  explicit LoadMonitor(double capacity_workers);
+  /// A measurement from the snapshot `now` taken at `now_us` (steady, us)
+  /// over the time since the previous call (the first call only starts).
+  LoadState update(std::vector<OcpStatistics> now, double now_us);
+  LoadState latest() const;
+  double capacity() const { return capacity_; }
+
+ private:
+  const double capacity_;
+  mutable std::mutex m_;
+  std::vector<OcpStatistics> previous_;
+  double previous_us_ = 0;
+  bool started_ = false;
+  LoadState state_;
+};
+
+/// Workers that can run at once: min(threads, CPUs this process may run on).
+double capacity_workers(int threads);
 
 /// The stats lines: one per OCP ("stats ocp 'robot' (delta_robot): samples 1200
 /// (+100), errors 0, ...") and a summary line with the worker load since

@@ -19,6 +19,13 @@ if(TARGET liftmpc-service AND TARGET liftmpc_solver)
   add_dependencies(test_dds_hardening liftmpc-service)
 endif()
 
+# Admission control, capacity and overload on the wire; lost = 0 at a servable rate (domains 22..29).
+if(TARGET liftmpc-service AND TARGET liftmpc_solver AND TARGET liftmpc_client)
+  liftmpc_add_test(test_dds_admission SOURCES test_dds_admission.cpp LIBS liftmpc_dds liftmpc_solver liftmpc_client)
+  target_compile_definitions(test_dds_admission PRIVATE LIFTMPC_SERVICE_BIN="$<TARGET_FILE:liftmpc-service>")
+  add_dependencies(test_dds_admission liftmpc-service)
+endif()
+
 # Models carried in the definition, through a real service (domain ids 50-59).
 if(TARGET liftmpc-service AND TARGET liftmpc_solver AND TARGET liftmpc_json)
   liftmpc_add_test(test_dds_expression SOURCES test_dds_expression.cpp LIBS liftmpc_dds liftmpc_solver liftmpc_json)

@@ -607,7 +607,7 @@ TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
   for (const auto& [key, s] : c.solutions()) {
     if (s.status == SolveStatus::SUCCESS)
       ++ok;
-    else if (s.status == SolveStatus::NOT_READY && s.message.find("overloaded") != std::string::npos)
+    else if (s.status == SolveStatus::OVERLOADED && s.message.find("overloaded") != std::string::npos)
       ++not_ready;
     else
       ++other;
@@ -615,7 +615,7 @@ TEST_F(Hardening, OverloadIsAnsweredEveryEstimateExactlyOnce) {
       EXPECT_TRUE(s.u0.empty() && s.X.empty());
     }
   }
-  std::cerr << "overload: " << ok << " solved, " << not_ready << " NOT_READY (overloaded), " << other << " other, of "
+  std::cerr << "overload: " << ok << " solved, " << not_ready << " OVERLOADED, " << other << " other, of "
             << K * samples << "\n";
   EXPECT_EQ(ok + not_ready + other, K * samples);
   EXPECT_EQ(c.solutions_received(), static_cast<std::size_t>(K * samples)) << "an estimate was answered twice";
@@ -714,7 +714,7 @@ TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
   // 50 Hz on one worker need several times what it gives. Every estimate must get exactly one
   // answer, and no answer may come later than --max-wait-ms (300) plus a
   // bound (2000 ms: the deadline thread's tick, the write, and the
-  // scheduling of this shared machine): NOT_READY by a deadline, not when a
+  // scheduling of this shared machine): OVERLOADED by a deadline, not when a
   // worker gets round to the queue. The client keeps every sample (DeepClient),
   // so nothing is lost on its side.
   constexpr double kMaxWaitMs = 300, kSlackMs = 2000;
@@ -753,12 +753,12 @@ TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
     const SolveStatus st = rec.answers.front().second;
     if (st == SolveStatus::SUCCESS)
       ++ok;
-    else if (st == SolveStatus::NOT_READY)
+    else if (st == SolveStatus::OVERLOADED)
       ++not_ready;
     else
       ++other;
   }
-  std::cerr << "heavy overload: " << total << " sent, " << ok << " solved, " << not_ready << " NOT_READY, " << other
+  std::cerr << "heavy overload: " << total << " sent, " << ok << " solved, " << not_ready << " OVERLOADED, " << other
             << " other, " << unanswered << " unanswered, " << twice << " answered twice, " << late
             << " later than " << kMaxWaitMs + kSlackMs << " ms (worst " << worst_ms << " ms)\n";
   EXPECT_TRUE(all);

@@ -81,6 +81,39 @@ TEST(Diagnostics, RatesFromTwoSnapshotsSortedByOcp) {
   EXPECT_DOUBLE_EQ(make_diagnostics({a}, &only_b, 4.0).ocps[0].rate_hz, 25.5);
 }
 
+TEST(Diagnostics, LoadFieldsFromTheLatestMeasurement) {
+  OcpStatistics a, b;
+  a.ocp_id = "a";
+  b.ocp_id = "b";
+  ServiceDiagnostics d = make_diagnostics({a, b}, nullptr, 1.0);
+  LoadState st;
+  st.capacity_workers = 2;
+  apply_load(d, st);  // not measured yet: the capacity only
+  EXPECT_EQ(d.capacity_workers, 2.0);
+  EXPECT_EQ(d.demand_workers, 0.0);
+  EXPECT_EQ(d.overloaded, 0);
+  st.measured = true;
+  st.overloaded = true;
+  st.load.demand_workers = 3.5;
+  st.load.ocps = {{"b", 100, 3.5, 7}};  // "a" was set up after the measurement
+  apply_load(d, st);
+  EXPECT_EQ(d.demand_workers, 3.5);
+  EXPECT_EQ(d.overloaded, 1);
+  ASSERT_EQ(d.ocps.size(), 2u);
+  EXPECT_EQ(d.ocps[0].ocp, "a");
+  EXPECT_EQ(d.ocps[0].demand_workers, 0.0);
+  EXPECT_EQ(d.ocps[0].overloaded, 0);
+  EXPECT_EQ(d.ocps[1].demand_workers, 3.5);
+  EXPECT_EQ(d.ocps[1].overloaded, 1);
+  st.load.ocps = {{"b", 100, 1.5, 0}};
+  st.load.demand_workers = 1.5;
+  st.overloaded = false;
+  apply_load(d, st);
+  EXPECT_EQ(d.overloaded, 0);
+  EXPECT_EQ(d.ocps[1].overloaded, 0);
+  EXPECT_EQ(d.ocps[1].demand_workers, 1.5);
+}
+
 TEST(Diagnostics, ProcessUsageAndName) {
   const ProcessUsage u0 = read_process_usage();
   EXPECT_GT(u0.rss_bytes, 1e5);

@@ -243,7 +243,68 @@ TEST(Statistics, EstimateLoadIsRateTimesSolverTimePerOcp) {
   EXPECT_EQ(e.overloads, 100u);
   // a: 150 estimates/s x 2 ms = 0.3 workers; b: 50/s x 10 ms = 0.5 workers
   EXPECT_NEAR(e.demand_workers, 0.8, 1e-9);
+  ASSERT_EQ(e.ocps.size(), 2u);
+  EXPECT_EQ(e.ocps[0].ocp_id, "a");
+  EXPECT_NEAR(e.ocps[0].rate_hz, 150, 1e-9);
+  EXPECT_NEAR(e.ocps[0].demand_workers, 0.3, 1e-9);
+  EXPECT_EQ(e.ocps[0].overloads, 100u);
+  EXPECT_NEAR(e.ocps[1].demand_workers, 0.5, 1e-9);
+  EXPECT_EQ(e.ocps[1].overloads, 0u);
+  EXPECT_NEAR(demand_workers(50, 1000, 9000), 0.5, 1e-12);
   EXPECT_EQ(estimate_load({a}, nullptr, 0).demand_workers, 0.0);
+}
+
+TEST(Statistics, LoadMonitorMeasuresIntervalsAndFlagsOverload) {
+  LoadMonitor m(2);
+  EXPECT_EQ(m.capacity(), 2.0);
+  EXPECT_FALSE(m.latest().measured);
+  OcpStatistics a;
+  a.ocp_id = "a";
+  a.median_feedback_us = 1000;
+  a.median_preparation_us = 9000;  // 10 ms per estimate
+  EXPECT_FALSE(m.update({a}, 1e6).measured);  // the first call only starts
+  a.samples = 100;                           // 100 in 1 s: 1 worker
+  LoadState st = m.update({a}, 2e6);
+  EXPECT_TRUE(st.measured);
+  EXPECT_NEAR(st.interval_s, 1.0, 1e-12);
+  EXPECT_NEAR(st.load.demand_workers, 1.0, 1e-9);
+  EXPECT_FALSE(st.overloaded);
+  a.samples = 400;  // 300 in 1 s: 3 workers > 2
+  st = m.update({a}, 3e6);
+  EXPECT_NEAR(st.load.demand_workers, 3.0, 1e-9);
+  EXPECT_TRUE(st.overloaded);
+  EXPECT_TRUE(m.latest().overloaded);
+  a.samples = 410;  // 10 solved, 5 answered OVERLOADED: below capacity, but overloaded
+  a.errors = 5;
+  a.overloads = 5;
+  st = m.update({a}, 4e6);
+  EXPECT_LT(st.load.demand_workers, 2.0);
+  EXPECT_TRUE(st.overloaded);
+  EXPECT_EQ(st.load.overloads, 5u);
+  const std::string text = describe_load(st);
+  EXPECT_NE(text.find("its 1 OCPs need about 0.15 workers"), std::string::npos) << text;
+  EXPECT_NE(text.find("can run 2 at once"), std::string::npos) << text;
+  EXPECT_NE(text.find("5 of 15 estimates in the last 1.0 s were answered OVERLOADED"), std::string::npos) << text;
+  st = m.update({a}, 5e6);  // idle
+  EXPECT_FALSE(st.overloaded);
+  EXPECT_EQ(st.load.demand_workers, 0.0);
+  EXPECT_GE(capacity_workers(1), 1.0);
+  EXPECT_LE(capacity_workers(1), 1.0);
+  EXPECT_LE(capacity_workers(256), static_cast<double>(std::max(1u, std::thread::hardware_concurrency())));
+}
+
+TEST(Admission, ModeNames) {
+  AdmissionMode m = AdmissionMode::OFF;
+  EXPECT_TRUE(parse_admission("reject", &m));
+  EXPECT_EQ(m, AdmissionMode::REJECT);
+  EXPECT_TRUE(parse_admission("warn", &m));
+  EXPECT_EQ(m, AdmissionMode::WARN);
+  EXPECT_TRUE(parse_admission("off", &m));
+  EXPECT_EQ(m, AdmissionMode::OFF);
+  EXPECT_FALSE(parse_admission("Reject", &m));
+  EXPECT_EQ(m, AdmissionMode::OFF);
+  EXPECT_STREQ(to_string(AdmissionMode::REJECT), "reject");
+  EXPECT_EQ(ServiceOptions{}.admission, AdmissionMode::REJECT);
 }
 
 // ------------------------------------------------------------------ OcpRunner
@@ -333,11 +394,12 @@ TEST(OcpRunner, ErrorAnswersCarryNoTrajectoryAndEveryEstimateIsAnsweredOnce) {
   EXPECT_TRUE(carries_trajectory(SolveStatus::SUCCESS));
   EXPECT_TRUE(carries_trajectory(SolveStatus::MAX_ITERATIONS));
   for (SolveStatus s : {SolveStatus::QP_INFEASIBLE, SolveStatus::QP_MAX_ITERATIONS, SolveStatus::NUMERICAL_ERROR,
-                        SolveStatus::INVALID_INPUT, SolveStatus::UNKNOWN_OCP, SolveStatus::NOT_READY})
+                        SolveStatus::INVALID_INPUT, SolveStatus::UNKNOWN_OCP, SolveStatus::NOT_READY,
+                        SolveStatus::OVERLOADED})
     EXPECT_FALSE(carries_trajectory(s));
 }
 
-TEST(OcpRunner, OverloadIsAnsweredNotReadyFullQueueAndTooLongWait) {
+TEST(OcpRunner, OverloadIsAnsweredOverloadedFullQueueAndTooLongWait) {
   RecordingSink sink;
   RunnerOptions o;
   o.inline_limit_us = 0;
@@ -353,17 +415,17 @@ TEST(OcpRunner, OverloadIsAnsweredNotReadyFullQueueAndTooLongWait) {
   {
     std::lock_guard<std::mutex> l(sink.m);
     for (uint64_t s = 5; s <= 10; ++s) {
-      EXPECT_EQ(sink.last[s].sol.status, SolveStatus::NOT_READY) << s;
+      EXPECT_EQ(sink.last[s].sol.status, SolveStatus::OVERLOADED) << s;
       EXPECT_NE(sink.last[s].sol.message.find("overloaded"), std::string::npos) << sink.last[s].sol.message;
     }
   }
-  // The queued four waited > 50 ms before a worker came: NOT_READY as well.
+  // The queued four waited > 50 ms before a worker came: OVERLOADED as well.
   std::this_thread::sleep_for(80ms);
   r->run();
   ASSERT_TRUE(sink.wait(10, 5s));
   std::lock_guard<std::mutex> l(sink.m);
   for (uint64_t s = 1; s <= 4; ++s) {
-    EXPECT_EQ(sink.last[s].sol.status, SolveStatus::NOT_READY) << s;
+    EXPECT_EQ(sink.last[s].sol.status, SolveStatus::OVERLOADED) << s;
     EXPECT_NE(sink.last[s].sol.message.find("waited"), std::string::npos) << sink.last[s].sol.message;
   }
   for (auto& [seq, n] : sink.count) EXPECT_EQ(n, 1) << seq;
@@ -387,7 +449,7 @@ TEST(OcpRunner, ExpireAnswersTheQueuedEstimatesPastTheWaitLimitOnceWithoutAWorke
     std::lock_guard<std::mutex> l(sink.m);
     ASSERT_EQ(sink.count.size(), 2u);
     for (uint64_t s = 1; s <= 2; ++s) {
-      EXPECT_EQ(sink.last[s].sol.status, SolveStatus::NOT_READY) << s;
+      EXPECT_EQ(sink.last[s].sol.status, SolveStatus::OVERLOADED) << s;
       EXPECT_NE(sink.last[s].sol.message.find("waited"), std::string::npos) << sink.last[s].sol.message;
     }
   }

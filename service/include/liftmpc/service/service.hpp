@@ -13,13 +13,20 @@
 //   disposing the definition instance) frees the OCP and publishes REMOVED;
 //   the service then keeps nothing of that id.
 // - Every estimate gets exactly one answer: the solution, or an error solution
-//   (UNKNOWN_OCP / INVALID_INPUT / NOT_READY with a message) whose u0, U and X
-//   are EMPTY (only SUCCESS and SQP's MAX_ITERATIONS carry a trajectory).
-//   Overload is answered: an estimate that finds its OCP's queue full, or that
-//   waited longer than max_wait_ms, is answered NOT_READY ("overloaded"), the
+//   (UNKNOWN_OCP / INVALID_INPUT / NOT_READY / OVERLOADED with a message) whose
+//   u0, U and X are EMPTY (only SUCCESS and SQP's MAX_ITERATIONS carry a
+//   trajectory). Overload is answered: an estimate that finds its OCP's queue
+//   full, or that waited longer than max_wait_ms, is answered OVERLOADED, the
 //   latter by a deadline thread within about max_wait_ms + max_wait_ms / 10
-//   (at most + 50 ms), whatever the workers do; a log warning says when the
-//   measured load exceeds the workers (docs/dds.md, "Overload").
+//   (at most + 50 ms), whatever the workers do (docs/dds.md, "Overload").
+// - Admission (docs/dds.md, "Admission"): every second the service measures
+//   the workers its OCPs need at the rates they are fed (rate x median
+//   feedback + preparation) against the workers that can run at once; while
+//   that demand is above the capacity, or estimates were answered OVERLOADED
+//   in the last second, a definition of a new id is REJECTED naming the load
+//   (AdmissionMode::REJECT, the default), accepted with a warning (WARN) or
+//   accepted (OFF). The diagnostics carry the demand, the capacity and the
+//   overload flags; a log warning says when the service is overloaded.
 // - Nothing escapes: exceptions are caught at every DDS callback and thread
 //   boundary, logged and answered (error solution or FAILED status); no
 //   sample of any content or size can terminate the service (the type
@@ -61,14 +68,25 @@
 
 namespace liftmpc::service {
 
+/// What a definition of a new id gets while the service is overloaded
+/// (docs/dds.md, "Admission").
+enum class AdmissionMode { OFF, WARN, REJECT };
+/// "off", "warn", "reject".
+const char* to_string(AdmissionMode m);
+/// false for anything but those three names.
+bool parse_admission(const std::string& s, AdmissionMode* m);
+
 struct ServiceOptions {
   dds::ParticipantOptions participant;  ///< domain, transport, XML profile, depth
   int threads = 0;                      ///< worker threads; 0 = max(2, hardware threads)
   double inline_feedback_limit_us = 250;  ///< feedback runs in the listener below this; 0 = never
-  int queue_capacity = 64;              ///< pending estimates per OCP; beyond: NOT_READY answers
+  int queue_capacity = 64;              ///< pending estimates per OCP; beyond: OVERLOADED answers
   int worker_nice = 5;                  ///< nice value added to the worker threads (0 = unchanged)
-  /// Queued estimates older than this are answered NOT_READY (overload); <= 0 = no limit.
+  /// Queued estimates older than this are answered OVERLOADED; <= 0 = no limit.
   double max_wait_ms = 2000;
+  /// A definition of a new id while the measured load exceeds the capacity:
+  /// REJECTED (REJECT), accepted with a warning (WARN), accepted (OFF).
+  AdmissionMode admission = AdmissionMode::REJECT;
   /// The DDS writer instances (solution, status) of an id without an OCP are
   /// unregistered this long after its REMOVED status, a REJECTED status after
   /// which no OCP of the id runs, or an UNKNOWN_OCP answer
@@ -115,7 +133,7 @@ struct OcpStatistics {
   std::string model;
   uint64_t samples = 0;          ///< estimates answered with a solver solution
   uint64_t errors = 0;           ///< estimates answered with an error status
-  uint64_t overloads = 0;        ///< of the errors: NOT_READY because the OCP could not keep up
+  uint64_t overloads = 0;        ///< of the errors: OVERLOADED (the OCP could not keep up)
   double busy_us = 0;            ///< total solver time (feedback + preparation)
   uint64_t inline_feedbacks = 0; ///< of the samples: feedbacks run in the listener thread
   double median_feedback_us = 0; ///< over the last 1024 samples
