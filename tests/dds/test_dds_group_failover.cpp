@@ -127,10 +127,18 @@ class Failover : public GroupFixture {
   void start_group(int domain, const std::vector<std::string>& names, bool exclusive_raw = false) {
     std::printf("priority: nice -10 for the loop, the client and the services: %s\n",
                 raised_.permitted() ? "yes" : "not permitted here (default priority)");
-    for (const auto& n : names) start(n, domain, {"--group-lease-ms", "500"});
+    // UDP only (docs/scale-out.md "Hot standby on one host"): a process SIGKILLed while it
+    // holds the lock of one of its Fast DDS 2.9 shared-memory ports makes every write
+    // to that port block for 1 s (the lock's timeout) until the writer's watchdog
+    // marks the port broken, up to the 10 s health check later; the survivor then saw
+    // the primary's loss, and the client got answers, 12 s after the kill (2 of ~12
+    // runs at load 12). Sockets close with the process.
+    for (const auto& n : names) start(n, domain, {"--group-lease-ms", "500", "--transport", "udp"});
     ASSERT_TRUE(wait_view(names));
-    client_ = std::make_unique<client::Client>(domain);
-    raw_ = std::make_unique<GroupClient>(domain, "", liftmpc::dds::Transport::BOTH, exclusive_raw);
+    client::ClientOptions udp;
+    udp.transport = client::Transport::UDP;
+    client_ = std::make_unique<client::Client>(domain, udp);
+    raw_ = std::make_unique<GroupClient>(domain, "", liftmpc::dds::Transport::UDP, exclusive_raw);
     ASSERT_TRUE(client_->wait_for_service(20s));
   }
   /// Defines `def` through the client: ACCEPTED by the rendezvous primary over

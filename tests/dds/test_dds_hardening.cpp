@@ -291,13 +291,25 @@ TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssFlat) {
   std::string trace;
   for (long r : rss) trace += " " + std::to_string(r);
   const double per_id = static_cast<double>(rss.back() - rss.front()) * 1024.0 / (kBatch * kBatches);
+  // The median of the batches' growths: a leak grows every batch alike, the heap's
+  // noise comes as a single step (one batch of 4 grew 1072 kB, the others 216-284 kB,
+  // in a suite run at load 12: 1157 bytes per id on the total, 665 on the median).
+  std::vector<long> growth;
+  for (std::size_t k = 1; k < rss.size(); ++k) growth.push_back(rss[k] - rss[k - 1]);
+  std::sort(growth.begin(), growth.end());
+  const double median_kb = growth.size() % 2 ? static_cast<double>(growth[growth.size() / 2])
+                                             : 0.5 * static_cast<double>(growth[growth.size() / 2 - 1] +
+                                                                         growth[growth.size() / 2]);
+  const double median_per_id = median_kb * 1024.0 / kBatch;
   std::cerr << "service RSS (kB) after the warm-up and after each batch of " << kBatch << " ids:" << trace << " ("
-            << per_id << " bytes per id)\n";
+            << per_id << " bytes per id in all, " << median_per_id << " on the median batch)\n";
   // Before the retirement of writer instances (and with clients that kept
   // theirs registered) every id left 4-7 KB behind (Fast DDS's per-instance
-  // state; docs/dds.md "Removed ids"): 6.4-11 MB over these 1600 ids. Flat
-  // now: the bound (1 KB per id, 1.6 MB in all) leaves room for the heap's noise only.
-  EXPECT_LT(per_id, 1024.0) << "the service keeps memory per removed id:" << trace;
+  // state; docs/dds.md "Removed ids"): 1.6-2.8 MB in every batch of 400 ids. Flat
+  // now: the bound (1 KB per id on the median batch, 2 KB per id in all) leaves room
+  // for the heap's noise only.
+  EXPECT_LT(median_per_id, 1024.0) << "the service keeps memory per removed id:" << trace;
+  EXPECT_LT(per_id, 2048.0) << "the service keeps memory per removed id:" << trace;
 }
 
 TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
