@@ -717,9 +717,9 @@ struct Service::Impl : Inbox {
             } else if (tk != takeovers.end()) {
               takeovers.erase(tk);
             }
+            if (!note.empty()) takeover_note = note;
             if (!admission_warning.empty()) note = note.empty() ? admission_warning : note + "; " + admission_warning;
             if (primary) dds->publish_status(def.id, OcpStatusCode::ACCEPTED, note, runner->dims());
-            if (!note.empty()) takeover_note = note;
           } else {
             if (primary)
               dds->publish_status(def.id, OcpStatusCode::REJECTED,
