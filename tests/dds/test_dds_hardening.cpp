@@ -312,6 +312,20 @@ TEST_F(Hardening, DefineSolveRemove2000IdsKeepsRssFlat) {
   EXPECT_LT(per_id, 2048.0) << "the service keeps memory per removed id:" << trace;
 }
 
+// A TestClient that can wait until the service acknowledged everything its
+// writers hold (unregistrations included).
+class AckedClient : public TestClient {
+ public:
+  using TestClient::TestClient;
+  bool wait_acknowledged(std::chrono::milliseconds timeout) {
+    const eprosima::fastrtps::Duration_t d(static_cast<double>(timeout.count()) * 1e-3);
+    bool all = true;
+    for (fdds::DataWriter* w : {def_w_, rem_w_, est_w_})
+      all = liftmpc::dds::ok(w->wait_for_acknowledgments(d)) && all;
+    return all;
+  }
+};
+
 TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   // Issue 10 "memory that is kept": definitions and estimates under thousands of
   // distinct bogus ids (what a hostile or buggy peer sends). Every request gets
@@ -321,7 +335,7 @@ TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   // definitions. The sender unregisters its instances as liftmpc::client does
   // (a sender that never does is the next test).
   start_service(19, {"--retire-ms", "1000"});
-  TestClient c(19);
+  AckedClient c(19);
   ASSERT_TRUE(c.wait_service());
   ASSERT_TRUE(c.ping());
   OcpDefinition bad = robot("x", 1);
@@ -383,7 +397,7 @@ TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   // Measured now: -26 to -37 bytes per id (load 6-9). Before: 12.4 KB per id (every batch).
   EXPECT_LT(per_id, 384.0) << "the service keeps memory per rejected id:" << trace;
   // A late joiner is not given the REJECTED statuses of the retired ids.
-  TestClient late(19);
+  AckedClient late(19);
   ASSERT_TRUE(late.wait_service());
   ASSERT_TRUE(late.ping());
   std::this_thread::sleep_for(1000ms);  // the transient-local replay has arrived by now
@@ -403,7 +417,11 @@ TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   c.forget("good");
   c.forget(TestClient::kPing);
   late.forget(TestClient::kPing);
-  std::this_thread::sleep_for(1500ms);  // the unregistrations acknowledged: the histories are empty
+  // Until the unregistrations are acknowledged (the histories are empty then):
+  // a fixed 1.5 s was a guess that a starved service (or a writer waiting for
+  // its next 3 s heartbeat) can exceed.
+  EXPECT_TRUE(c.wait_acknowledged(20s)) << "the service did not acknowledge the client's last samples";
+  EXPECT_TRUE(late.wait_acknowledged(20s)) << "the service did not acknowledge the late client's last samples";
 }
 
 TEST_F(Hardening, APeerThatNeverUnregistersIsBoundedByMaxIds) {
