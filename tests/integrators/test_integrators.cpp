@@ -496,6 +496,89 @@ TEST(IntegratorInexact, ConvergeToExactSolutionAndSensitivities_Dae) {
   check_inexact_convergence(m, {1.5, 0.7}, {0.1}, 4, 3, 0.3);
 }
 
+namespace {
+/// The same model without the lane layout (has_directional_lanes() false): the
+/// integrators take their column-major path with residual_directional.
+class NoLanes final : public Model {
+ public:
+  explicit NoLanes(const Model& m) : m_(m) {
+    info_ = m.info();
+    params_ = m.parameters();
+  }
+  std::unique_ptr<ModelWorkspace> make_workspace() const override { return m_.make_workspace(); }
+  void residual(const double* xd, const double* x, const double* z, const double* u, const double* p,
+                double* f) const override {
+    m_.residual(xd, x, z, u, p, f);
+  }
+  void residual_jacobian(const double* xd, const double* x, const double* z, const double* u, const double* p,
+                         double* f, double* jac, ModelWorkspace& ws) const override {
+    m_.residual_jacobian(xd, x, z, u, p, f, jac, ws);
+  }
+  void residual_directional(const double* xd, const double* x, const double* z, const double* u,
+                            const double* p, int ndir, const double* dxd, const double* dx, const double* dz,
+                            const double* du, double* f, double* df, ModelWorkspace& ws) const override {
+    m_.residual_directional(xd, x, z, u, p, ndir, dxd, dx, dz, du, f, df, ws);
+  }
+  void outputs(const double* x, const double* u, const double* p, double* y) const override { m_.outputs(x, u, p, y); }
+  void outputs_jacobian(const double* x, const double* u, const double* p, double* y, double* jac,
+                        ModelWorkspace& ws) const override {
+    m_.outputs_jacobian(x, u, p, y, jac, ws);
+  }
+
+ private:
+  const Model& m_;
+};
+}  // namespace
+
+TEST(IntegratorInexact, LaneLayoutPathEqualsColumnPath) {
+  // SINGLE_NEWTON with a model that has the lane layout (the delta robot, the chain)
+  // keeps the directions interleaved (integrator.cpp, integrate_lanes); the same calls
+  // through the column-major path must give the same phi, dphi/dw, K and K^w up to
+  // rounding, with lifting between the calls, for S = 4 / Ns = 1, S = 3 / Ns = 2, S = 1 / Ns = 3.
+  std::string err;
+  auto chain = create_model("chain", {3, 0.03, 1.0, 0.033, 9.81}, &err);
+  ASSERT_TRUE(chain) << err;
+  auto delta = delta_robot();
+  ASSERT_TRUE(delta);
+  for (const Model* m : {delta.get(), chain.get()}) {
+    ASSERT_TRUE(m->has_directional_lanes());
+    const NoLanes plain(*m);
+    const int nx = m->nx(), nw = m->nx() + m->nu();
+    std::vector<double> x, u;
+    if (m == delta.get()) {
+      delta_point(*m, x, u);
+    } else {
+      ASSERT_TRUE(chain_rest_position(3, {0.9, 0.1, 0.2}, m->parameters(), x, &err)) << err;
+      for (std::size_t i = 0; i < x.size(); i += 6) x[i + 3] = 0.1, x[i + 5] = -0.05;
+      u = {0.3, -0.5, 0.2};
+    }
+    for (auto [S, Ns] : {std::pair{4, 1}, std::pair{3, 2}, std::pair{1, 3}}) {
+      const double Ts = m == delta.get() ? 0.02 : 0.25;
+      auto a = make(*m, IntegratorScheme::SINGLE_NEWTON, S, Ns, Ts);
+      auto b = make(plain, IntegratorScheme::SINGLE_NEWTON, S, Ns, Ts);
+      auto ma = a->make_memory(), mb = b->make_memory();
+      std::vector<double> pa(static_cast<std::size_t>(nx)), pb(pa);
+      Eigen::MatrixXd da(nx, nw), db(nx, nw);
+      std::vector<double> dx(static_cast<std::size_t>(nx), 1e-4), du(static_cast<std::size_t>(m->nu()), -1e-3);
+      for (int it = 0; it < 5; ++it) {
+        ASSERT_TRUE(a->integrate(x.data(), u.data(), nullptr, ma, pa.data(), da.data()).ok());
+        ASSERT_TRUE(b->integrate(x.data(), u.data(), nullptr, mb, pb.data(), db.data()).ok());
+        const double scale = 1.0 + mb.Kw.cwiseAbs().maxCoeff();
+        EXPECT_LT((Eigen::Map<Eigen::VectorXd>(pa.data(), nx) - Eigen::Map<Eigen::VectorXd>(pb.data(), nx))
+                      .cwiseAbs()
+                      .maxCoeff(),
+                  1e-13)
+            << m->info().name << " S=" << S << " Ns=" << Ns << " call " << it;
+        EXPECT_LT((da - db).cwiseAbs().maxCoeff(), 1e-12) << m->info().name << " S=" << S << " call " << it;
+        EXPECT_LT((ma.K - mb.K).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + mb.K.cwiseAbs().maxCoeff()));
+        EXPECT_LT((ma.Kw - mb.Kw).cwiseAbs().maxCoeff(), 1e-12 * scale);
+        a->lift(ma, dx.data(), du.data());
+        b->lift(mb, dx.data(), du.data());
+      }
+    }
+  }
+}
+
 TEST(IntegratorLift, LiftingPredictsTheNewSolution) {
   // K <- K~ + K~^w dw (eq. 11) is a first-order prediction: after a small dw
   // the lifted K is much closer to the converged K(w + dw) than K~ is.

@@ -159,4 +159,54 @@ TEST(ModelDirectional, JacobianAfterDirectionalIsUnaffected) {
   EXPECT_EQ((J1 - J2).cwiseAbs().maxCoeff(), 0.0);
 }
 
+TEST(ModelDirectional, LaneLayoutMatchesJacobianTimesSeeds) {
+  // Model::residual_directional_lanes (directions interleaved 8 per vector) for every
+  // registered model that implements it (the compiled models with a hand-written
+  // tangent), 1..3 chunks, against J * seeds; the default says "not implemented".
+  std::mt19937 rng(13);
+  std::normal_distribution<double> N(0.0, 1.0);
+  int implemented = 0;
+  for (const auto& name : model_names()) {
+    std::string err;
+    auto m = create_model(name, {}, &err);
+    ASSERT_TRUE(m) << err;
+    const ForwardingModel plain(*m);
+    EXPECT_FALSE(plain.has_directional_lanes());
+    if (!m->has_directional_lanes()) continue;
+    ++implemented;
+    const int nk = m->nk(), nc = m->n_jac_cols();
+    const double* p = m->parameters().data();
+    auto ws = m->make_workspace();
+    for (int nchunk : {1, 2, 3}) {
+      const Point pt = random_point(*m, rng);
+      Eigen::MatrixXd J(nk, nc), seed(nc, 8 * nchunk);
+      Eigen::VectorXd f_ref(nk), f(nk);
+      m->residual_jacobian(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, f_ref.data(), J.data(), *ws);
+      for (int i = 0; i < seed.size(); ++i) seed.data()[i] = N(rng);
+      const Eigen::MatrixXd df_ref = J * seed;
+      struct alignas(64) L8 {
+        double v[8];
+      };
+      std::vector<L8> sl(static_cast<std::size_t>(nchunk * nc)), dl(static_cast<std::size_t>(nchunk * nk));
+      for (int c = 0; c < nchunk; ++c)
+        for (int v = 0; v < nc; ++v)
+          for (int l = 0; l < 8; ++l) sl[static_cast<std::size_t>(c * nc + v)].v[l] = seed(v, 8 * c + l);
+      {
+        test::AllocationCounter counter;
+        EXPECT_TRUE(m->residual_directional_lanes(pt.xd.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, nchunk,
+                                                  &sl[0].v[0], f.data(), &dl[0].v[0], *ws));
+        EXPECT_EQ(counter.count(), 0u) << name;
+      }
+      EXPECT_LE((f - f_ref).lpNorm<Eigen::Infinity>(), 1e-13 * (1.0 + f_ref.lpNorm<Eigen::Infinity>())) << name;
+      double e = 0;
+      for (int c = 0; c < nchunk; ++c)
+        for (int i = 0; i < nk; ++i)
+          for (int l = 0; l < 8; ++l)
+            e = std::max(e, std::abs(dl[static_cast<std::size_t>(c * nk + i)].v[l] - df_ref(i, 8 * c + l)));
+      EXPECT_LT(e / (1.0 + df_ref.lpNorm<Eigen::Infinity>()), 1e-13) << name << " nchunk " << nchunk;
+    }
+  }
+  EXPECT_GE(implemented, 2);  // delta_robot and chain
+}
+
 }  // namespace

@@ -146,6 +146,22 @@ class Model {
       }
     }
   }
+  /// Optional: residual_directional in the lane layout of a hand-written tangent, for
+  /// callers that keep their directions interleaved (the lifted integrators): nchunk
+  /// chunks of 8 directions, seeds[(c * n_jac_cols() + v) * 8 + l] = the seed of
+  /// variable v (order [xdot | x | z | u]) in direction 8 c + l, and
+  /// df[(c * nk() + i) * 8 + l] = row i of direction 8 c + l; f as residual(). Both
+  /// buffers 64-byte aligned. No transposition on either side. Returns false (and
+  /// computes nothing) when the model does not implement it: the default; then
+  /// has_directional_lanes() is false too and callers use residual_directional.
+  virtual bool residual_directional_lanes(const double* /*xdot*/, const double* /*x*/,
+                                          const double* /*z*/, const double* /*u*/,
+                                          const double* /*p*/, int /*nchunk*/,
+                                          const double* /*seeds*/, double* /*f*/,
+                                          double* /*df*/, ModelWorkspace& /*ws*/) const {
+    return false;
+  }
+  virtual bool has_directional_lanes() const { return false; }
   /// All ny outputs y(x, u, p).
   virtual void outputs(const double* x, const double* u, const double* p, double* y) const = 0;
   /// Outputs and their Jacobian ny x (nx + nu), column-major, leading dimension ny.

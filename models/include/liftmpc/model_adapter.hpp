@@ -332,6 +332,23 @@ class ModelAdapter final : public Model {
     for (int r = 0; r < nk_; ++r) f[r] = ws.out[r].a;
   }
 
+  /// The lane layout is the tangent's own: one call, no transposition (functors
+  /// without a hand-written tangent do not implement it).
+  bool has_directional_lanes() const override { return kTangent; }
+  bool residual_directional_lanes(const double* xdot, const double* x, const double* z, const double* u,
+                                  const double* p, int nchunk, const double* seeds, double* f, double* df,
+                                  ModelWorkspace&) const override {
+    if constexpr (kTangent) {
+      using adapter_detail::v8d;
+      functor_.residual_tangent(xdot, x, z, u, p, nchunk, reinterpret_cast<const v8d*>(seeds), n_jac_cols(), f,
+                                reinterpret_cast<v8d*>(df), nk());
+      return true;
+    } else {
+      (void)xdot, (void)x, (void)z, (void)u, (void)p, (void)nchunk, (void)seeds, (void)f, (void)df;
+      return false;
+    }
+  }
+
   void outputs(const double* x, const double* u, const double* p, double* y) const override {
     if constexpr (detail::HasOutputs<Functor, double, double>) {
       functor_.outputs(x, u, p, y);

@@ -166,6 +166,33 @@ class LiftedIntegrator : public CollocationIntegrator {
                              IntervalMemory& mem, double* phi, double* dphi_dw) final;
 
  protected:
+  /// 64-byte aligned storage of 8 doubles (one lane vector).
+  struct alignas(64) Lane8 {
+    double v[8];
+  };
+  using LaneBuf = std::vector<Lane8>;
+  static double* lanes(LaneBuf& b) { return reinterpret_cast<double*>(b.data()); }
+
+  /// The lane layout path (small_kernels.hpp, "Lane layout"), for the inexact calls of
+  /// a scheme that implements solve_approx_lanes() with a model that implements
+  /// Model::residual_directional_lanes: the 1 + nw directions of every stage stay
+  /// interleaved (8 per vector) from the seeds through the model's tangent, the
+  /// Newton-type solve and the K^w update; mem.Kw (column-major, the public layout)
+  /// is transposed in once at the start and out once at the end. Called by the
+  /// scheme's constructor; a no-op if the model has no lane layout.
+  void enable_lanes();
+  bool lanes_ = false;
+  int C_ = 0;                ///< chunks of 8 directions: ceil((1 + nw) / 8)
+  std::ptrdiff_t bl_ = 0;    ///< doubles per stage block in lanes: C nk 8
+  LaneBuf Kl_;               ///< K^w of every step and stage in lanes (lane 0 = 0, lane d = column d - 1)
+  LaneBuf Xl_;               ///< [dx^{j-1} | X^w_{j-1}] in lanes (nx rows)
+  LaneBuf sl_;               ///< the seeds of one stage, [xdot | x | z | u] per chunk (u constant)
+  LaneBuf rl_, soll_;        ///< S stage blocks: right-hand side (12b) and the solution
+  /// soll_ = M^{-1} rl_ in lanes (every stage block; the scheme's own scratch).
+  virtual void solve_approx_lanes() {}
+  IntegratorResult integrate_lanes(const double* x, const double* u, const double* p, IntervalMemory& mem,
+                                   double* phi, double* dphi_dw);
+
   using StageMap = Eigen::Map<Mat, 0, Eigen::OuterStride<>>;
   /// false: right-hand side and solution in rhs_ / sol_ (S nk x (1 + nw), as
   /// the exact LU needs). true (set in the constructor of the Simplified and

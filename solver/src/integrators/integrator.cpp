@@ -486,6 +486,7 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
   IntegratorResult res = check_inputs(x, u, p, mem, true);
   if (!res.ok()) return res;
   const bool first = !mem.initialized;
+  if (lanes_ && !first) return integrate_lanes(x, u, p, mem, phi, dphi_dw);
   if (first) {
     mem.K.setZero();
     mem.Kw.setZero();
@@ -599,6 +600,111 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
   }
   mem.initialized = true;
   return res;
+}
+
+void LiftedIntegrator::enable_lanes() {
+  if (!model_.has_directional_lanes() || nw_ <= 0) return;
+  lanes_ = true;
+  C_ = (1 + nw_ + 7) / 8;
+  bl_ = static_cast<std::ptrdiff_t>(C_) * nk_ * 8;
+  const std::size_t blocks = static_cast<std::size_t>(C_) * static_cast<std::size_t>(nk_);
+  Kl_.assign(static_cast<std::size_t>(Ns_) * static_cast<std::size_t>(S_) * blocks, Lane8{});
+  Xl_.assign(static_cast<std::size_t>(C_) * static_cast<std::size_t>(nx_), Lane8{});
+  const int nc = model_.n_jac_cols();
+  sl_.assign(static_cast<std::size_t>(C_) * static_cast<std::size_t>(nc), Lane8{});
+  // The u seeds are constant: direction 1 + nx + i is u_i.
+  for (int i = 0; i < nu_; ++i) {
+    const int d = 1 + nx_ + i;
+    sl_[static_cast<std::size_t>(d / 8) * static_cast<std::size_t>(nc) + static_cast<std::size_t>(2 * nx_ + nz_ + i)]
+        .v[d % 8] = 1.0;
+  }
+  rl_.assign(static_cast<std::size_t>(S_) * blocks, Lane8{});
+  soll_.assign(static_cast<std::size_t>(S_) * blocks, Lane8{});
+}
+
+IntegratorResult LiftedIntegrator::integrate_lanes(const double* x, const double* u, const double* p,
+                                                   IntervalMemory& mem, double* phi, double* dphi_dw) {
+  using kern::load;
+  using kern::splat;
+  using kern::store;
+  using kern::v8d;
+  const int C = C_, nc = model_.n_jac_cols();
+  const std::ptrdiff_t bl = bl_, xk = static_cast<std::ptrdiff_t>(nk_) * 8, xx = static_cast<std::ptrdiff_t>(nx_) * 8,
+                       xsd = static_cast<std::ptrdiff_t>(nc) * 8, ldK = mem.Kw.rows();
+  double* Kl = lanes(Kl_);
+  double* Xl = lanes(Xl_);
+  double* sd = lanes(sl_);
+  double* rl = lanes(rl_);
+  const double* sol = lanes(soll_);
+  // K^w of every step and stage into lanes (lane 0, direction 0, stays 0 in K^w).
+  for (int b = 0; b < Ns_ * S_; ++b)
+    kern::to_lanes(nk_, nw_, 1, C, mem.Kw.data() + static_cast<std::ptrdiff_t>(b) * nk_, ldK, Kl + b * bl, xk);
+  // [dx^0 | X^w_0] = [0 | I 0].
+  std::memset(Xl, 0, sizeof(double) * static_cast<std::size_t>(C * xx));
+  for (int i = 0; i < nx_; ++i) Xl[((1 + i) / 8) * xx + 8 * i + (1 + i) % 8] = 1.0;
+  xprev_ = MapC(x, nx_);
+  for (int j = 0; j < Ns_; ++j) {
+    double* Kj = mem.K.data() + j * n_;
+    double* Klj = Kl + static_cast<std::ptrdiff_t>(j) * S_ * bl;
+    const int njac = j == 0 ? jacobian_stages_step1() : 0;
+    for (int r = 0; r < S_; ++r) {
+      stage_state(xprev_.data(), Kj, r);
+      if (r < njac) eval_stage(Kj, r, u, p, true);
+      // Seeds of stage r (eq. 12b): xdot = k^w_r, x = [dx | X^w] + h sum_s a_rs k^w_s, z = Z^w_r;
+      // direction 0 (lane 0) is (0, dx, 0, 0) since lane 0 of K^w is 0.
+      const double* Kr = Klj + r * bl;
+      for (int c = 0; c < C; ++c) {
+        double* __restrict sc = sd + c * xsd;
+        const double* kc = Kr + c * xk;
+        const double* __restrict xc = Xl + c * xx;
+        std::memcpy(sc, kc, sizeof(double) * 8 * static_cast<std::size_t>(nx_));
+        for (int i = 0; i < nx_; ++i) {
+          v8d v = load(xc + 8 * i);
+          for (int q = 0; q < S_; ++q) v += splat(hA_(r, q)) * load(Klj + q * bl + c * xk + 8 * i);
+          store(sc + 8 * (nx_ + i), v);
+        }
+        if (nz_ > 0) std::memcpy(sc + 16 * nx_, kc + 8 * nx_, sizeof(double) * 8 * static_cast<std::size_t>(nz_));
+      }
+      const double* kr = Kj + r * nk_;
+      double* fr = f_.data() + r * nk_;
+      double* R = rl + r * bl;
+      model_.residual_directional_lanes(kr, xs_.data(), kr + nx_, u, p, C, sd, fr, R, *ws_);
+      for (int i = 0; i < nk_; ++i) R[8 * i] += fr[i];
+    }
+    for (int r = 0; r < S_; ++r) xprev_.noalias() += hb_[r] * MapC(Kj + r * nk_, nx_);
+    if (j == 0 && !factorize_approx()) {
+      mem.initialized = false;
+      return {IntegratorStatus::SINGULAR_MATRIX, "approximate Newton matrix: zero pivot"};
+    }
+    solve_approx_lanes();
+    // [K | K^w] -= [y_0 | Y_w] (lane 0 of K^w becomes -y_0: K += it, [dx | X^w] += h b_r [-y_0 | k^w_r]).
+    for (int r = 0; r < S_; ++r) {
+      double* __restrict Kr = Klj + r * bl;
+      const double* __restrict y = sol + r * bl;
+      for (std::ptrdiff_t q = 0; q < bl; q += 8) store(Kr + q, load(Kr + q) - load(y + q));
+      double* __restrict kr = Kj + r * nk_;
+      for (int i = 0; i < nk_; ++i) kr[i] += Kr[8 * i];
+    }
+    for (int c = 0; c < C; ++c)
+      for (int i = 0; i < nx_; ++i) {
+        double* xc = Xl + c * xx + 8 * i;
+        v8d v = load(xc);
+        for (int r = 0; r < S_; ++r) v += splat(hb_[r]) * load(Klj + r * bl + c * xk + 8 * i);
+        store(xc, v);
+      }
+    for (int r = 0; r < S_; ++r)
+      for (int i = 0; i < nk_; ++i) Klj[r * bl + 8 * i] = 0.0;
+  }
+  for (int i = 0; i < nx_; ++i) phi[i] = xprev_[i] + Xl[8 * i];
+  kern::from_lanes(nx_, nw_, 1, C, Xl, xx, dphi_dw, nx_);
+  for (int b = 0; b < Ns_ * S_; ++b)
+    kern::from_lanes(nk_, nw_, 1, C, Kl + b * bl, xk, mem.Kw.data() + static_cast<std::ptrdiff_t>(b) * nk_, ldK);
+  if (!all_finite(phi, nx_) || !all_finite(dphi_dw, nx_ * nw_)) {
+    mem.initialized = false;
+    return {IntegratorStatus::NON_FINITE_RESULT, "integrator: non-finite result"};
+  }
+  mem.initialized = true;
+  return {};
 }
 
 }  // namespace detail

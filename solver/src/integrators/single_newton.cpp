@@ -32,6 +32,13 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
     rhat_.setZero(S_ * blk);
     y_.setZero(S_ * blk);
     acc_.setZero(blk);
+    enable_lanes();
+    if (lanes_) {
+      const std::size_t b = static_cast<std::size_t>(bl_ / 8);
+      rhatl_.assign(static_cast<std::size_t>(S_) * b, Lane8{});
+      yl_.assign(static_cast<std::size_t>(S_) * b, Lane8{});
+      accl_.assign(b, Lane8{});
+    }
   }
 
  protected:
@@ -88,6 +95,29 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
     kern::stage_transform(mr_, S_, m, W_.data(), y_.data(), nkp_, blk, solb_.data(), nkp_, blk);
   }
 
+  void solve_approx_lanes() override {
+    // The same steps as solve_approx() on the lane layout: stage block i is C chunks of
+    // nk vectors (chunk stride xs = 8 nk), so all S C chunks have the stride xs.
+    const int C = C_, nv = C * nk_;
+    const std::ptrdiff_t bl = bl_, xs = static_cast<std::ptrdiff_t>(nk_) * 8;
+    double* rh = lanes(rhatl_);
+    double* y = lanes(yl_);
+    double* acc = lanes(accl_);
+    kern::stage_transform(1, S_, nv, P_.data(), lanes(rl_), 8, bl, rh, 8, bl);
+    kern::gemm_lanes(kern::SET, nk_, nk_, S_ * C, Minv_.data(), nkp_, rh, xs, y, xs);
+    for (int i = 1; i < S_; ++i) {
+      double* __restrict yi = y + i * bl;
+      for (std::ptrdiff_t q = 0; q < bl; q += 8) {
+        kern::v8d a = kern::splat(0.0);
+        for (int l = 0; l < i; ++l) a += kern::splat(sn_.E(i, l)) * kern::load(y + l * bl + q);
+        kern::store(acc + q, a);
+        kern::store(yi + q, kern::load(yi + q) + a);
+      }
+      kern::gemm_lanes(kern::SUB, nk_, nx_, C, MinvFx_.data(), nkp_, acc, xs, yi, xs);
+    }
+    kern::stage_transform(1, S_, nv, W_.data(), y, 8, bl, lanes(soll_), 8, bl);
+  }
+
  private:
   SingleNewtonTableau sn_;
   double g_ = 0.0;
@@ -99,6 +129,7 @@ class SingleNewtonIntegrator final : public LiftedIntegrator {
   Vec col_;
   Vec rhat_, y_;  ///< S padded nkp x (1 + nw) blocks
   Vec acc_;       ///< one padded block
+  LaneBuf rhatl_, yl_, accl_;  ///< the lane layout's r^, y^ (S stage blocks) and acc (one block)
 };
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <type_traits>
 
 // Without AVX-512 (LIFTMPC_PORTABLE, the fit tool's generic x86-64 build) GCC notes that
 // passing 64-byte vectors by value has a different ABI; these helpers are inline and
@@ -305,6 +306,147 @@ inline bool gauss_jordan_complex_padded(int mr, int n, double* Ar, double* Ai, I
     case 4: return gauss_jordan_complex_padded_mr<4>(n, Ar, Ai, lda, piv);
     default: return false;
   }
+}
+
+// ---------------------------------------------------------------------------
+// Lane layout (the lifted integrators' right-hand sides with the model's
+// hand-written tangent, Model::residual_directional_lanes): a matrix of R rows
+// and 8 C directions ("lanes") is stored as C chunks of R vectors, the vector of
+// row i and chunk c at X + c xs + 8 i (xs >= 8 R: the chunk stride) holding
+// directions 8 c .. 8 c + 7 of row i.
+
+typedef long long v8i __attribute__((vector_size(64)));
+#if defined(__clang__)
+#define LIFTMPC_KERN_SHUFFLE8(a, b, i0, i1, i2, i3, i4, i5, i6, i7) \
+  __builtin_shufflevector(a, b, i0, i1, i2, i3, i4, i5, i6, i7)
+#else
+#define LIFTMPC_KERN_SHUFFLE8(a, b, i0, i1, i2, i3, i4, i5, i6, i7) \
+  __builtin_shuffle(a, b, v8i{i0, i1, i2, i3, i4, i5, i6, i7})
+#endif
+/// In place: r[j][i] -> r[i][j] (three rounds of two-input shuffles).
+__attribute__((always_inline)) inline void transpose8x8(v8d* r) {
+  v8d s[8], t[8];
+  for (int k = 0; k < 8; k += 2) {
+    s[k] = LIFTMPC_KERN_SHUFFLE8(r[k], r[k + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    s[k + 1] = LIFTMPC_KERN_SHUFFLE8(r[k], r[k + 1], 1, 9, 3, 11, 5, 13, 7, 15);
+  }
+  for (int k : {0, 1, 4, 5}) {
+    t[k] = LIFTMPC_KERN_SHUFFLE8(s[k], s[k + 2], 0, 1, 8, 9, 4, 5, 12, 13);
+    t[k + 2] = LIFTMPC_KERN_SHUFFLE8(s[k], s[k + 2], 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+  for (int k = 0; k < 4; ++k) {
+    r[k] = LIFTMPC_KERN_SHUFFLE8(t[k], t[k + 4], 0, 1, 2, 3, 8, 9, 10, 11);
+    r[k + 4] = LIFTMPC_KERN_SHUFFLE8(t[k], t[k + 4], 4, 5, 6, 7, 12, 13, 14, 15);
+  }
+}
+#undef LIFTMPC_KERN_SHUFFLE8
+
+/// Column-major A (R rows, ncols columns, lda) into the lane layout with C chunks:
+/// lane d = column d - off (0 <= d - off < ncols), the other lanes 0.
+inline void to_lanes(int R, int ncols, int off, int C, const double* A, Idx lda, double* X, Idx xs) {
+  if (R < 8) {
+    for (int c = 0; c < C; ++c)
+      for (int i = 0; i < R; ++i)
+        for (int l = 0; l < 8; ++l) {
+          const int col = 8 * c + l - off;
+          X[c * xs + 8 * i + l] = col >= 0 && col < ncols ? A[col * lda + i] : 0.0;
+        }
+    return;
+  }
+  for (int c = 0; c < C; ++c) {
+    auto block = [&](int i0) __attribute__((always_inline)) {
+      v8d r[8];
+      for (int l = 0; l < 8; ++l) {
+        const int col = 8 * c + l - off;
+        r[l] = col >= 0 && col < ncols ? load(A + col * lda + i0) : splat(0.0);
+      }
+      transpose8x8(r);
+      for (int q = 0; q < 8; ++q) store(X + c * xs + 8 * (i0 + q), r[q]);
+    };
+    int i0 = 0;
+    for (; i0 + 8 <= R; i0 += 8) block(i0);
+    if (i0 < R) block(R - 8);  // out of place: the overlap writes the same values twice
+  }
+}
+
+/// The inverse of to_lanes for the valid columns (lanes outside them are not read).
+inline void from_lanes(int R, int ncols, int off, int C, const double* X, Idx xs, double* A, Idx lda) {
+  if (R < 8) {
+    for (int c = 0; c < C; ++c)
+      for (int i = 0; i < R; ++i)
+        for (int l = 0; l < 8; ++l) {
+          const int col = 8 * c + l - off;
+          if (col >= 0 && col < ncols) A[col * lda + i] = X[c * xs + 8 * i + l];
+        }
+    return;
+  }
+  for (int c = 0; c < C; ++c) {
+    auto block = [&](int i0) __attribute__((always_inline)) {
+      v8d r[8];
+      for (int q = 0; q < 8; ++q) r[q] = load(X + c * xs + 8 * (i0 + q));
+      transpose8x8(r);
+      for (int l = 0; l < 8; ++l) {
+        const int col = 8 * c + l - off;
+        if (col >= 0 && col < ncols) store(A + col * lda + i0, r[l]);
+      }
+    };
+    int i0 = 0;
+    for (; i0 + 8 <= R; i0 += 8) block(i0);
+    if (i0 < R) block(R - 8);
+  }
+}
+
+/// RB rows (from i0) of Y op= A B in the lane layout, NC chunks: Y (R x 8 NC) vectors at
+/// Y + c ys + 8 i, B (K x 8 NC) at B + c bs + 8 k, A column-major (A(i, k) = A[k lda + i]).
+template <int RB, int NC, int OP>
+__attribute__((always_inline)) inline void gemm_lanes_block(int i0, int K, const double* __restrict A, Idx lda,
+                                                            const double* __restrict B, Idx bs,
+                                                            double* __restrict Y, Idx ys) {
+  v8d acc[RB][NC];
+  for (int q = 0; q < RB; ++q)
+    for (int c = 0; c < NC; ++c) acc[q][c] = splat(0.0);
+  for (int k = 0; k < K; ++k) {
+    v8d b[NC];
+    for (int c = 0; c < NC; ++c) b[c] = load(B + c * bs + 8 * k);
+    const double* a = A + k * lda + i0;
+    for (int q = 0; q < RB; ++q) {
+      const v8d av = splat(a[q]);
+      for (int c = 0; c < NC; ++c) acc[q][c] += av * b[c];
+    }
+  }
+  for (int q = 0; q < RB; ++q)
+    for (int c = 0; c < NC; ++c) {
+      double* p = Y + c * ys + 8 * (i0 + q);
+      if constexpr (OP == SET) store(p, acc[q][c]);
+      else if constexpr (OP == ADD) store(p, load(p) + acc[q][c]);
+      else store(p, load(p) - acc[q][c]);
+    }
+}
+
+template <int NC, int OP>
+void gemm_lanes_nc(int R, int K, const double* A, Idx lda, const double* B, Idx bs, double* Y, Idx ys) {
+  int i = 0;
+  for (; i + 8 <= R; i += 8) gemm_lanes_block<8, NC, OP>(i, K, A, lda, B, bs, Y, ys);
+  if (i + 4 <= R) gemm_lanes_block<4, NC, OP>(i, K, A, lda, B, bs, Y, ys), i += 4;
+  if (i + 2 <= R) gemm_lanes_block<2, NC, OP>(i, K, A, lda, B, bs, Y, ys), i += 2;
+  if (i < R) gemm_lanes_block<1, NC, OP>(i, K, A, lda, B, bs, Y, ys);
+}
+
+/// Y (R x 8 nchunk lanes) op= A (R x K) B (K x 8 nchunk lanes), chunks in groups of 3.
+inline void gemm_lanes(int op, int R, int K, int nchunk, const double* A, Idx lda, const double* B, Idx bs,
+                       double* Y, Idx ys) {
+  auto run = [&](auto nc, int c0) {
+    constexpr int NC = decltype(nc)::value;
+    const double* Bc = B + c0 * bs;
+    double* Yc = Y + c0 * ys;
+    if (op == SET) gemm_lanes_nc<NC, SET>(R, K, A, lda, Bc, bs, Yc, ys);
+    else if (op == ADD) gemm_lanes_nc<NC, ADD>(R, K, A, lda, Bc, bs, Yc, ys);
+    else gemm_lanes_nc<NC, SUB>(R, K, A, lda, Bc, bs, Yc, ys);
+  };
+  int c = 0;
+  for (; c + 3 <= nchunk; c += 3) run(std::integral_constant<int, 3>{}, c);
+  if (c + 2 <= nchunk) run(std::integral_constant<int, 2>{}, c), c += 2;
+  if (c < nchunk) run(std::integral_constant<int, 1>{}, c);
 }
 
 }  // namespace liftmpc::detail::kern
