@@ -378,11 +378,28 @@ std::unique_ptr<Participant> Participant::create(const ParticipantOptions& optio
 
 Participant::~Participant() {
   if (participant_ == nullptr) return;
-  // Detach listeners first so no callback runs into a destroyed object.
+  // Detach listeners first so no callback runs into a destroyed object (the writers' below).
   if (subscriber_) {
     std::vector<fdds::DataReader*> readers;
     subscriber_->get_datareaders(readers);
     for (auto* r : readers) r->set_listener(nullptr);
+  }
+  // Empty every writer's history first. Fast DDS 2.9.1's RTPSWriter::deinit releases
+  // the history's samples without the writer's lock while a periodic heartbeat may still
+  // walk them (add_gaps_for_holes_in_history_), and that walk can then loop forever on a
+  // released sample: the deletion hung (1 run in ~12 of the 2000-id test, and again at
+  // load 12 after the test's own mitigation; docs/dds.md "Removed ids"; fixed upstream in
+  // 2.13, eProsima/Fast-DDS #4076). clear_history() removes the samples under the
+  // writer's lock, so deinit has none left to release. Deleting a writer never waited for
+  // its samples to be acknowledged, so nothing that would have been delivered is lost.
+  if (publisher_) {
+    std::vector<fdds::DataWriter*> writers;
+    publisher_->get_datawriters(writers);
+    for (auto* w : writers) {
+      w->set_listener(nullptr);
+      size_t removed = 0;
+      (void)w->clear_history(&removed);
+    }
   }
   participant_->delete_contained_entities();
   // Fast DDS 2.9 unlinks this participant's shared-memory segment as it deletes
