@@ -1,4 +1,4 @@
-// liftmpc-bench dds [--json [FILE|-]] [--samples N] [--period-us P] [--service PATH]
+// liftmpc-bench dds [--json [FILE|-]] [--samples N] [--period-us P] [--service PATH] [--trace]
 //                   [--domain D] [--transport shm|udp|both-separately]
 //
 // Round-trip latency of one RTI step through a real liftmpc-service process
@@ -16,9 +16,14 @@
 #if __has_include("liftmpc/dds/participant.hpp") && __has_include("liftmpc/ocp_solver.hpp") && \
     __has_include("liftmpc/problems.hpp")
 
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <chrono>
@@ -67,25 +72,47 @@ liftmpc::StateEstimate bench_estimate(uint64_t seq) {
   return e;
 }
 
+double cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+}
+
 // ---------------------------------------------------------------- echo server
 struct EchoServer : fdds::DataReaderListener {
   ldds::Participant* p = nullptr;
   fdds::DataWriter* w = nullptr;
   liftmpc::msg::StateEstimate in;
   liftmpc::msg::RtiSolution out;
+  bool trace = false;  // also the CPU time of each write (a clock_gettime system call before and after)
+  double last_write_us = 0, last_write_cpu_us = 0;  // the previous write's duration, CPU time (slots 3, 6)
   void on_data_available(fdds::DataReader* r) override {
+    const double entry = now_us();
     fdds::SampleInfo info;
     while (ldds::ok(r->take_next_sample(&in, &info))) {
       if (!info.valid_data) continue;
+      const double taken = now_us();
       out.ocp_id(in.ocp_id());
       out.sequence(in.sequence());
       out.stamp_ns(in.stamp_ns());
+      // Trace stamps (steady clock, us; the same clock in every process of the host):
+      // listener entry, sample taken, write start, previous write's duration.
+      if (out.U().size() >= 8) {
+        out.U()[0] = entry;
+        out.U()[1] = taken;
+        out.U()[3] = last_write_us;
+        out.U()[6] = last_write_cpu_us;
+        out.U()[2] = now_us();
+      }
+      const double ws = now_us(), wc = trace ? cpu_us() : 0;
       p->write(w, &out);
+      last_write_us = now_us() - ws;
+      if (trace) last_write_cpu_us = cpu_us() - wc;
     }
   }
 };
 
-int run_echo_server(int domain, ldds::Transport t, int nu, int nU, int nX) {
+int run_echo_server(int domain, ldds::Transport t, int nu, int nU, int nX, bool trace) {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
@@ -103,6 +130,7 @@ int run_echo_server(int domain, ldds::Transport t, int nu, int nU, int nX) {
   }
   EchoServer echo;
   echo.p = p.get();
+  echo.trace = trace;
   echo.out.u0().assign(nu, 0.5);
   echo.out.U().assign(nU, 0.25);
   echo.out.X().assign(nX, 0.125);
@@ -133,6 +161,11 @@ struct BenchClient : fdds::DataReaderListener {
   int last_status_code = -1;
   std::size_t last_u_size = 0, last_x_size = 0;
   int32_t last_solve_status = 0;
+  // Trace (--trace): the answer's first 8 U values (the echo's / an instrumented
+  // service's stamps), when this listener was entered and took it.
+  std::array<double, 8> last_stamps{};
+  double cb_entry_us = 0, cb_taken_us = 0, write_cpu_us = 0;
+  bool trace = false;  // the CPU time of each estimate write (two clock_gettime system calls)
 
   bool init(int domain, ldds::Transport t, bool with_definition) {
     ldds::ParticipantOptions o;
@@ -154,10 +187,15 @@ struct BenchClient : fdds::DataReaderListener {
 
   void on_data_available(fdds::DataReader* r) override {
     fdds::SampleInfo info;
+    const double entry = now_us();
     if (r == sol_r) {
       while (ldds::ok(r->take_next_sample(&sol, &info))) {
         if (!info.valid_data) continue;
+        const double taken = now_us();
         std::lock_guard<std::mutex> l(m);
+        cb_entry_us = entry;
+        cb_taken_us = taken;
+        for (std::size_t k = 0; k < last_stamps.size() && k < sol.U().size(); ++k) last_stamps[k] = sol.U()[k];
         last_seq = sol.sequence();
         last_u_size = sol.U().size();
         last_x_size = sol.X().size();
@@ -187,13 +225,21 @@ struct BenchClient : fdds::DataReaderListener {
   }
 
   // One round trip: returns the latency in us, or -1 when not answered in 1 s.
-  double round_trip(liftmpc::msg::StateEstimate& e) {
+  struct Trace {
+    double t0 = 0, written = 0, cb_entry = 0, cb_taken = 0, woken = 0, write_cpu = 0;
+    std::array<double, 8> stamps{};
+  };
+  double round_trip(liftmpc::msg::StateEstimate& e, Trace* tr = nullptr) {
     const uint64_t seq = e.sequence();
-    const double t0 = now_us();
+    const double t0 = now_us(), c0 = trace ? cpu_us() : 0;
     p->write(est_w, &e);
+    const double written = now_us();
+    if (trace) write_cpu_us = cpu_us() - c0;
     std::unique_lock<std::mutex> l(m);
     if (!cv.wait_for(l, 1s, [&] { return last_seq >= seq; })) return -1;
-    return now_us() - t0;
+    const double woken = now_us();
+    if (tr) *tr = Trace{t0, written, cb_entry_us, cb_taken_us, woken, write_cpu_us, last_stamps};
+    return woken - t0;
   }
 };
 
@@ -216,12 +262,49 @@ std::string json_row(const Row& r) {
   return s.str();
 }
 
+// --trace: where the round trip goes. The client's stamps (write start, write
+// returned, its solution listener entered, sample taken, main thread woken) and,
+// for the echo, the stamps its answer carries in U[0..3] and U[6] (its listener
+// entered, sample taken, write start, its previous write's wall and CPU time;
+// steady clock, the same in every process of the host). Medians / p90 in us.
+void print_trace(const std::string& name, const std::vector<BenchClient::Trace>& ts, bool server_stamps) {
+  using T = BenchClient::Trace;
+  struct Stage {
+    const char* what;
+    bool server;
+    double (*f)(const T&);
+  };
+  const Stage stages[] = {
+      {"client write()", false, [](const T& t) { return t.written - t.t0; }},
+      {"  its CPU time", false, [](const T& t) { return t.write_cpu; }},
+      {"client write start -> echo listener", true, [](const T& t) { return t.stamps[0] - t.t0; }},
+      {"echo take", true, [](const T& t) { return t.stamps[1] - t.stamps[0]; }},
+      {"echo taken -> echo write start", true, [](const T& t) { return t.stamps[2] - t.stamps[1]; }},
+      {"echo write() (the previous one)", true, [](const T& t) { return t.stamps[3]; }},
+      {"  its CPU time", true, [](const T& t) { return t.stamps[6]; }},
+      {"echo write start -> client listener", true, [](const T& t) { return t.cb_entry - t.stamps[2]; }},
+      {"client write start -> client listener", false, [](const T& t) { return t.cb_entry - t.t0; }},
+      {"client take", false, [](const T& t) { return t.cb_taken - t.cb_entry; }},
+      {"client taken -> main thread woken", false, [](const T& t) { return t.woken - t.cb_taken; }},
+      {"round trip", false, [](const T& t) { return t.woken - t.t0; }},
+  };
+  std::printf("  trace %s (%zu samples): median / p90 [us]\n", name.c_str(), ts.size());
+  for (const Stage& st : stages) {
+    if (st.server && !server_stamps) continue;
+    std::vector<double> v;
+    for (const auto& t : ts) v.push_back(st.f(t));
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    std::printf("    %-40s %9.1f %9.1f\n", st.what, v[v.size() / 2], v[v.size() * 9 / 10]);
+  }
+}
+
 }  // namespace
 
 int liftmpc_bench_dds(int argc, char** argv) {
   std::string json_path, service_path, transports = "shm,udp";
   int samples = 1000, period_us = 2000, domain = 210;
-  bool echo_mode = false;
+  bool echo_mode = false, trace = false;
   std::string echo_transport = "shm";
   int echo_sizes[3] = {0, 0, 0};
   std::vector<std::string> echo_args;
@@ -232,8 +315,11 @@ int liftmpc_bench_dds(int argc, char** argv) {
   cli.add_option("--service", service_path, "liftmpc-service binary; default: next to this one, else PATH");
   cli.add_option("--domain", domain, "first DDS domain id (uses D..D+3)")->capture_default_str();
   cli.add_option("--transport", transports, "transports, comma-separated (shm, udp)")->capture_default_str();
-  // Internal: the echo process (TRANSPORT NU NU_TOTAL NX_TOTAL).
-  cli.add_option("--echo-server", echo_args, "internal: run as the echo process")->expected(4)->group("");
+  cli.add_flag("--trace", trace,
+               "print where the round trip goes (client and echo stamps; adds two clock_gettime system calls "
+               "around each timed write, a few us on a VM)");
+  // Internal: the echo process (TRANSPORT NU NU_TOTAL NX_TOTAL TRACE).
+  cli.add_option("--echo-server", echo_args, "internal: run as the echo process")->expected(5)->group("");
   if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   liftmpc::bench::finish_json_option(json_opt, json_path);
   if (!echo_args.empty()) {
@@ -248,7 +334,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
   if (echo_mode) {
     ldds::Transport t;
     if (!ldds::parse_transport(echo_transport, &t)) return 2;
-    return run_echo_server(domain, t, echo_sizes[0], echo_sizes[1], echo_sizes[2]);
+    return run_echo_server(domain, t, echo_sizes[0], echo_sizes[1], echo_sizes[2], echo_args[4] == "1");
   }
 
   // ---------------------------------------------------------------- in-process
@@ -292,6 +378,68 @@ int liftmpc_bench_dds(int argc, char** argv) {
       liftmpc::bench::sleep_until_us(t0 + period_us);
     }
     rows.push_back({"in-process feedback(), paced", summarize(fbp), 0});
+    // The same with prepare() on a second thread, as in the service (feedback in
+    // the DDS listener, preparation on a worker), both pinned: on one CPU, and on
+    // two CPUs (the feedback then reads what the preparation wrote from the other
+    // core's cache; the service moves its worker to the listener's CPU for that).
+    for (int other_cpu = 0; other_cpu < 2; ++other_cpu) {
+      auto pin = [](int cpu) {
+        cpu_set_t cs;
+        CPU_ZERO(&cs);
+        CPU_SET(cpu, &cs);
+        return pthread_setaffinity_np(pthread_self(), sizeof cs, &cs) == 0;
+      };
+      if (std::thread::hardware_concurrency() < 2 && other_cpu) break;
+      cpu_set_t all;
+      pthread_getaffinity_np(pthread_self(), sizeof all, &all);
+      std::mutex pm;
+      std::condition_variable pcv;
+      bool want = false, done = true, stop = false;
+      std::thread worker([&] {
+        (void)pin(other_cpu);
+        std::unique_lock<std::mutex> l(pm);
+        for (;;) {
+          pcv.wait(l, [&] { return want || stop; });
+          if (stop) return;
+          want = false;
+          l.unlock();
+          solver->prepare(true);
+          l.lock();
+          done = true;
+          pcv.notify_all();
+        }
+      });
+      const bool pinned = pin(0);
+      std::vector<double> fbt;
+      for (int k = 0; k < paced; ++k) {
+        const liftmpc::StateEstimate e = bench_estimate(samples + 600 + k);
+        {
+          std::unique_lock<std::mutex> l(pm);
+          pcv.wait(l, [&] { return done; });
+        }
+        const double t0 = now_us();
+        solver->feedback(e, sol);
+        const double t1 = now_us();
+        {
+          std::lock_guard<std::mutex> l(pm);
+          done = false;
+          want = true;
+        }
+        pcv.notify_all();
+        fbt.push_back(t1 - t0);
+        liftmpc::bench::sleep_until_us(t0 + period_us);
+      }
+      {
+        std::unique_lock<std::mutex> l(pm);
+        pcv.wait(l, [&] { return done; });
+        stop = true;
+      }
+      pcv.notify_all();
+      worker.join();
+      pthread_setaffinity_np(pthread_self(), sizeof all, &all);
+      if (pinned)
+        rows.push_back({other_cpu ? "paced, prepare on other CPU" : "paced, prepare on same CPU", summarize(fbt), 0});
+    }
   }
   const int nU = dims.N * dims.nu, nX = (dims.N + 1) * dims.nx;
 
@@ -324,8 +472,10 @@ int liftmpc_bench_dds(int argc, char** argv) {
     liftmpc::bench::start_child(svc, {service, "--domain", std::to_string(d_service), "--transport", tname,
                                       "--stats-period", "0"});
     liftmpc::bench::start_child(echo, {self, "dds", "--domain", std::to_string(d_echo), "--echo-server", tname,
-                                       std::to_string(dims.nu), std::to_string(nU), std::to_string(nX)});
+                                       std::to_string(dims.nu), std::to_string(nU), std::to_string(nX),
+                                       trace ? "1" : "0"});
     BenchClient sc, ec;
+    sc.trace = ec.trace = trace;
     bool ok = sc.init(d_service, t, true) && ec.init(d_echo, t, false);
     if (ok) ok = sc.wait_matched(20s) && ec.wait_matched(20s);
     if (ok) {
@@ -348,14 +498,18 @@ int liftmpc_bench_dds(int argc, char** argv) {
     liftmpc::msg::StateEstimate em;
     uint64_t seq_s = 0, seq_e = 0;
     const int warmup = 50, block = 100;
-    auto run = [&](BenchClient& c, uint64_t& seq, std::vector<double>* out, std::size_t* lost, int n) {
+    std::vector<BenchClient::Trace> ts, te;
+    auto run = [&](BenchClient& c, uint64_t& seq, std::vector<double>* out, std::size_t* lost, int n,
+                   std::vector<BenchClient::Trace>* traces = nullptr) {
       for (int k = 0; k < n; ++k) {
         ldds::to_msg(bench_estimate(++seq), em);
         const double t0 = now_us();
-        const double rt = c.round_trip(em);
+        BenchClient::Trace tr;
+        const double rt = c.round_trip(em, &tr);
         if (out) {
           if (rt < 0) ++*lost;
           else out->push_back(rt);
+          if (rt >= 0 && traces) traces->push_back(tr);
         }
         liftmpc::bench::sleep_until_us(t0 + period_us);
       }
@@ -369,8 +523,12 @@ int liftmpc_bench_dds(int argc, char** argv) {
     }
     for (int done = 0; done < samples; done += block) {
       const int n = std::min(block, samples - done);
-      run(sc, seq_s, &rs, &lost_s, n);
-      run(ec, seq_e, &re, &lost_e, n);
+      run(sc, seq_s, &rs, &lost_s, n, &ts);
+      run(ec, seq_e, &re, &lost_e, n, &te);
+    }
+    if (trace) {
+      print_trace("liftmpc-service (" + tname + ")", ts, false);
+      print_trace("raw DDS echo (" + tname + ")", te, true);
     }
     {
       // The service's own view (liftmpc/diagnostics, last 1024 samples): the

@@ -313,10 +313,15 @@ struct DdsEndpoints::Impl {
     int stream;  // -1 SHARED, 0 primary, 1 standby
     SolutionWriterListener(Impl* i, int st) : s(i), stream(st) {}
     void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& st) override {
-      if (stream < 0)
+      if (stream < 0) {
         s->shared_matched.store(st.current_count);
-      else
-        s->owned_matched[static_cast<std::size_t>(stream)].store(st.current_count);
+        return;
+      }
+      s->owned_matched[static_cast<std::size_t>(stream)].store(st.current_count);
+      {
+        std::lock_guard<std::mutex> l(s->assert_m);  // the assertion thread never calls Fast DDS under it
+      }
+      s->assert_cv.notify_all();  // it sleeps while no EXCLUSIVE reader is matched
     }
     void on_offered_incompatible_qos(fdds::DataWriter*, const fdds::OfferedIncompatibleQosStatus& st) override {
       if (stream < 0) return;  // EXCLUSIVE readers do not match the SHARED writer, by design
@@ -495,6 +500,10 @@ struct DdsEndpoints::Impl {
   // Liveliness of the EXCLUSIVE writers (header comment): every lease / 4,
   // unless the writer wrote meanwhile. Runs at SCHED_FIFO 1 when allowed (a
   // starved assertion makes readers switch to the standby stream for nothing).
+  // Sleeps while neither EXCLUSIVE writer has a matched reader (readers with the
+  // default SHARED QoS only): 4 wake-ups per lease that found nothing to do cost
+  // a context switch each on the CPUs the answers need. Fast DDS is never called
+  // under assert_m (the matched listener takes it from a Fast DDS thread).
   std::mutex assert_m;
   std::condition_variable assert_cv;
   bool assert_stop = false;
@@ -505,16 +514,25 @@ struct DdsEndpoints::Impl {
     const bool rt = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
     if (!rt) log("note: solution liveliness thread runs without real-time priority (SCHED_FIFO refused)");
     const double period_us = opts.solution_lease_ms * 250.0;
+    auto any_matched = [&] {
+      return owned_matched[0].load(std::memory_order_relaxed) > 0 || owned_matched[1].load(std::memory_order_relaxed) > 0;
+    };
     std::unique_lock<std::mutex> l(assert_m);
     while (!assert_stop) {
+      if (!any_matched()) {
+        assert_cv.wait(l, [&] { return assert_stop || any_matched(); });
+        continue;
+      }
       assert_cv.wait_for(l, std::chrono::microseconds(static_cast<long long>(period_us)));
       if (assert_stop) break;
+      l.unlock();
       const double now = now_us();
       for (std::size_t i = 0; i < 2; ++i) {
         if (owned_matched[i].load(std::memory_order_relaxed) <= 0) continue;
         if (now - owned_last_write[i].load(std::memory_order_relaxed) < period_us * 0.75) continue;
         (void)owned_writer[i]->assert_liveliness();
       }
+      l.lock();
     }
   }
   void stop_asserting() {

@@ -1,9 +1,13 @@
 #include "ocp_runner.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cmath>
 #include <exception>
+#include <utility>
 
 #include "liftmpc/ocp_validate.hpp"
 
@@ -13,6 +17,19 @@ namespace {
 double now_us() {
   using namespace std::chrono;
   return duration<double, std::micro>(steady_clock::now().time_since_epoch()).count();
+}
+
+// Moves the calling thread to CPU `cpu` (when it is another one and the thread
+// may run there), then gives it back its allowed set at once: the thread stays
+// there unless the scheduler balances it away, it is not pinned.
+void move_to_cpu(int cpu) {
+  if (cpu < 0 || cpu >= CPU_SETSIZE || sched_getcpu() == cpu) return;
+  cpu_set_t allowed, one;
+  if (pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) != 0 || !CPU_ISSET(cpu, &allowed)) return;
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0)
+    (void)pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed);
 }
 }  // namespace
 
@@ -77,6 +94,7 @@ bool OcpRunner::offer(const StateEstimate& in, double arrival_us, bool allow_inl
     l.unlock();
     est_ = in;  // capacity reserved: no allocation
     est_arrival_us_ = arrival_us;
+    inline_cpu_ = sched_getcpu();
     feedback(true);
     l.lock();
     need_prepare_ = true;  // still busy: the worker the caller schedules prepares
@@ -228,6 +246,9 @@ void OcpRunner::feedback(bool in_listener) {
 }
 
 void OcpRunner::prepare() {
+  // After an inline feedback: prepare on the CPU the listener ran it on (see
+  // inline_cpu_), not where the worker woke up.
+  move_to_cpu(std::exchange(inline_cpu_, -1));
   try {
     const double t0 = now_us();
     solver_->prepare(true);

@@ -138,6 +138,14 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
 
   // Owned by the busy thread.
   double est_arrival_us_ = 0;  // when est_ reached the service (round-trip statistics)
+  // The CPU of the last inline feedback (-1: none since the last preparation).
+  // The preparation writes what the next feedback reads (the condensed QP and
+  // the expansion matrices, ~0.3 MB for a delta robot at N = 20); run on another
+  // core, the listener's next feedback read it from that core's cache: 2x the
+  // feedback time (in-process, pinned threads: 54-75 us against 18-34 us on one
+  // CPU; docs/dds.md "Benchmark"). The worker that prepares moves to this CPU
+  // first: the listener thread wakes on its previous CPU when that one is idle.
+  int inline_cpu_ = -1;
   StateEstimate est_;
   RtiSolution sol_;
 
