@@ -142,7 +142,7 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   // The preparation writes what the next feedback reads (the condensed QP and
   // the expansion matrices, ~0.3 MB for a delta robot at N = 20); run on another
   // core, the listener's next feedback read it from that core's cache: 2x the
-  // feedback time (in-process, pinned threads: 54-75 us against 18-34 us on one
+  // feedback time (in-process, pinned threads: 45-76 us against 18-34 us on one
   // CPU; docs/dds.md "Benchmark"). The worker that prepares moves to this CPU
   // first: the listener thread wakes on its previous CPU when that one is idle.
   int inline_cpu_ = -1;
