@@ -279,7 +279,8 @@ TEST(ExpressionCompile, CommonSubexpressionsAreSharedAndConstantsFolded) {
 // gradient plan of the parameter derivatives (residual_jacobian_full); directional
 // derivatives against the Jacobian times the seeds. Random points cover both branches of
 // abs, min and max.
-TEST(ExpressionCompile, SymbolicColoredAndPlanDerivativesAgreeForEveryFunction) {
+// A model with every function of the language (abs/min/max on both sides of their kinks).
+ModelDefinition every_function_definition() {
   ModelDefinition d;
   d.form = "explicit";
   d.states = {"x1", "x2", "x3", "x4"};
@@ -296,6 +297,11 @@ TEST(ExpressionCompile, SymbolicColoredAndPlanDerivativesAgreeForEveryFunction) 
       "w*q - x1*x2 + k^2*u",
   };
   d.outputs = {"y1 = x1^2*u + pow(q, 0.1*x2)", "y2 = abs(x4) + max(x1, 0.2)*k"};
+  return d;
+}
+
+TEST(ExpressionCompile, SymbolicColoredAndPlanDerivativesAgreeForEveryFunction) {
+  const ModelDefinition d = every_function_definition();
   std::string err;
   auto sym = ExpressionModel::create(d, {}, &err);
   ASSERT_TRUE(sym) << err;
@@ -373,6 +379,88 @@ TEST(ExpressionCompile, SymbolicColoredAndPlanDerivativesAgreeForEveryFunction) 
     for (int i = 0; i < ny * (nx + nu); ++i) {
       ASSERT_NEAR(Hs[i], Hf[i], 1e-13 * std::max(1.0, std::abs(Hf[i]))) << "outputs, symbolic " << i;
       ASSERT_NEAR(Hc[i], Hf[i], 1e-13 * std::max(1.0, std::abs(Hf[i]))) << "outputs, colored " << i;
+    }
+  }
+}
+
+// The machine code of the tapes (ExpressionLimits::native_code) computes bit for bit what
+// the interpreter computes: every slot of every tape, and every Model call, at random
+// points, for a model with every function and for the reference models. On x86-64 Linux
+// the machine code must actually be there (a silent fallback would fail here).
+TEST(ExpressionCompile, NativeCodeMatchesTheInterpreterBitForBit) {
+  ExpressionLimits interp;
+  interp.native_code = false;
+  for (const ModelDefinition& d : {every_function_definition(), delta_robot_definition(), chain_definition(4),
+                                   pendulum_definition()}) {
+    SCOPED_TRACE(d.name);
+    std::string err;
+    auto nat = ExpressionModel::create(d, {}, &err);
+    ASSERT_TRUE(nat) << err;
+    auto itp = ExpressionModel::create(d, {}, &err, interp);
+    ASSERT_TRUE(itp) << err;
+    const expr::CompiledModel& P = nat->program();
+    const expr::Tape* tapes[4] = {&P.residual, &P.outputs, &P.residual_sym.tape, &P.outputs_sym.tape};
+    const expr::Tape* itapes[4] = {&itp->program().residual, &itp->program().outputs,
+                                   &itp->program().residual_sym.tape, &itp->program().outputs_sym.tape};
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(itapes[k]->native_entry, nullptr);
+#if defined(__x86_64__) && defined(__linux__)
+      if (!tapes[k]->ins.empty()) {
+        EXPECT_NE(tapes[k]->native_entry, nullptr) << "tape " << k;
+      }
+#endif
+    }
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> U(-1.0, 1.0);
+    const int nin = 2 * nat->nx() + nat->nz() + nat->nu() + nat->np();
+    for (int trial = 0; trial < 20; ++trial) {
+      for (int k = 0; k < 4; ++k) {
+        const expr::Tape& t = *tapes[k];
+        if (t.ins.empty()) continue;
+        std::vector<double> a(static_cast<std::size_t>(t.n_slots)), b;
+        for (int i = 0; i < nin; ++i) a[i] = U(rng) + (i >= nin - nat->np() ? 1.5 : 0.0);
+        b = a;
+        t.forward(a.data());
+        t.interpret(b.data());
+        ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * a.size()), 0) << "tape " << k << " trial " << trial;
+      }
+      const Point pt = random_point(*nat, rng);
+      const double* p = nat->parameters().data();
+      const int nk = nat->nk(), nc = nat->n_jac_cols(), ny = nat->ny(), nx = nat->nx(), nu = nat->nu();
+      const int ndir = 1 + nx + nu;
+      std::vector<double> s1(nx * ndir), s2(nx * ndir), s3(nat->nz() * ndir), s4(nu * ndir);
+      for (auto* v : {&s1, &s2, &s3, &s4})
+        for (double& a : *v) a = U(rng);
+      auto wn = nat->make_workspace(), wi = itp->make_workspace();
+      struct Out {
+        std::vector<double> f, J, df, y, H;
+      } o[2];
+      for (int m = 0; m < 2; ++m) {
+        const ExpressionModel& M = m == 0 ? *nat : *itp;
+        ModelWorkspace& w = m == 0 ? *wn : *wi;
+        Out& r = o[m];
+        r.f.assign(3 * nk, 0.0);
+        r.J.assign(nk * nc, 0.0);
+        r.df.assign(nk * ndir, 0.0);
+        r.y.assign(2 * ny + 1, 0.0);
+        r.H.assign(ny * (nx + nu) + 1, 0.0);
+        M.residual(pt.xdot.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, r.f.data());
+        M.residual_jacobian(pt.xdot.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, r.f.data() + nk, r.J.data(), w);
+        M.residual_directional(pt.xdot.data(), pt.x.data(), pt.z.data(), pt.u.data(), p, ndir, s1.data(), s2.data(),
+                               nat->nz() ? s3.data() : nullptr, s4.data(), r.f.data() + 2 * nk, r.df.data(), w);
+        if (ny > 0) {
+          M.outputs(pt.x.data(), pt.u.data(), p, r.y.data());
+          M.outputs_jacobian(pt.x.data(), pt.u.data(), p, r.y.data() + ny, r.H.data(), w);
+        }
+      }
+      auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+        return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+      };
+      EXPECT_TRUE(same(o[0].f, o[1].f)) << "residuals, trial " << trial;
+      EXPECT_TRUE(same(o[0].J, o[1].J)) << "residual_jacobian, trial " << trial;
+      EXPECT_TRUE(same(o[0].df, o[1].df)) << "residual_directional, trial " << trial;
+      EXPECT_TRUE(same(o[0].y, o[1].y)) << "outputs, trial " << trial;
+      EXPECT_TRUE(same(o[0].H, o[1].H)) << "outputs_jacobian, trial " << trial;
     }
   }
 }

@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "liftmpc/expression/expression.hpp"
+#include "native.hpp"
 
 namespace liftmpc {
 
@@ -1112,6 +1113,9 @@ std::shared_ptr<const CompiledModel> compile_model(const ModelDefinition& def, s
     info.algebraic_names = def.algebraic_states;
     info.control_names = def.controls;
     model->form = form;
+    if (limits.native_code)  // where this fails, the interpreter runs the tape
+      for (Tape* t : {&model->residual, &model->outputs, &model->residual_sym.tape, &model->outputs_sym.tape})
+        expr::build_native(*t);
     return model;
   } catch (const Failure& f) {
     return fail(field, f.msg);
@@ -1134,7 +1138,22 @@ inline double eval_value(Op op, double a, double b, double* s, std::int32_t bslo
 }
 }  // namespace
 
+// The operations the machine code calls out for (native.cpp): eval_value, as interpret().
+void expr::native_detail::eval_other(double* s, std::int32_t op, std::int32_t dst, std::int32_t a,
+                                     std::int32_t b) {
+  s[dst] = eval_value(static_cast<Op>(op), s[a], s[b], s, b);
+}
+
 void expr::Tape::forward(double* s) const {
+  if (native_entry != nullptr) {
+    std::copy(constants.begin(), constants.end(), s + const_slot0);
+    native_entry(s);
+    return;
+  }
+  interpret(s);
+}
+
+void expr::Tape::interpret(double* s) const {
   std::copy(constants.begin(), constants.end(), s + const_slot0);
   const Instruction* p = ins.data();
   const Instruction* const end = p + ins.size();

@@ -31,6 +31,10 @@ struct ExpressionLimits {
   int max_depth = 64;                    ///< nesting of parentheses, calls and operators
   int max_operations = 50000;            ///< program size: operations after simplification
   std::size_t max_derivative_entries = 2000000;  ///< sparse gradient entries of all plans
+  /// Translate the tapes into machine code at definition time (x86-64 Linux; elsewhere,
+  /// or where the system refuses executable memory, the interpreter runs them). Not a
+  /// limit: the switch for tests and for systems that forbid generated code.
+  bool native_code = true;
 };
 
 namespace expr {
@@ -51,6 +55,8 @@ struct Instruction {
   std::int32_t dst, a, b;
 };
 
+class NativeCode;  ///< machine code of a tape (native.cpp)
+
 /// A flat evaluation program. Slots: [inputs (xdot | x | z | u | p) | constants | temporaries].
 struct Tape {
   int n_inputs = 0;
@@ -59,9 +65,16 @@ struct Tape {
   std::vector<Instruction> ins;
   int n_slots = 0;
   std::vector<std::int32_t> root_slot;  ///< one per result row
+  /// The same program as machine code (build_native), shared by copies of the tape; used by
+  /// forward() when set. Bit for bit the interpreter's results (the same IEEE operations
+  /// and the same library calls).
+  std::shared_ptr<const NativeCode> native;
+  void (*native_entry)(double* slots) = nullptr;
 
   /// Values only (inputs already in slots[0, n_inputs)).
   void forward(double* slots) const;
+  /// The interpreter (what forward() runs without machine code).
+  void interpret(double* slots) const;
   /// Values and the local partial derivatives of every instruction (2 per instruction).
   void forward_partials(double* slots, double* partials) const;
   /// Values and K tangent lanes per slot, forward mode vectorized over K directions:
@@ -70,6 +83,10 @@ struct Tape {
   template <int K>
   void forward_tangents(double* slots, double* T) const;
 };
+
+/// Translates t into machine code (t.native, t.native_entry); false (t unchanged) where
+/// unsupported (not x86-64 Linux, executable memory refused, slots out of range).
+bool build_native(Tape& t);
 
 /// Largest K of Tape::forward_tangents; the K used for n directions.
 inline constexpr int kMaxLanes = 32;
