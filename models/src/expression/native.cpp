@@ -4,17 +4,17 @@
 // The code is a template expansion, nothing else: every instruction is checked (its slots
 // inside the tape, its operation known) before anything is emitted, and the only values a
 // definition can put into the code are slot offsets and operation numbers. Layout:
-//   push rbx; mov rbx, rdi            (rbx = the slots, kept across calls)
-//   per instruction:
-//     ADD SUB MUL DIV : movsd xmm0, [a]; op xmm0, [b]; movsd [dst], xmm0
-//     SQ              : movsd xmm0, [a]; mulsd xmm0, xmm0; movsd [dst], xmm0
-//     NEG ABS         : movsd xmm0, [a]; xorpd/andpd xmm0, (sign mask in xmm1); movsd [dst], xmm0
-//     SQRT            : sqrtsd xmm0, [a]; movsd [dst], xmm0
+//   push rbx; mov rbx, rdi            (rbx = the slots, kept across calls); xmm15 = sign mask
+//   per instruction, into a register d, then movsd [dst], d (every result is stored):
+//     ADD SUB MUL DIV : d = a; op d, b      SQ: d = a; mulsd d, d
+//     NEG: d = a; xorpd d, mask            ABS: d = mask; andnpd d, a      SQRT: sqrtsd d, a
 //     any other       : call native_detail::eval_other(slots, op, dst, a, b)  (libm, as the interpreter)
 //   pop rbx; ret
-// A value still in xmm0 from the previous instruction is not loaded again (every result is
-// stored all the same). The results are bit for bit the interpreter's: the same IEEE
-// operations in the same order, the same library calls for everything else.
+// xmm0..xmm14 cache the slots last loaded or written (least recently used replaced, all
+// forgotten at a call): an operand in a register is not loaded again, so a chain of
+// operations does not wait for the store-to-load round trips. The results are bit for bit
+// the interpreter's: the same IEEE operations in the same order (a + b as b + a only for
+// the commutative + and *), the same library calls for everything else.
 //
 // Memory: one private anonymous mapping per tape, written, then made read + execute
 // (never writable and executable at once); unmapped when the last copy of the tape goes.
@@ -68,18 +68,23 @@ struct Emitter {
   void u64(std::uint64_t v) {
     for (int i = 0; i < 8; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
   }
-  // F2 0F opc /r with xmm`reg` and the memory operand [rbx + 8 slot] (mod 10, rm 011).
-  void sd_mem(std::uint8_t opc, int reg, std::int32_t slot) {
-    bytes({0xF2, 0x0F, opc, static_cast<std::uint8_t>(0x80 | (reg << 3) | 3)});
+  // prefix [REX] 0F opc /r: xmm`reg` and the memory operand [rbx + 8 slot] (mod 10, rm 011).
+  void op_mem(std::uint8_t prefix, std::uint8_t opc, int reg, std::int32_t slot) {
+    b.push_back(prefix);
+    if (reg >= 8) b.push_back(0x44);  // REX.R
+    bytes({0x0F, opc, static_cast<std::uint8_t>(0x80 | ((reg & 7) << 3) | 3)});
     u32(static_cast<std::uint32_t>(slot) * 8u);
   }
-  void load(std::int32_t slot) { sd_mem(0x10, 0, slot); }    // movsd xmm0, [slot]
-  void store(std::int32_t slot) { sd_mem(0x11, 0, slot); }   // movsd [slot], xmm0
-  void mask_op(std::uint64_t mask, std::uint8_t opc) {
+  // prefix [REX] 0F opc /r: xmm`reg`, xmm`rm` (mod 11).
+  void op_rr(std::uint8_t prefix, std::uint8_t opc, int reg, int rm) {
+    b.push_back(prefix);
+    if (reg >= 8 || rm >= 8) b.push_back(static_cast<std::uint8_t>(0x40 | ((reg >> 3) << 2) | (rm >> 3)));
+    bytes({0x0F, opc, static_cast<std::uint8_t>(0xC0 | ((reg & 7) << 3) | (rm & 7))});
+  }
+  void sign_mask() {  // xmm15 = the sign bit (for NEG and ABS)
     bytes({0x48, 0xB8});  // mov rax, imm64
-    u64(mask);
-    bytes({0x66, 0x48, 0x0F, 0x6E, 0xC8});  // movq xmm1, rax
-    bytes({0x66, 0x0F, opc, 0xC1});         // xorpd / andpd xmm0, xmm1
+    u64(0x8000000000000000ull);
+    bytes({0x66, 0x4C, 0x0F, 0x6E, 0xF8});  // movq xmm15, rax
   }
   void call_other(std::int32_t op, std::int32_t dst, std::int32_t a, std::int32_t bslot) {
     bytes({0x48, 0x89, 0xDF});  // mov rdi, rbx
@@ -97,18 +102,70 @@ struct Emitter {
   }
 };
 
+// Which slot values xmm0..xmm14 hold (a cache: every result is stored to its slot all the
+// same, so forgetting is always correct). xmm15 holds the sign mask.
+struct Registers {
+  static constexpr int kN = 15;
+  std::int32_t slot[kN];
+  std::uint32_t used[kN];
+  std::vector<std::int8_t> of_slot;  // the register holding a slot's value, or -1
+  std::uint32_t clock = 0;
+  explicit Registers(int n_slots) : of_slot(static_cast<std::size_t>(n_slots), -1) {
+    for (int r = 0; r < kN; ++r) slot[r] = -1, used[r] = 0;
+  }
+  void clear() {
+    for (int r = 0; r < kN; ++r) {
+      if (slot[r] >= 0) of_slot[slot[r]] = -1;
+      slot[r] = -1;
+      used[r] = 0;
+    }
+  }
+  int find(std::int32_t s) const { return of_slot[s]; }
+  void touch(int r) { used[r] = ++clock; }
+  // The least recently used register other than `keep` (-1: none to keep).
+  int victim(int keep) const {
+    int best = -1;
+    for (int r = 0; r < kN; ++r)
+      if (r != keep && (best < 0 || used[r] < used[best])) best = r;
+    return best;
+  }
+  // Register r now holds slot s (whatever held s before is stale: s was just written).
+  void assign(int r, std::int32_t s) {
+    if (const int old = of_slot[s]; old >= 0) slot[old] = -1;
+    if (slot[r] >= 0) of_slot[slot[r]] = -1;
+    slot[r] = s;
+    of_slot[s] = static_cast<std::int8_t>(r);
+    touch(r);
+  }
+};
+
 bool emit(const Tape& t, Emitter& e) {
   // Slots are addressed as [rbx + 8 slot] with a 32-bit displacement.
   if (t.n_slots <= 0 || t.n_slots >= (1 << 28)) return false;
   const auto in_range = [&](std::int32_t s) { return s >= 0 && s < t.n_slots; };
-  e.b.reserve(t.ins.size() * 24 + 64);
+  for (const Instruction& in : t.ins)
+    if (!in_range(in.dst) || !in_range(in.a) || !in_range(in.b) ||
+        static_cast<int>(in.op) > static_cast<int>(Op::SINCOS))
+      return false;
+  e.b.reserve(e.b.size() + t.ins.size() * 24 + 64);
   if (__builtin_cpu_supports("avx")) e.bytes({0xC5, 0xF8, 0x77});  // vzeroupper (no SSE/AVX transition)
   e.bytes({0x53});              // push rbx (also aligns the stack for the calls)
   e.bytes({0x48, 0x89, 0xFB});  // mov rbx, rdi
-  std::int32_t cached = -1;     // the slot whose value xmm0 holds, or -1
+  e.sign_mask();
+  Registers R(t.n_slots);
+  // d = the value of slot a, in a register other than `keep`; returns d.
+  auto fetch_into_new = [&](std::int32_t a, int keep) {
+    const int d = R.victim(keep);
+    if (const int ra = R.find(a); ra >= 0) {
+      if (ra != d) e.op_rr(0x66, 0x28, d, ra);  // movapd d, ra
+      R.touch(ra);
+    } else {
+      e.op_mem(0xF2, 0x10, d, a);  // movsd d, [a]
+    }
+    return d;
+  };
   for (const Instruction& in : t.ins) {
-    if (!in_range(in.dst) || !in_range(in.a) || !in_range(in.b)) return false;
-    if (static_cast<int>(in.op) > static_cast<int>(Op::SINCOS)) return false;
+    int d = -1;
     switch (in.op) {
       case Op::ADD:
       case Op::SUB:
@@ -116,38 +173,58 @@ bool emit(const Tape& t, Emitter& e) {
       case Op::DIV: {
         const std::uint8_t opc = in.op == Op::ADD ? 0x58 : in.op == Op::SUB ? 0x5C : in.op == Op::MUL ? 0x59 : 0x5E;
         const bool commutes = in.op == Op::ADD || in.op == Op::MUL;
-        if (cached == in.a) {
-          e.sd_mem(opc, 0, in.b);
-        } else if (commutes && cached == in.b) {
-          e.sd_mem(opc, 0, in.a);
+        std::int32_t x = in.a, y = in.b;  // d = x op y
+        if (commutes && R.find(x) < 0 && R.find(y) >= 0) std::swap(x, y);
+        const int ry = R.find(y);
+        d = fetch_into_new(x, ry);
+        if (ry >= 0) {
+          e.op_rr(0xF2, opc, d, ry);
+          R.touch(ry);
         } else {
-          e.load(in.a);
-          e.sd_mem(opc, 0, in.b);
+          e.op_mem(0xF2, opc, d, y);
         }
         break;
       }
       case Op::SQ:
-        if (cached != in.a) e.load(in.a);
-        e.bytes({0xF2, 0x0F, 0x59, 0xC0});  // mulsd xmm0, xmm0
+        d = fetch_into_new(in.a, -1);
+        e.op_rr(0xF2, 0x59, d, d);  // mulsd d, d
         break;
       case Op::NEG:
-        if (cached != in.a) e.load(in.a);
-        e.mask_op(0x8000000000000000ull, 0x57);
+        d = fetch_into_new(in.a, -1);
+        e.op_rr(0x66, 0x57, d, 15);  // xorpd d, xmm15
         break;
-      case Op::ABS:
-        if (cached != in.a) e.load(in.a);
-        e.mask_op(0x7FFFFFFFFFFFFFFFull, 0x54);
+      case Op::ABS: {
+        int ra = R.find(in.a);
+        if (ra < 0) {  // (andnpd's memory operand would be 16 bytes, aligned: a register)
+          ra = R.victim(-1);
+          e.op_mem(0xF2, 0x10, ra, in.a);  // movsd ra, [a]
+          R.assign(ra, in.a);
+        }
+        R.touch(ra);
+        d = R.victim(ra);
+        e.op_rr(0x66, 0x28, d, 15);  // movapd d, xmm15
+        e.op_rr(0x66, 0x55, d, ra);  // andnpd d, ra: ~sign & a
         break;
-      case Op::SQRT:
-        e.sd_mem(0x51, 0, in.a);  // sqrtsd xmm0, [a]
+      }
+      case Op::SQRT: {
+        const int ra = R.find(in.a);
+        d = R.victim(ra);
+        if (ra >= 0) {
+          e.op_rr(0xF2, 0x51, d, ra);  // sqrtsd d, ra
+          R.touch(ra);
+        } else {
+          e.op_mem(0xF2, 0x51, d, in.a);  // sqrtsd d, [a]
+        }
         break;
+      }
       default:
         e.call_other(static_cast<std::int32_t>(in.op), in.dst, in.a, in.b);
-        cached = -1;  // xmm0 is not preserved by the call
+        R.clear();      // the call preserves no xmm register
+        e.sign_mask();  // nor the mask
         continue;
     }
-    e.store(in.dst);
-    cached = in.dst;
+    e.op_mem(0xF2, 0x11, d, in.dst);  // movsd [dst], d
+    R.assign(d, in.dst);
   }
   e.bytes({0x5B, 0xC3});  // pop rbx; ret
   return true;
@@ -158,7 +235,11 @@ bool emit(const Tape& t, Emitter& e) {
 bool build_native(Tape& t) {
   if (t.ins.empty()) return false;
   Emitter e;
+  // The entry is 16 bytes into the mapping (int3 before it): a checker that reads a few
+  // bytes before a called function (e.g. -fsanitize=function) stays inside the mapping.
+  constexpr std::size_t kEntry = 16;
   try {
+    e.b.assign(kEntry, 0xCC);
     if (!emit(t, e)) return false;
   } catch (const std::bad_alloc&) {
     return false;
@@ -181,7 +262,7 @@ bool build_native(Tape& t) {
     return false;
   }
   t.native = std::move(code);
-  t.native_entry = reinterpret_cast<void (*)(double*)>(mem);
+  t.native_entry = reinterpret_cast<void (*)(double*)>(static_cast<std::uint8_t*>(mem) + kEntry);
   return true;
 }
 
