@@ -1,4 +1,4 @@
-// liftmpc-bench models [--reps R] [--json]
+// liftmpc-bench models [--reps R] [--json] [--interpreter]
 //
 // Model evaluation cost, expression form (compiled at run time from a ModelDefinition,
 // models/include/liftmpc/expression/) against the compiled functor (ceres::Jet forward
@@ -8,7 +8,10 @@
 // Table 2 closed loop (delta robot, single Newton, S = 4, 200 samples) with the model carried
 // in the definition against the compiled one: RTI step medians, end errors, active bounds.
 // Times are thread CPU time per call: median and p99 over R samples of a batch of calls,
-// the two forms interleaved.
+// the two forms interleaved. --interpreter: the expression models of the per-call and
+// integrate rows run their tapes in the interpreter instead of their machine code
+// (ExpressionLimits::native_code = false; the table2 rows compile the carried model as the
+// service does, with machine code).
 #include <time.h>
 
 #include <cmath>
@@ -73,18 +76,22 @@ struct Setup {
 
 int liftmpc_bench_models(int argc, char** argv) {
   int reps = 200;
-  bool json = false;
+  bool json = false, interpreter = false;
   auto cli = liftmpc::bench::make_subcommand("models", "Expression vs compiled models");
   cli.add_option("--reps", reps, "repetitions")->capture_default_str()->check(CLI::Range(5, 100000000));
   cli.add_flag("--json", json, "print JSON instead of the table");
+  cli.add_flag("--interpreter", interpreter,
+               "per-call and integrate rows: the expression tapes interpreted, not as machine code");
   if (const int rc = liftmpc::bench::parse_subcommand(cli, argc, argv); rc >= 0) return rc;
   std::string err;
+  ExpressionLimits limits;
+  limits.native_code = !interpreter;
   std::vector<Setup> setups;
   {
     Setup s;
     s.name = "delta_robot";
     s.compiled = create_model("delta_robot", {}, &err);
-    s.expression = ExpressionModel::create(delta_robot_definition(), {}, &err);
+    s.expression = ExpressionModel::create(delta_robot_definition(), {}, &err, limits);
     if (!s.compiled || !s.expression) {
       std::fprintf(stderr, "models: %s\n", err.c_str());
       return 1;
@@ -98,7 +105,7 @@ int liftmpc_bench_models(int argc, char** argv) {
     Setup s;
     s.name = "chain_nm4";
     s.compiled = create_model("chain", {4, 0.03, 1.0, 0.033, 9.81}, &err);
-    s.expression = ExpressionModel::create(chain_definition(4), {}, &err);
+    s.expression = ExpressionModel::create(chain_definition(4), {}, &err, limits);
     if (!s.compiled || !s.expression) {
       std::fprintf(stderr, "models: %s\n", err.c_str());
       return 1;
@@ -225,7 +232,8 @@ int liftmpc_bench_models(int argc, char** argv) {
   rows.push_back({"delta_robot", "table2 single S=4 integr", ic, ie});
   const std::string machine = bench::machine_description();
   if (json) {
-    std::printf("{\"machine\": \"%s\", \"reps\": %d, \"rows\": [", machine.c_str(), reps);
+    std::printf("{\"machine\": \"%s\", \"reps\": %d, \"interpreter\": %s, \"rows\": [", machine.c_str(), reps,
+                interpreter ? "true" : "false");
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       std::printf("%s\n  {\"model\": \"%s\", \"what\": \"%s\", \"compiled_us\": %.4f, \"expression_us\": %.4f, "
@@ -236,7 +244,8 @@ int liftmpc_bench_models(int argc, char** argv) {
     std::printf("\n]}\n");
     return 0;
   }
-  std::printf("Model evaluation, expression vs compiled (thread CPU time per call, %d samples) on %s\n\n", reps,
+  std::printf("Model evaluation, expression (%s) vs compiled (thread CPU time per call, %d samples) on %s\n\n",
+              interpreter ? "tapes interpreted; table2: machine code" : "tapes as machine code", reps,
               machine.c_str());
   std::printf("%-12s %-26s %12s %12s %12s %12s %8s\n", "model", "call", "compiled us", "p99", "expr us", "p99",
               "ratio");
