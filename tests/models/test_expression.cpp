@@ -194,6 +194,53 @@ TEST_P(ExpressionVsCompiled, EvaluationDoesNotAllocate) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
+// The lane layout (Model::residual_directional_lanes: 8 directions per chunk, interleaved)
+// gives exactly what residual_directional gives for the same directions (the same products
+// in the same order), at a new point and at the point of the last Jacobian; no allocation.
+TEST_P(ExpressionVsCompiled, DirectionalLanesEqualDirectional) {
+  const Case c = cases()[GetParam()];
+  std::string err;
+  auto em = ExpressionModel::create(c.def, c.expr_params, &err);
+  ASSERT_TRUE(em) << err;
+  ASSERT_TRUE(em->has_directional_lanes());
+  const int nx = em->nx(), nz = em->nz(), nu = em->nu(), nk = em->nk(), nc = em->n_jac_cols();
+  auto ws = em->make_workspace(), wl = em->make_workspace();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const std::vector<double>& p = em->parameters();
+  for (int nchunk = 1; nchunk <= 3; ++nchunk) {
+    const int nd = 8 * nchunk;
+    const Point P = random_point(*em, rng);
+    std::vector<double> lanes(static_cast<std::size_t>(nchunk) * nc * 8), sxd(nx * nd), sx(nx * nd), sz(nz * nd + 1),
+        su(nu * nd + 1);
+    for (double& a : lanes) a = U(rng);
+    for (int d = 0; d < nd; ++d)
+      for (int v = 0; v < nc; ++v) {
+        const double s = lanes[(static_cast<std::size_t>(d / 8) * nc + v) * 8 + d % 8];
+        if (v < nx) sxd[d * nx + v] = s;
+        else if (v < 2 * nx) sx[d * nx + v - nx] = s;
+        else if (v < 2 * nx + nz) sz[d * nz + v - 2 * nx] = s;
+        else su[d * nu + v - 2 * nx - nz] = s;
+      }
+    for (int at_jacobian = 0; at_jacobian < 2; ++at_jacobian) {
+      std::vector<double> f(nk), fl(nk), df(nk * nd), dfl(static_cast<std::size_t>(nchunk) * nk * 8), J(nk * nc);
+      if (at_jacobian)
+        em->residual_jacobian(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), f.data(), J.data(), *wl);
+      em->residual_directional(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), nd, sxd.data(), sx.data(),
+                               nz ? sz.data() : nullptr, nu ? su.data() : nullptr, f.data(), df.data(), *ws);
+      liftmpc::test::AllocationCounter counter;
+      ASSERT_TRUE(em->residual_directional_lanes(P.xdot.data(), P.x.data(), P.z.data(), P.u.data(), p.data(), nchunk,
+                                                 lanes.data(), fl.data(), dfl.data(), *wl));
+      EXPECT_EQ(counter.count(), 0u);
+      for (int r = 0; r < nk; ++r) EXPECT_EQ(fl[r], f[r]);
+      for (int d = 0; d < nd; ++d)
+        for (int r = 0; r < nk; ++r)
+          ASSERT_EQ(dfl[(static_cast<std::size_t>(d / 8) * nk + r) * 8 + d % 8], df[d * nk + r])
+              << "chunks " << nchunk << " direction " << d << " row " << r;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, ExpressionVsCompiled, ::testing::Range(0, 5),
                          [](const ::testing::TestParamInfo<int>& i) { return std::string(cases()[i.param].name); });
 

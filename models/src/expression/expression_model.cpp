@@ -59,6 +59,30 @@ void apply_sparse(const expr::SymbolicJacobian& J, const double* s, const double
   }
 }
 
+// out[r 8 + l] = (J seeds)(r, l) with seeds[c 8 + l] (one row of 8 lanes per Jacobian
+// column): the lane layout of Model::residual_directional_lanes.
+void apply_lanes8(const expr::SymbolicJacobian& J, const double* s, const double* __restrict seeds,
+                  double* __restrict out) {
+  const int nk = J.rows;
+  const std::int32_t* root = J.tape.root_slot.data() + nk;
+  const std::int32_t* col = J.col.data();
+  for (int r = 0; r < nk; ++r) {
+    v4d a0 = {0.0, 0.0, 0.0, 0.0}, a1 = a0;
+    for (int e = J.row_begin[r]; e < J.row_begin[r + 1]; ++e) {
+      const double v = s[root[e]];
+      const v4d vv = {v, v, v, v};
+      const double* t = seeds + static_cast<std::ptrdiff_t>(col[e]) * 8;
+      v4d t0, t1;
+      std::memcpy(&t0, t, sizeof t0);
+      std::memcpy(&t1, t + 4, sizeof t1);
+      a0 += vv * t0;
+      a1 += vv * t1;
+    }
+    std::memcpy(out + static_cast<std::ptrdiff_t>(r) * 8, &a0, sizeof a0);
+    std::memcpy(out + static_cast<std::ptrdiff_t>(r) * 8 + 4, &a1, sizeof a1);
+  }
+}
+
 void apply_sparse(int K, const expr::SymbolicJacobian& J, const double* s, const double* seedT, int c0, int cn,
                   double* out, double* df) {
   switch (K) {
@@ -377,6 +401,26 @@ void ExpressionModel::residual_directional(const double* xdot, const double* x, 
     }
   }
   for (int r = 0; r < nk_; ++r) f[r] = s[t.root_slot[r]];
+}
+
+bool ExpressionModel::residual_directional_lanes(const double* xdot, const double* x, const double* z,
+                                                 const double* u, const double* p, int nchunk,
+                                                 const double* seeds, double* f, double* df,
+                                                 ModelWorkspace& wsb) const {
+  const auto& J = prog_->residual_sym;
+  if (J.empty()) return false;
+  auto& ws = static_cast<ExprWorkspace&>(wsb);
+  double* sj = ws.rsym.data();
+  if (!ws.rsym_valid || !same_inputs(sj, nx(), nz(), nu(), np(), xdot, x, z, u, p)) {
+    load(sj, nx(), nz(), nu(), np(), xdot, x, z, u, p);
+    J.tape.forward(sj);
+    ws.rsym_valid = true;
+  }
+  const int nk_ = nk(), nc = n_jac_cols();
+  for (int c = 0; c < nchunk; ++c)
+    apply_lanes8(J, sj, seeds + static_cast<std::ptrdiff_t>(c) * nc * 8, df + static_cast<std::ptrdiff_t>(c) * nk_ * 8);
+  for (int r = 0; r < nk_; ++r) f[r] = sj[J.tape.root_slot[r]];
+  return true;
 }
 
 void ExpressionModel::outputs(const double* x, const double* u, const double* p, double* y) const {

@@ -4,6 +4,7 @@
 //   (values and nonzero entries, differentiated at compile time, CompiledModel::*_sym);
 // - residual_directional: the same pass, then the sparse Jacobian times the seeds,
 //   vectorized over the directions (K = 4..32 lanes per chunk of directions);
+//   residual_directional_lanes: the same with the seeds and results already in lanes of 8;
 // - without a symbolic Jacobian (over the limits): forward mode over the residual program
 //   vectorized over K tangent lanes, one lane per column color for the Jacobians (columns
 //   that share no row share a lane), one pass per 32 seed directions;
@@ -56,6 +57,14 @@ class ExpressionModel final : public Model {
                             const double* u, const double* p, int ndir, const double* dxdot,
                             const double* dx, const double* dz, const double* du, double* f,
                             double* df, ModelWorkspace& ws) const override;
+  /// The lane layout of Model::residual_directional_lanes (8 directions per chunk, the
+  /// integrators' interleaved seeds): the symbolic Jacobian's pass (reused at bitwise the
+  /// workspace's last point, as residual_directional) times the seeds, no transposition.
+  /// Only with a symbolic Jacobian (has_directional_lanes() false otherwise).
+  bool residual_directional_lanes(const double* xdot, const double* x, const double* z, const double* u,
+                                  const double* p, int nchunk, const double* seeds, double* f, double* df,
+                                  ModelWorkspace& ws) const override;
+  bool has_directional_lanes() const override { return !prog_->residual_sym.empty(); }
   void outputs(const double* x, const double* u, const double* p, double* y) const override;
   void outputs_jacobian(const double* x, const double* u, const double* p, double* y,
                         double* jac, ModelWorkspace& ws) const override;
