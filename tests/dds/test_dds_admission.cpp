@@ -15,35 +15,20 @@
 #include <vector>
 
 #include "dds_harness.hpp"
+#include "service_fixture.hpp"
 #include "liftmpc/client.hpp"
 #include "liftmpc/problems.hpp"
 
 using namespace liftmpc;
-using liftmpc::ddstest::ServiceProcess;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kService = LIFTMPC_SERVICE_BIN;
-
-class Admission : public ::testing::Test {
+// The service process and its log on failure: ddstest::ServiceFixture.
+class Admission : public liftmpc::ddstest::ServiceFixture {
  protected:
-  void start(int domain, std::vector<std::string> extra) {
-    domain_ = domain;
-    service_.start(kService, domain, extra);
-  }
-  void TearDown() override {
-    if (service_.running()) {
-      EXPECT_TRUE(service_.alive()) << "liftmpc-service died";
-      EXPECT_EQ(service_.stop(), 0) << "liftmpc-service did not stop cleanly on SIGTERM";
-    }
-    if (HasFailure()) {
-      std::cerr << "---- service log (" << service_.log_path() << ") ----\n" << service_.log() << "----\n";
-      service_.keep_log();
-    }
-    if (domain_ >= 0) liftmpc::ddstest::cleanup_shm(domain_, start_time_);
-  }
+  void start(int domain, std::vector<std::string> extra) { start_service(domain, std::move(extra)); }
 
   // Records every diagnostics sample.
   struct Seen {
@@ -147,9 +132,6 @@ class Admission : public ::testing::Test {
     return false;
   }
 
-  std::time_t start_time_ = std::time(nullptr);
-  int domain_ = -1;
-  ServiceProcess service_;
 };
 
 // The default (--admission reject): a definition of a new id while the measured
