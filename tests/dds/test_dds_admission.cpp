@@ -38,6 +38,13 @@ class Admission : public liftmpc::ddstest::ServiceFixture {
       std::lock_guard<std::mutex> l(m);
       return samples;
     }
+    /// Subscribes `c`'s diagnostics into this record (keep the subscription alive).
+    client::Subscription record(client::Client& c) {
+      return c.subscribe_diagnostics([this](const ServiceDiagnostics& d) {
+        std::lock_guard<std::mutex> l(m);
+        samples.push_back(d);
+      });
+    }
   };
 
   static OcpDefinition heavy_robot(const std::string& id) {
@@ -142,10 +149,7 @@ TEST_F(Admission, NewDefinitionRejectedWhileOverloadedThenAcceptedOnceTheLoadIsG
   start(22, {"--threads", "1", "--max-wait-ms", "300", "--queue", "8", "--diagnostics-period", "0.25"});
   client::Client c(22);
   Seen seen;
-  auto sub = c.subscribe_diagnostics([&](const ServiceDiagnostics& d) {
-    std::lock_guard<std::mutex> l(seen.m);
-    seen.samples.push_back(d);
-  });
+  auto sub = seen.record(c);
   const std::vector<std::string> ids = define_heavy(c, 12);
   ServiceDiagnostics idle;
   ASSERT_TRUE(wait_sample(seen, 0, [](const ServiceDiagnostics& d) { return d.ocp_count == 12; }, 10s, &idle));
@@ -234,10 +238,7 @@ TEST_F(Admission, OffAcceptsQuietlyAndTheDiagnosticsStillTell) {
              "0.25"});
   client::Client c(24);
   Seen seen;
-  auto sub = c.subscribe_diagnostics([&](const ServiceDiagnostics& d) {
-    std::lock_guard<std::mutex> l(seen.m);
-    seen.samples.push_back(d);
-  });
+  auto sub = seen.record(c);
   const std::vector<std::string> ids = define_heavy(c, 12);
   OcpStatus st;
   const Flood f = flood(c, ids, 2.5, 1.5, [&] { st = c.define(heavy_robot("late"), 30s); });
