@@ -37,6 +37,7 @@ bool same(const Bounds& a, const Bounds& b) { return a.idx == b.idx && same(a.lo
   CHECK_FIELD(same(a.model_parameters, b.model_parameters), "model_parameters");
   CHECK_FIELD(a.N == b.N, "N");
   CHECK_FIELD(same(a.Ts, b.Ts), "Ts");
+  CHECK_FIELD(same(a.sample_period, b.sample_period), "sample_period");
   CHECK_FIELD(a.integrator.scheme == b.integrator.scheme, "integrator.scheme");
   CHECK_FIELD(a.integrator.stages == b.integrator.stages, "integrator.stages");
   CHECK_FIELD(a.integrator.steps == b.integrator.steps, "integrator.steps");

@@ -279,6 +279,22 @@ TEST(CheckOcp, SamplingTime) {
   }
 }
 
+TEST(CheckOcp, SamplePeriod) {
+  OcpDefinition d = delta();
+  for (double sp : {0.0, OcpLimits::kMinTs, 0.02, OcpLimits::kMaxTs}) {
+    d.sample_period = sp;
+    EXPECT_TRUE(accepted(d)) << sp;
+  }
+  d.sample_period = kNaN;
+  EXPECT_TRUE(rejected_with(d, "sample_period", "not finite (nan)"));
+  d.sample_period = -kInf;
+  EXPECT_TRUE(rejected_with(d, "sample_period", "not finite (-inf)"));
+  for (double sp : {-0.02, 1e5, 5e-10, 4.9e-324}) {
+    d.sample_period = sp;
+    EXPECT_TRUE(rejected_with(d, "sample_period", "must be 0 (not declared) or in [1e-09, 10000] s, got ")) << sp;
+  }
+}
+
 TEST(CheckOcp, Integrator) {
   OcpDefinition d = delta();
   d.integrator.stages = 7;

@@ -249,6 +249,10 @@ struct OcpDefinition {
   ModelDefinition model_definition;     ///< a carried model (then `model` is empty); see docs/models.md
   int32_t N = 20;                       ///< shooting intervals (1..OcpLimits::kMaxN)
   double Ts = 0.02;                     ///< interval length [s] (OcpLimits::kMinTs <= Ts <= OcpLimits::kMaxTs)
+  /// The period [s] at which the client will send estimates (1 / its rate), for the
+  /// service's admission (docs/dds.md, "Admission"): 0 = not declared (the load is then
+  /// only known once it is fed); else in [OcpLimits::kMinTs, OcpLimits::kMaxTs].
+  double sample_period = 0;
   IntegratorSettings integrator;
   CostDefinition cost;
   ConstraintsDefinition constraints;
@@ -270,6 +274,7 @@ struct OcpDefinition {
     LIFTMPC_FIELD(model_definition);
     LIFTMPC_FIELD(N);
     LIFTMPC_FIELD(Ts);
+    LIFTMPC_FIELD(sample_period);
     LIFTMPC_FIELD(integrator);
     LIFTMPC_FIELD(cost);
     LIFTMPC_FIELD(constraints);
@@ -415,6 +420,9 @@ struct OcpStatus {
   std::string message;  ///< "field: reason" lines for REJECTED/FAILED
   OcpDimensions dims;
   std::string service;  ///< the name of the service that serves (or rejected) the OCP
+  /// ACCEPTED: CPU time [us] of one RTI step (preparation + feedback) of this OCP, measured
+  /// by the serving service at set-up; the group places by it (docs/scale-out.md). 0 = not measured.
+  double step_cpu_us = 0;
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -423,6 +431,7 @@ struct OcpStatus {
     LIFTMPC_FIELD(message);
     LIFTMPC_FIELD(dims);
     LIFTMPC_FIELD(service);
+    LIFTMPC_FIELD(step_cpu_us);
   }
 };
 
@@ -445,6 +454,9 @@ struct OcpDiagnostics {
   double demand_workers = 0;        ///< workers this OCP needs at the rate it is fed: rate_hz x (feedback_p50_us +
                                     ///< preparation_p50_us) x 1e-6 (docs/dds.md, "Admission")
   int32_t overloaded = 0;           ///< 1: estimates of this OCP were answered OVERLOADED in the last period
+  double step_cpu_us = 0;           ///< CPU time of its first preparation + feedback, measured at set-up (the
+                                    ///< admission's prediction of one RTI step; 0 = not measured)
+  double sample_period = 0;         ///< the definition's sample_period [s] (0 = not declared)
 
   template <class S, class V>
   static void fields(S& s, V&& v) {
@@ -463,6 +475,8 @@ struct OcpDiagnostics {
     LIFTMPC_FIELD(queue_depth);
     LIFTMPC_FIELD(demand_workers);
     LIFTMPC_FIELD(overloaded);
+    LIFTMPC_FIELD(step_cpu_us);
+    LIFTMPC_FIELD(sample_period);
   }
 };
 

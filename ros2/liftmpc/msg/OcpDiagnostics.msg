@@ -15,3 +15,5 @@ float64 roundtrip_p99_us
 int32 queue_depth
 float64 demand_workers
 int32 overloaded
+float64 step_cpu_us
+float64 sample_period

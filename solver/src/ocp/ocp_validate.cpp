@@ -643,6 +643,11 @@ OcpCheck check_ocp(const OcpDefinition& def) {
   else if (def.Ts <= 0) e.add("Ts", "must be > 0, got " + num(def.Ts));
   else if (def.Ts < OcpLimits::kMinTs || def.Ts > OcpLimits::kMaxTs)
     e.add("Ts", "must be in [" + num(OcpLimits::kMinTs) + ", " + num(OcpLimits::kMaxTs) + "] s, got " + num(def.Ts));
+  if (!std::isfinite(def.sample_period)) e.add("sample_period", "not finite (" + num(def.sample_period) + ")");
+  else if (def.sample_period != 0 &&
+           (def.sample_period < OcpLimits::kMinTs || def.sample_period > OcpLimits::kMaxTs))
+    e.add("sample_period", "must be 0 (not declared) or in [" + num(OcpLimits::kMinTs) + ", " +
+                               num(OcpLimits::kMaxTs) + "] s, got " + num(def.sample_period));
 
   // --- integrator
   const auto& ig = def.integrator;
