@@ -44,46 +44,64 @@ inline v8d splat(double a) { return v8d{a, a, a, a, a, a, a, a}; }
 /// Product modes of gemm: C = A B, C += A B, C -= A B.
 enum Op { SET = 0, ADD = 1, SUB = 2 };
 
+/// Keeps v in a register: without it GCC folds the loads of A into the FMAs of
+/// gemm_mr<3> (memory operands, NB loads of every vector of A per k instead of one),
+/// which made that kernel load-bound: 24 x 18 x 24 took 286 ns against 193 ns with
+/// A in registers (aligned operands; 500 / 190 ns with unaligned ones), one run.
+template <class V>
+__attribute__((always_inline)) inline void in_register(V& v) {
+#if defined(__AVX512F__)
+  asm("" : "+v"(v));
+#else
+  (void)v;
+#endif
+}
+
+/// Columns j .. j + NB - 1 of C op= A B (gemm_mr's register block).
+template <int MR, int OP, int NB>
+__attribute__((always_inline)) inline void gemm_block(int j, int K, const double* __restrict A, Idx lda,
+                                                      const double* __restrict B, Idx ldb, double* __restrict C,
+                                                      Idx ldc) {
+  v8d c[NB][MR];
+  for (int q = 0; q < NB; ++q)
+    for (int m = 0; m < MR; ++m) c[q][m] = splat(0.0);
+  for (int k = 0; k < K; ++k) {
+    v8d a[MR];
+    for (int m = 0; m < MR; ++m) {
+      a[m] = load(A + k * lda + 8 * m);
+      if constexpr (NB > 1) in_register(a[m]);
+    }
+    for (int q = 0; q < NB; ++q) {
+      const v8d b = splat(B[(j + q) * ldb + k]);
+      for (int m = 0; m < MR; ++m) c[q][m] += a[m] * b;
+    }
+  }
+  for (int q = 0; q < NB; ++q)
+    for (int m = 0; m < MR; ++m) {
+      double* p = C + (j + q) * ldc + 8 * m;
+      if constexpr (OP == SET) store(p, c[q][m]);
+      else if constexpr (OP == ADD) store(p, load(p) + c[q][m]);
+      else store(p, load(p) - c[q][m]);
+    }
+}
+
 /// C (8 MR x n, ldc) op= A (8 MR x K, lda) B (K x n, ldb); only K rows of each
-/// column of B are read, so B may be unpadded (ldb = K) or padded.
+/// column of B are read, so B may be unpadded (ldb = K) or padded. The columns go
+/// NB at a time and the last n % NB in one narrower block (not one by one: a single
+/// column is MR dependent FMA chains, latency-bound).
 template <int MR, int OP>
 void gemm_mr(int K, int n, const double* __restrict A, Idx lda, const double* __restrict B, Idx ldb,
              double* __restrict C, Idx ldc) {
   constexpr int NB = MR <= 2 ? 6 : 4;  // columns per register block
   int j = 0;
-  for (; j + NB <= n; j += NB) {
-    v8d c[NB][MR];
-    for (int q = 0; q < NB; ++q)
-      for (int m = 0; m < MR; ++m) c[q][m] = splat(0.0);
-    for (int k = 0; k < K; ++k) {
-      v8d a[MR];
-      for (int m = 0; m < MR; ++m) a[m] = load(A + k * lda + 8 * m);
-      for (int q = 0; q < NB; ++q) {
-        const v8d b = splat(B[(j + q) * ldb + k]);
-        for (int m = 0; m < MR; ++m) c[q][m] += a[m] * b;
-      }
-    }
-    for (int q = 0; q < NB; ++q)
-      for (int m = 0; m < MR; ++m) {
-        double* p = C + (j + q) * ldc + 8 * m;
-        if constexpr (OP == SET) store(p, c[q][m]);
-        else if constexpr (OP == ADD) store(p, load(p) + c[q][m]);
-        else store(p, load(p) - c[q][m]);
-      }
-  }
-  for (; j < n; ++j) {
-    v8d c[MR];
-    for (int m = 0; m < MR; ++m) c[m] = splat(0.0);
-    for (int k = 0; k < K; ++k) {
-      const v8d b = splat(B[j * ldb + k]);
-      for (int m = 0; m < MR; ++m) c[m] += load(A + k * lda + 8 * m) * b;
-    }
-    for (int m = 0; m < MR; ++m) {
-      double* p = C + j * ldc + 8 * m;
-      if constexpr (OP == SET) store(p, c[m]);
-      else if constexpr (OP == ADD) store(p, load(p) + c[m]);
-      else store(p, load(p) - c[m]);
-    }
+  for (; j + NB <= n; j += NB) gemm_block<MR, OP, NB>(j, K, A, lda, B, ldb, C, ldc);
+  switch (n - j) {
+    case 5: if constexpr (NB > 5) gemm_block<MR, OP, 5>(j, K, A, lda, B, ldb, C, ldc); break;
+    case 4: if constexpr (NB > 4) gemm_block<MR, OP, 4>(j, K, A, lda, B, ldb, C, ldc); break;
+    case 3: gemm_block<MR, OP, 3>(j, K, A, lda, B, ldb, C, ldc); break;
+    case 2: gemm_block<MR, OP, 2>(j, K, A, lda, B, ldb, C, ldc); break;
+    case 1: gemm_block<MR, OP, 1>(j, K, A, lda, B, ldb, C, ldc); break;
+    default: break;
   }
 }
 
