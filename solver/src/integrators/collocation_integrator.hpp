@@ -111,6 +111,13 @@ class CollocationIntegrator : public Integrator {
   bool factorize_exact();
   /// x = D^{-1} b for m columns (column-major, leading dimensions ldb / ldx; x may be b).
   void solve_exact(const double* b, int ldb, double* x, int ldx, int m);
+  /// Yp_ = D^{-1} Xp_ for m columns in the block-padded layout (ld S nkp, stage block r
+  /// at row r nkp; Xp_ is overwritten): no copies in or out.
+  void solve_exact_padded(int m);
+  /// Block (i, k), i > k, of the block LU's unit lower triangle (padded nkp x nk).
+  double* Lblk(int i, int k) {
+    return Lp_.data() + (static_cast<std::ptrdiff_t>(i) * S_ + k) * nkp_ * nk_;
+  }
 
   int S_, Ns_, nx_, nz_, nu_, nk_, nw_, n_, nc_;
   int nkp_;  ///< nk rounded up to a multiple of 8: leading dimension of padded blocks
@@ -129,8 +136,10 @@ class CollocationIntegrator : public Integrator {
   Eigen::PartialPivLU<Mat> lu_;  ///< fallback factorization (use_lu_)
   bool use_lu_ = false;
   std::vector<Vec> Dinv_;        ///< inverses of the diagonal blocks (padded nkp x nk)
-  Vec Xp_;                       ///< solve_exact's block-padded S nkp x (1 + nw) scratch
-  Vec Tp_;                       ///< padded nkp x max(nk, 1 + nw) scratch
+  Vec Xp_;                       ///< solve_exact's block-padded S nkp x (1 + nw) right-hand side
+  Vec Yp_;                       ///< and its solution (same layout)
+  Vec Lp_;                       ///< S x S blocks (padded nkp x nk): L_ik of the block LU, i > k
+  Vec Fp_;                       ///< Fx_r padded (nkp x nx): the exact step's right-hand side
   std::vector<int> piv_;         ///< Gauss-Jordan scratch
   Vec col_, col2_;               ///< Gauss-Jordan scratch
   Vec xprev_;    ///< x^{j-1}

@@ -124,7 +124,9 @@ CollocationIntegrator::CollocationIntegrator(const Model& model, const Integrato
   lu_ = Eigen::PartialPivLU<Mat>(n_);
   Dinv_.assign(static_cast<std::size_t>(S_), Vec::Zero(static_cast<Eigen::Index>(nkp_) * nk_));
   Xp_.setZero(static_cast<Eigen::Index>(S_) * nkp_ * (1 + nw_));
-  Tp_.setZero(static_cast<Eigen::Index>(nkp_) * std::max(nk_, 1 + nw_));
+  Yp_.setZero(static_cast<Eigen::Index>(S_) * nkp_ * (1 + nw_));
+  Lp_.setZero(static_cast<Eigen::Index>(S_) * S_ * nkp_ * nk_);
+  Fp_.setZero(static_cast<Eigen::Index>(nkp_) * nx_);
   piv_.assign(static_cast<std::size_t>(nk_), 0);
   col_.setZero(nk_);
   col2_.setZero(nk_);
@@ -347,13 +349,11 @@ bool CollocationIntegrator::factorize_exact() {
                   : gauss_jordan_inverse(nk_, Dk, nkp_, piv_.data(), col_.data());
     if (!ok) break;
     for (int i = k + 1; i < S_; ++i) {
-      double* Lik = blk(i, k);
-      // L_ik = D_ik inv(D_kk), through the scratch (the product is not in place).
-      kern::gemm(kern::SET, mr_, nk_, nk_, Lik, ld, Dk, nkp_, Tp_.data(), nkp_);
-      for (int c = 0; c < nk_; ++c)
-        std::memcpy(Lik + c * ld, Tp_.data() + static_cast<std::ptrdiff_t>(c) * nkp_, sizeof(double) * nkp_);
+      // L_ik = D_ik inv(D_kk), into its own block of Lp_ (not in place: no copy back).
+      double* Lik = Lblk(i, k);
+      kern::gemm(kern::SET, mr_, nk_, nk_, blk(i, k), ld, Dk, nkp_, Lik, nkp_);
       for (int j = k + 1; j < S_; ++j)
-        kern::gemm(kern::SUB, mr_, nk_, nk_, Lik, ld, blk(k, j), ld, blk(i, j), ld);
+        kern::gemm(kern::SUB, mr_, nk_, nk_, Lik, nkp_, blk(k, j), ld, blk(i, j), ld);
     }
   }
   if (ok) return true;
@@ -371,32 +371,52 @@ void CollocationIntegrator::solve_exact(const double* b, int ldb, double* x, int
     X = lu_.solve(CMapS(b, n_, m, Eigen::OuterStride<>(ldb)));
     return;
   }
-  // Into the block-padded scratch (rows nk..nkp-1 of each block stay zero).
-  const std::ptrdiff_t ld = D_.rows(), ldp = ld;
+  const std::ptrdiff_t ldp = static_cast<std::ptrdiff_t>(S_) * nkp_;
   double* Xp = Xp_.data();
   for (int c = 0; c < m; ++c)
     for (int r = 0; r < S_; ++r)
       std::memcpy(Xp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_,
                   b + static_cast<std::ptrdiff_t>(c) * ldb + static_cast<std::ptrdiff_t>(r) * nk_,
                   sizeof(double) * nk_);
+  solve_exact_padded(m);
+  const double* Yp = Yp_.data();
+  for (int c = 0; c < m; ++c)
+    for (int r = 0; r < S_; ++r)
+      std::memcpy(x + static_cast<std::ptrdiff_t>(c) * ldx + static_cast<std::ptrdiff_t>(r) * nk_,
+                  Yp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_, sizeof(double) * nk_);
+}
+
+void CollocationIntegrator::solve_exact_padded(int m) {
+  const std::ptrdiff_t ldp = static_cast<std::ptrdiff_t>(S_) * nkp_;
+  double* Xp = Xp_.data();
+  double* Yp = Yp_.data();
+  if (use_lu_) {  // the fallback LU works on the unpadded layout
+    for (int c = 0; c < m; ++c)
+      for (int r = 0; r < S_; ++r)
+        std::memcpy(rhs_.data() + static_cast<std::ptrdiff_t>(c) * n_ + static_cast<std::ptrdiff_t>(r) * nk_,
+                    Xp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_, sizeof(double) * nk_);
+    solve_exact(rhs_.data(), n_, sol_.data(), n_, m);  // the LU branch
+    for (int c = 0; c < m; ++c)
+      for (int r = 0; r < S_; ++r)
+        std::memcpy(Yp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_,
+                    sol_.data() + static_cast<std::ptrdiff_t>(c) * n_ + static_cast<std::ptrdiff_t>(r) * nk_,
+                    sizeof(double) * nk_);
+    return;
+  }
+  const std::ptrdiff_t ld = D_.rows();
   auto blk = [&](int i, int k) {
     return D_.data() + static_cast<std::ptrdiff_t>(k) * nk_ * ld + static_cast<std::ptrdiff_t>(i) * nkp_;
   };
   auto xb = [&](int i) { return Xp + static_cast<std::ptrdiff_t>(i) * nkp_; };
-  // Forward: X_i -= L_ik X_k (unit block lower triangle).
+  auto yb = [&](int i) { return Yp + static_cast<std::ptrdiff_t>(i) * nkp_; };
+  // Forward: X_i -= L_ik X_k (unit block lower triangle), in place in Xp.
   for (int k = 0; k < S_; ++k)
-    for (int i = k + 1; i < S_; ++i) kern::gemm(kern::SUB, mr_, nk_, m, blk(i, k), ld, xb(k), ldp, xb(i), ldp);
-  // Backward: X_k = inv(U_kk) (X_k - sum_{j>k} U_kj X_j).
+    for (int i = k + 1; i < S_; ++i) kern::gemm(kern::SUB, mr_, nk_, m, Lblk(i, k), nkp_, xb(k), ldp, xb(i), ldp);
+  // Backward: Y_k = inv(U_kk) (X_k - sum_{j>k} U_kj Y_j), the products into Yp (no copy back).
   for (int k = S_ - 1; k >= 0; --k) {
-    for (int j = k + 1; j < S_; ++j) kern::gemm(kern::SUB, mr_, nk_, m, blk(k, j), ld, xb(j), ldp, xb(k), ldp);
-    kern::gemm(kern::SET, mr_, nk_, m, Dinv_[k].data(), nkp_, xb(k), ldp, Tp_.data(), nkp_);
-    for (int c = 0; c < m; ++c)
-      std::memcpy(xb(k) + c * ldp, Tp_.data() + static_cast<std::ptrdiff_t>(c) * nkp_, sizeof(double) * nkp_);
+    for (int j = k + 1; j < S_; ++j) kern::gemm(kern::SUB, mr_, nk_, m, blk(k, j), ld, yb(j), ldp, xb(k), ldp);
+    kern::gemm(kern::SET, mr_, nk_, m, Dinv_[k].data(), nkp_, xb(k), ldp, yb(k), ldp);
   }
-  for (int c = 0; c < m; ++c)
-    for (int r = 0; r < S_; ++r)
-      std::memcpy(x + static_cast<std::ptrdiff_t>(c) * ldx + static_cast<std::ptrdiff_t>(r) * nk_,
-                  Xp + c * ldp + static_cast<std::ptrdiff_t>(r) * nkp_, sizeof(double) * nk_);
 }
 
 namespace {
@@ -515,15 +535,30 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
     for (int r = 0; r < S_; ++r) {
       stage_state(xprev_.data(), Kj, r);
       if (r < njac) eval_stage(Kj, r, u, p, true);
-      StageMap R = rhs_stage(blk, r);
+      // The exact step's right-hand side goes straight into the padded layout of solve_exact_padded.
+      StageMap R = exact ? StageMap(Xp_.data() + static_cast<std::ptrdiff_t>(r) * nkp_, nk_, 1 + nw_,
+                                    Eigen::OuterStride<>(static_cast<Eigen::Index>(S_) * nkp_))
+                         : rhs_stage(blk, r);
       if (exact) {
-        R.col(0) = f_.segment(r * nk_, nk_);
+        // [f_r + Fx_r dx | Fx_r X^w + [0 Fu_r]] (eq. 9), column by column into the padded layout.
+        double* X = R.data();
+        const std::ptrdiff_t ldp = R.outerStride();
+        const double* fr = f_.data() + r * nk_;
+        const double* Fxr = jac_.data() + static_cast<std::ptrdiff_t>(r * nc_ + nk_) * nk_;  // [Fx_r Fu_r], ld nk
         if (j > 0) {
-          R.col(0).noalias() += Fx(r) * dx_;
-          R.rightCols(nw_).noalias() = Fx(r) * Xw_;
-          if (nu_ > 0) R.rightCols(nu_) += Fu(r);
+          double* Fp = Fp_.data();  // Fx_r padded (rows nk..nkp-1 stay zero) for the small kernels
+          for (int c = 0; c < nx_; ++c) std::memcpy(Fp + c * nkp_, Fxr + c * nk_, sizeof(double) * nk_);
+          kern::gemm(kern::SET, mr_, nx_, 1, Fp, nkp_, dx_.data(), nx_, X, ldp);
+          for (int i = 0; i < nk_; ++i) X[i] += fr[i];
+          kern::gemm(kern::SET, mr_, nx_, nw_, Fp, nkp_, Xw_.data(), nx_, X + ldp, ldp);
+          for (int c = nx_; c < nw_; ++c) {
+            double* __restrict xc = X + (1 + c) * ldp;
+            const double* __restrict fu = Fxr + c * nk_;
+            for (int i = 0; i < nk_; ++i) xc[i] += fu[i];
+          }
         } else {  // X^w = [I 0]: the columns are [Fx_r Fu_r]
-          R.rightCols(nw_) = jac_.block(0, r * nc_ + nk_, nk_, nw_);
+          std::memcpy(X, fr, sizeof(double) * nk_);
+          for (int c = 0; c < nw_; ++c) std::memcpy(X + (1 + c) * ldp, Fxr + c * nk_, sizeof(double) * nk_);
         }
         continue;
       }
@@ -562,7 +597,7 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
         mem.initialized = false;
         return {IntegratorStatus::SINGULAR_MATRIX, "collocation Newton matrix: zero pivot"};
       }
-      solve_exact(rhs_.data(), n_, sol_.data(), n_, 1 + nw_);
+      solve_exact_padded(1 + nw_);
     } else {
       if (j == 0 && !factorize_approx()) {
         mem.initialized = false;
@@ -576,9 +611,12 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       double* Kw0 = mem.Kw.data() + static_cast<std::ptrdiff_t>(j) * n_;
       double* __restrict dx = dx_.data();
       double* __restrict xw = Xw_.data();
-      const std::ptrdiff_t ldy = sol_stage(blk, 0).outerStride();
+      const std::ptrdiff_t ldy = exact ? static_cast<std::ptrdiff_t>(S_) * nkp_ : sol_stage(blk, 0).outerStride();
+      auto ystage = [&](int r) {
+        return exact ? Yp_.data() + static_cast<std::ptrdiff_t>(r) * nkp_ : sol_stage(blk, r).data();
+      };
       for (int r = 0; r < S_; ++r) {
-        const double* __restrict y = sol_stage(blk, r).data();
+        const double* __restrict y = ystage(r);
         const double hb = hb_[r];
         double* __restrict kr = Kj + r * nk_;
         for (int i = 0; i < nk_; ++i) kr[i] -= y[i];
@@ -587,7 +625,7 @@ IntegratorResult LiftedIntegrator::integrate(const double* x, const double* u, c
       for (int c = 0; c < nw_; ++c) {
         double* kw = Kw0 + c * ldK;
         for (int r = 0; r < S_; ++r)
-          update_column(nk_, kw + r * nk_, sol_stage(blk, r).data() + (1 + c) * ldy, exact);
+          update_column(nk_, kw + r * nk_, ystage(r) + (1 + c) * ldy, exact);
         accumulate_column(S_, nx_, hb_.data(), kw, nk_, xw + c * nx_);
       }
     }
