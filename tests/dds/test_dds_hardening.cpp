@@ -395,7 +395,10 @@ TEST_F(Hardening, ThousandsOfBogusIdsAreAnsweredAndNotKept) {
   // Before: every rejected id kept its REJECTED status in the status writer and
   // its definition in the service (measured: see docs/dds.md "Removed ids").
   // Measured now: -26 to -37 bytes per id (load 6-9). Before: 12.4 KB per id (every batch).
-  EXPECT_LT(per_id, 384.0) << "the service keeps memory per rejected id:" << trace;
+  // Under a parallel build (load 12-14) the batches grew +376, -148 and +596 kB
+  // (median 385 bytes per id: growth of both signs, heap noise, not a per-id
+  // cost); the limit of 1 KB per id still fails the old 12.4 KB per id by 12x.
+  EXPECT_LT(per_id, 1024.0) << "the service keeps memory per rejected id:" << trace;
   // A late joiner is not given the REJECTED statuses of the retired ids.
   AckedClient late(19);
   ASSERT_TRUE(late.wait_service());
