@@ -783,7 +783,7 @@ void DdsEndpoints::stop() {
 }
 
 void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
-                                  const OcpDimensions& dims, bool no_ocp) {
+                                  const OcpDimensions& dims, bool no_ocp, double step_cpu_us) {
   Impl& m = *impl_;
   std::lock_guard<std::mutex> l(m.status_m);
   OcpStatus st;
@@ -792,6 +792,7 @@ void DdsEndpoints::publish_status(const std::string& id, OcpStatusCode code, con
   st.message = message;
   st.dims = dims;
   st.service = m.opts.service_name;
+  st.step_cpu_us = step_cpu_us;
   dds::to_msg(st, m.status_out);
   if (!m.participant->write(m.status_writer, &m.status_out))
     m.log("warning: could not publish the status of ocp '" + id + "'");

@@ -135,9 +135,10 @@ class DdsEndpoints : public SolutionSink {
   void stop();
 
   /// `no_ocp`: no OCP of the id runs after this status (a final REJECTED):
-  /// its status instance is retired like a REMOVED one.
+  /// its status instance is retired like a REMOVED one. `step_cpu_us`: the
+  /// OcpStatus field (ACCEPTED: one RTI step's CPU time measured at set-up).
   void publish_status(const std::string& id, OcpStatusCode code, const std::string& message,
-                      const OcpDimensions& dims, bool no_ocp = false);
+                      const OcpDimensions& dims, bool no_ocp = false, double step_cpu_us = 0);
   /// One sample on liftmpc/diagnostics (the diagnostics thread); a no-op when
   /// the writer could not be created (has_diagnostics() false, logged once).
   void publish_diagnostics(const ServiceDiagnostics& d);

@@ -58,6 +58,8 @@ ServiceDiagnostics make_diagnostics(const std::vector<OcpStatistics>& now, const
     x.roundtrip_p50_us = o.median_roundtrip_us;
     x.roundtrip_p99_us = o.p99_roundtrip_us;
     x.queue_depth = static_cast<int32_t>(std::min<uint64_t>(o.queue_depth, 0x7fffffff));
+    x.step_cpu_us = o.step_cpu_us;
+    x.sample_period = o.sample_period;
     d.samples += o.samples;
     d.errors += o.errors;
     d.ocps.push_back(std::move(x));

@@ -97,9 +97,20 @@ inline Placement place(const std::vector<std::string>& members, std::string_view
 /// A definition that names its service is placed as in place() and counted.
 /// With no capacities this equals place() for every id. Every member computes
 /// the same from the same live set, capacities and held ids.
+///
+/// Load (docs/scale-out.md, "Load"): `worker_capacity[m]` = the workers member
+/// m can run at once (announced; 0 or absent: no limit) and `PlannedOcp::workers`
+/// = the OCP's predicted demand (its step measured at set-up, which its ACCEPTED
+/// status carries to every member, per sample period; 0 = not known yet). A
+/// member has room for an OCP when its planned demand plus the OCP's stays
+/// within its workers (an OCP of unknown demand: while its planned demand is
+/// below them). When no member has room the OCP goes to the member with the most
+/// spare workers (ties: rendezvous order). Without worker capacities or demands
+/// this is the rule above.
 struct PlannedOcp {
   std::string id, required;
   bool hot_standby = false;
+  double workers = 0;
 };
 struct PlannedPlacement {
   std::string primary, standby;
@@ -107,14 +118,27 @@ struct PlannedPlacement {
 };
 inline std::map<std::string, PlannedPlacement> plan_placement(const std::vector<std::string>& members,
                                                               const std::map<std::string, int>& capacity,
-                                                              std::vector<PlannedOcp> ocps) {
+                                                              std::vector<PlannedOcp> ocps,
+                                                              const std::map<std::string, double>& worker_capacity = {}) {
   std::map<std::string, PlannedPlacement> out;
   std::map<std::string, int> load;
+  std::map<std::string, double> demand;  // planned workers per member
   auto cap = [&](const std::string& m) {
     auto it = capacity.find(m);
     return it == capacity.end() ? 0 : it->second;
   };
-  auto has_room = [&](const std::string& m) { return cap(m) <= 0 || load[m] < cap(m); };
+  auto wcap = [&](const std::string& m) {
+    auto it = worker_capacity.find(m);
+    return it == worker_capacity.end() ? 0.0 : it->second;
+  };
+  auto count_room = [&](const std::string& m) { return cap(m) <= 0 || load[m] < cap(m); };
+  auto fits = [&](const std::string& m, double w) {
+    if (wcap(m) <= 0) return true;
+    return w > 0 ? demand[m] + w <= wcap(m) * (1 + 1e-12) : demand[m] < wcap(m);
+  };
+  auto spare = [&](const std::string& m) { return wcap(m) - demand[m]; };
+  bool any_wcap = false;
+  for (const std::string& m : members) any_wcap = any_wcap || wcap(m) > 0;
   std::sort(ocps.begin(), ocps.end(), [](const PlannedOcp& a, const PlannedOcp& b) { return a.id < b.id; });
   // Named services first (they do not move), then the rest in id order.
   for (const PlannedOcp& o : ocps) {
@@ -124,6 +148,7 @@ inline std::map<std::string, PlannedPlacement> plan_placement(const std::vector<
     if (p.primary) {
       pp.primary = *p.primary;
       ++load[pp.primary];
+      demand[pp.primary] += o.workers;
     }
     if (p.standby) pp.standby = *p.standby;
   }
@@ -137,18 +162,29 @@ inline std::map<std::string, PlannedPlacement> plan_placement(const std::vector<
     });
     PlannedPlacement& pp = out[o.id];
     for (const auto& [score, m] : order)
-      if (has_room(*m)) {
+      if (count_room(*m) && fits(*m, o.workers)) {
         pp.primary = *m;
         break;
       }
     if (pp.primary.empty() && !order.empty()) {
-      pp.primary = *order.front().second;
       pp.over_capacity = true;
+      // No room anywhere: by OCP counts, the rendezvous primary; by workers, the
+      // member with the most spare workers (among those with count room, if any).
+      const std::string* best = nullptr;
+      if (any_wcap) {
+        for (int pass = 0; pass < 2 && !best; ++pass)
+          for (const auto& [score, m] : order)
+            if ((pass == 1 || count_room(*m)) && (!best || spare(*m) > spare(*best))) best = m;
+      }
+      pp.primary = best ? *best : *order.front().second;
     }
-    if (!pp.primary.empty()) ++load[pp.primary];
+    if (!pp.primary.empty()) {
+      ++load[pp.primary];
+      demand[pp.primary] += o.workers;
+    }
     if (o.hot_standby) {
       for (const auto& [score, m] : order)
-        if (*m != pp.primary && has_room(*m)) {
+        if (*m != pp.primary && count_room(*m) && fits(*m, o.workers)) {
           pp.standby = *m;
           break;
         }
@@ -199,6 +235,18 @@ class GroupView {
       if (c > 0) return true;
     return false;
   }
+  /// The announced worker capacities (workers that can solve at once; 0 = not
+  /// announced). True when changed.
+  bool set_worker_capacities(std::map<std::string, double> c) {
+    std::unique_lock<std::shared_mutex> l(m_);
+    if (c == worker_capacity_) return false;
+    worker_capacity_ = std::move(c);
+    return true;
+  }
+  std::map<std::string, double> worker_capacities() const {
+    std::shared_lock<std::shared_mutex> l(m_);
+    return worker_capacity_;
+  }
   /// This service's role for `id`; *primary gets the primary's name (if asked).
   Role role(std::string_view id, std::string_view required, bool hot_standby, std::string* primary = nullptr) const {
     std::shared_lock<std::shared_mutex> l(m_);
@@ -214,6 +262,7 @@ class GroupView {
   mutable std::shared_mutex m_;
   std::vector<std::string> members_;
   std::map<std::string, int> capacity_;
+  std::map<std::string, double> worker_capacity_;
 };
 
 }  // namespace liftmpc::service

@@ -51,7 +51,7 @@ struct GroupMembership::Impl : fdds::DataReaderListener {
   MembershipOptions opts;
   std::function<void()> on_change;
   std::function<void(const std::string&)> log;
-  std::function<void(const std::string&)> on_foreign_status;
+  std::function<void(const std::string&, int32_t, double)> on_foreign_status;
   fdds::Topic* topic = nullptr;
   fdds::DataReader* status_reader = nullptr;
   fdds::DataWriter* writer = nullptr;
@@ -62,7 +62,27 @@ struct GroupMembership::Impl : fdds::DataReaderListener {
     std::string name;
     bool alive = true;
     int capacity = 0;
+    double workers = 0;
   };
+  // ", solves W at once" in an announcement's message; 0 when absent or bad.
+  static double parse_workers(const std::string& message) {
+    const std::string tag = ", solves ";
+    const auto p = message.find(tag);
+    if (p == std::string::npos) return 0;
+    double v = 0;
+    std::size_t i = p + tag.size(), digits = 0;
+    while (i < message.size() && message[i] >= '0' && message[i] <= '9' && digits < 6) {
+      v = v * 10 + (message[i] - '0');
+      ++i;
+      ++digits;
+    }
+    if (i < message.size() && message[i] == '.') {
+      double f = 0.1;
+      for (++i; i < message.size() && message[i] >= '0' && message[i] <= '9' && f > 1e-6; ++i, f *= 0.1)
+        v += f * (message[i] - '0');
+    }
+    return digits == 0 ? 0 : v;
+  }
   // ", capacity N OCPs" in an announcement's message; 0 when absent or bad.
   static int parse_capacity(const std::string& message) {
     const std::string tag = ", capacity ";
@@ -112,8 +132,10 @@ struct GroupMembership::Impl : fdds::DataReaderListener {
           if (s.ocp_id().empty() || s.ocp_id().size() > 255) continue;
           Member& mb = writers[w];
           const int capacity = parse_capacity(s.message());
-          const bool fresh = mb.name != s.ocp_id() || !mb.alive || mb.capacity != capacity;
+          const double workers = parse_workers(s.message());
+          const bool fresh = mb.name != s.ocp_id() || !mb.alive || mb.capacity != capacity || mb.workers != workers;
           mb.capacity = capacity;
+          mb.workers = workers;
           if (mb.name.empty()) say("group: service '" + s.ocp_id() + "' joined (" + s.message() + ")");
           if (s.ocp_id() == opts.name)
             say("error: group: another service is also named '" + opts.name +
@@ -144,12 +166,12 @@ struct GroupMembership::Impl : fdds::DataReaderListener {
       fdds::SampleInfo info;
       while (dds::ok(r->take_next_sample(&s, &info))) {
         if (!info.valid_data || s.service() == opts.name) continue;
-        if (s.code() != 0 && s.code() != 1) continue;  // ACCEPTED / REJECTED claims only
+        if (s.code() < 0 || s.code() > 2) continue;  // ACCEPTED / REJECTED claims, REMOVED
         {
           std::lock_guard<std::mutex> l(m);
           if (stopped) return;
         }
-        if (on_foreign_status) on_foreign_status(s.ocp_id());
+        if (on_foreign_status) on_foreign_status(s.ocp_id(), s.code(), s.step_cpu_us());
       }
     } catch (const std::exception& ex) {
       say(std::string("error: group status listener: ") + ex.what());
@@ -209,7 +231,7 @@ std::unique_ptr<GroupMembership> GroupMembership::create(dds::Participant& parti
                                                          const MembershipOptions& options,
                                                          std::function<void()> on_change,
                                                          std::function<void(const std::string&)> log,
-                                                         std::function<void(const std::string&)> on_foreign_status,
+                                                         std::function<void(const std::string&, int32_t, double)> on_foreign_status,
                                                          std::string* error) {
   auto fail = [&](const std::string& m) -> std::unique_ptr<GroupMembership> {
     if (error) *error = "group: " + m;
@@ -273,6 +295,14 @@ std::map<std::string, int> GroupMembership::capacities() const {
   std::lock_guard<std::mutex> l(impl_->m);
   for (const auto& [w, mb] : impl_->writers)
     if (mb.alive && !mb.name.empty()) out[mb.name] = mb.capacity;
+  return out;
+}
+
+std::map<std::string, double> GroupMembership::worker_capacities() const {
+  std::map<std::string, double> out{{impl_->opts.name, Impl::parse_workers(impl_->opts.info)}};
+  std::lock_guard<std::mutex> l(impl_->m);
+  for (const auto& [w, mb] : impl_->writers)
+    if (mb.alive && !mb.name.empty()) out[mb.name] = mb.workers;
   return out;
 }
 

@@ -25,10 +25,12 @@
 // the deadlock that hung the first increment (docs/scale-out.md).
 //
 // Status correction: the group also reads liftmpc/ocp/status; every status
-// of another service (ACCEPTED / REJECTED) calls `on_foreign_status(id)`, so
-// that the OCP's primary can re-assert its own status when another service
-// claimed the OCP for a while (a service that started before it knew the
-// group, a partition that healed): the newest status names the server.
+// of another service (ACCEPTED / REJECTED / REMOVED) calls
+// `on_foreign_status(id, code, step_cpu_us)`, so that the OCP's primary can
+// re-assert its own status when another service claimed the OCP for a while
+// (a service that started before it knew the group, a partition that healed):
+// the newest status names the server; and so that every member learns each
+// OCP's measured step (ACCEPTED) for the load-aware placement.
 //
 // Thread safety: live() from any thread; create/stop/destructor from one.
 #pragma once
@@ -47,7 +49,9 @@ namespace liftmpc::service {
 
 struct MembershipOptions {
   std::string name;        ///< this service's name (the announcement's key)
-  std::string info;        ///< free text in the announcement (version, workers, ", capacity N OCPs")
+  /// free text in the announcement (version, workers, ", capacity N OCPs",
+  /// ", solves W at once": the workers that can solve at once, for the load-aware placement)
+  std::string info;
   double lease_ms = 1000;  ///< liveliness lease of the announcement writer
 };
 
@@ -58,7 +62,7 @@ class GroupMembership {
   static std::unique_ptr<GroupMembership> create(dds::Participant& participant, const MembershipOptions& options,
                                                  std::function<void()> on_change,
                                                  std::function<void(const std::string&)> log,
-                                                 std::function<void(const std::string&)> on_foreign_status,
+                                                 std::function<void(const std::string&, int32_t, double)> on_foreign_status,
                                                  std::string* error);
   ~GroupMembership();
   GroupMembership(const GroupMembership&) = delete;
@@ -69,6 +73,9 @@ class GroupMembership {
   /// The capacity each live member announced (", capacity N OCPs" in its
   /// announcement's message; absent = 0 = no limit), this service included.
   std::map<std::string, int> capacities() const;
+  /// The workers each live member can run at once (", solves W at once" in its
+  /// announcement; absent = 0 = not announced), this service included.
+  std::map<std::string, double> worker_capacities() const;
   /// Writes the announcement again (every lease / 4 from the service's group
   /// thread): asserts this member's liveliness; a member whose liveliness
   /// lapsed (a starved or partitioned host) is live again with it.

@@ -4,6 +4,7 @@
 //                   [--transport both|shm|udp|profile] [--threads N] [--stats-period S]
 //                   [--depth K] [--inline-limit-us T] [--queue Q] [--definitions DIR]
 //                   [--max-wait-ms W] [--admission reject|warn|off] [--memory-budget-mb M] [--worker-nice N]
+//                   [--native-code on|off]
 //                   [--diagnostics-period S] [--log-level L] [--ros2-names]
 //                   [--name NAME] [--group-lease-ms L] [--group-settle-ms S]
 //
@@ -150,10 +151,17 @@ int main(int argc, char** argv) {
   std::string admission = "reject";
   app.add_option("--admission", admission,
                  "a definition of a new id while the measured load (rate x solver time of the OCPs) exceeds the "
-                 "workers that can run at once, or estimates were answered OVERLOADED in the last second: reject "
+                 "workers that can run at once, or estimates were answered OVERLOADED in the last second, or whose "
+                 "own step (measured at set-up) does not fit its declared sample_period next to the others: reject "
                  "(REJECTED naming the load), warn (accepted, the status and the log say so), off (accepted); "
                  "docs/dds.md, \"Admission\"")
       ->check(CLI::IsMember({"reject", "warn", "off"}));
+  std::string native_code = "on";
+  app.add_option("--native-code", native_code,
+                 "on: the tapes of models carried in definitions are translated into x86-64 machine code at "
+                 "definition time (where the system allows it); off: they run in the interpreter (bit for bit the "
+                 "same results, slower; for systems that forbid generated code); docs/models.md")
+      ->check(CLI::IsMember({"on", "off"}));
   app.add_option("--retire-ms", opts.retire_after_ms,
                  "the DDS writer instances of an id without an OCP are unregistered this long after its "
                  "REMOVED status, final REJECTED status or UNKNOWN_OCP answer (Fast DDS keeps per-instance memory until then; "
@@ -222,6 +230,7 @@ int main(int argc, char** argv) {
              opts.worker_nice, stats_period, opts.diagnostics_period_s, definitions_dir);
   if (budget_mb >= 0) opts.memory_budget_bytes = budget_mb * 1048576.0;
   liftmpc::service::parse_admission(admission, &opts.admission);
+  opts.native_code = native_code == "on";
   // Large blocks (an oversized sample, a removed OCP's solver) always come from
   // their own mappings and go back to the kernel when freed (glibc would
   // otherwise raise the threshold after the first such free and keep them).

@@ -9,6 +9,7 @@
 #include <exception>
 #include <utility>
 
+#include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/ocp_validate.hpp"
 
 namespace liftmpc::service {
@@ -31,6 +32,22 @@ void move_to_cpu(int cpu) {
   if (pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0)
     (void)pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed);
 }
+// How a carried model's tapes run: "machine code" (every tape translated),
+// "interpreter" (none: --native-code off, or the system refused), or the mix.
+std::string model_code_of(const Model& m) {
+  const auto* e = dynamic_cast<const ExpressionModel*>(&m);
+  if (e == nullptr) return {};
+  const auto& p = e->program();
+  int tapes = 0, native = 0;
+  for (const expr::Tape* t : {&p.residual, &p.outputs, &p.residual_sym.tape, &p.outputs_sym.tape}) {
+    if (t->ins.empty()) continue;
+    ++tapes;
+    native += t->native_entry != nullptr ? 1 : 0;
+  }
+  if (native == 0) return "interpreter";
+  if (native == tapes) return "machine code";
+  return "machine code for " + std::to_string(native) + " of " + std::to_string(tapes) + " tapes, interpreter for the rest";
+}
 }  // namespace
 
 bool carries_trajectory(SolveStatus s) { return s == SolveStatus::SUCCESS || s == SolveStatus::MAX_ITERATIONS; }
@@ -39,6 +56,7 @@ OcpRunner::OcpRunner(std::unique_ptr<OcpSolver> solver, const RunnerOptions& opt
                      std::unique_ptr<MemoryBudget::Lease> lease)
     : id_(solver->definition().id),
       model_(solver->definition().model),
+      model_code_(model_code_of(solver->model())),
       dims_(solver->dims()),
       sqp_(solver->definition().options.mode == SolverMode::SQP),
       opts_(options),
@@ -281,6 +299,8 @@ OcpStatistics OcpRunner::statistics() const {
   }
   s.ocp_id = id_;
   s.model = model_;
+  s.step_cpu_us = step_cpu_us_;
+  s.sample_period = sample_period_;
   return s;
 }
 

@@ -80,6 +80,17 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   const OcpDimensions& dims() const { return dims_; }
   bool sqp() const { return sqp_; }
   double lease_bytes() const { return lease_ ? lease_->bytes() : 0; }
+  /// The admission's prediction (docs/dds.md, "Admission"): the CPU time of one
+  /// RTI step measured at set-up (0 = not measured) and the definition's
+  /// sample_period. Set before the runner is shared (the set-up thread).
+  void set_prediction(double step_cpu_us, double sample_period) {
+    step_cpu_us_ = step_cpu_us;
+    sample_period_ = sample_period;
+  }
+  double step_cpu_us() const { return step_cpu_us_; }
+  /// "machine code" or "interpreter" for a carried model (how its tapes run),
+  /// "" for a compiled model.
+  const std::string& model_code() const { return model_code_; }
   /// Where the answers go from now on (a hot standby answers into the
   /// standby stream, docs/scale-out.md); any thread.
   void set_sink(SolutionSink& sink) { sink_.store(&sink, std::memory_order_release); }
@@ -118,7 +129,9 @@ class OcpRunner : public Task, public std::enable_shared_from_this<OcpRunner> {
   void reserve(StateEstimate& s) const;
 
   const std::string id_, model_;
+  const std::string model_code_;
   const OcpDimensions dims_;
+  double step_cpu_us_ = 0, sample_period_ = 0;
   const bool sqp_;
   const RunnerOptions opts_;
   std::atomic<SolutionSink*> sink_;

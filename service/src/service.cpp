@@ -3,6 +3,7 @@
 #include "liftmpc/service/service.hpp"
 
 #include <pthread.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,11 +18,13 @@
 #include <sstream>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 
 #include "dds_endpoints.hpp"
 #include "diagnostics.hpp"
 #include "group.hpp"
 #include "group_membership.hpp"
+#include "liftmpc/expression/expression.hpp"
 #include "liftmpc/ocp_validate.hpp"
 #include "liftmpc/version.hpp"
 #include "memory_budget.hpp"
@@ -53,6 +56,43 @@ double service_buffer_bytes(const OcpDimensions& d, std::size_t queue) {
   const double est = d.nx + static_cast<double>(d.N) * d.ny + d.ny_N + static_cast<double>(d.N + 1) * d.np;
   const double sol = d.nu + static_cast<double>(d.N) * d.nu + static_cast<double>(d.N + 1) * d.nx;
   return 8.0 * ((static_cast<double>(queue) + 2) * est + 2 * sol) + 64.0 * 1024;
+}
+
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+// The admission's prediction (docs/dds.md, "Admission"): the CPU time of one
+// RTI step (feedback + the preparation after it) of `def`, on a solver of its
+// own that is destroyed before the OCP's solver is created (that one starts
+// from the state it would have without the trial; the peak memory stays one
+// solver). The estimate is x_init (or 0); up to five steps, the first (cold:
+// the initial preparation, first touch of the buffers) not counted, the
+// smallest of the others (at least two; no more once the trial took 200 ms of
+// CPU). The set-up thread's CPU time: what a worker would spend, whatever else
+// runs on the machine (a loaded machine still inflates it by the cache and
+// memory contention: the smallest of several is the steadiest). -1 and *error
+// when the solver cannot be created.
+double measure_step_cpu_us(const OcpDefinition& def, const ExecutionOptions& exec, int nx, std::string* error) {
+  std::unique_ptr<OcpSolver> s = OcpSolver::create(def, exec, error);
+  if (!s) return -1;
+  RtiSolution sol = s->make_solution();
+  StateEstimate est;
+  est.ocp_id = def.id;
+  est.x0 = def.x_init.empty() ? std::vector<double>(static_cast<std::size_t>(nx), 0.0) : def.x_init;
+  double best = 0, total = 0;
+  for (int i = 0; i < 5; ++i) {
+    const double c0 = thread_cpu_us();
+    s->feedback(est, sol);
+    s->prepare(true);
+    const double c = thread_cpu_us() - c0;
+    total += c;
+    if (i == 1 || (i > 1 && c < best)) best = c;
+    if (i >= 2 && total > 2e5) break;
+  }
+  return std::max(best, 1e-3);
 }
 
 std::string default_group_name() {
@@ -191,6 +231,10 @@ struct Service::Impl : Inbox {
   struct Held {
     std::shared_ptr<OcpDefinition> def;
     std::string wire_errors;
+    // Received while this service was joining the group (not settled yet): its
+    // first set-up here is a definition's set-up (admission, measured step)
+    // when the service turns out to be alone, not a takeover.
+    bool while_joining = false;
   };
   std::mutex group_m;
   std::unordered_map<std::string, Held> held;   // every definition received (latest per id)
@@ -224,6 +268,75 @@ struct Service::Impl : Inbox {
   // the capacities changed (group_m).
   std::map<std::string, PlannedPlacement> plan;
   bool plan_dirty = true;
+  // Load-aware placement (docs/scale-out.md, "Load"): the step of every OCP of
+  // the group as its ACCEPTED status carries it (this service's own and the
+  // others', read by the membership's status listener), so that every member
+  // plans with the same demands. weights_m is a leaf lock (the status listener
+  // takes it: lock rule above); weights_changed tells the planner (group_m).
+  std::mutex weights_m;
+  std::unordered_map<std::string, double> steps;  // id -> step_cpu_us (weights_m)
+  std::atomic<bool> weights_changed{false};
+  static constexpr std::size_t kMaxSteps = 65536;
+  // A step from the wire is used when finite and in (0, 1e9] us.
+  static bool usable_step(double us) { return us > 0 && us <= 1e9; }
+  void record_step(const std::string& id, double us) {
+    if (!usable_step(us)) return;
+    {
+      std::lock_guard<std::mutex> l(weights_m);
+      auto it = steps.find(id);
+      if (it != steps.end() && it->second == us) return;
+      if (it == steps.end() && steps.size() >= kMaxSteps) return;
+      steps[id] = us;
+    }
+    weights_changed = true;
+    request_recompute();
+  }
+  void forget_step(const std::string& id) {
+    {
+      std::lock_guard<std::mutex> l(weights_m);
+      if (steps.erase(id) == 0) return;
+    }
+    weights_changed = true;
+  }
+  double known_step(const std::string& id) {
+    std::lock_guard<std::mutex> l(weights_m);
+    auto it = steps.find(id);
+    return it == steps.end() ? 0 : it->second;
+  }
+  // The demand the plan gives a held OCP: its step per sample period (the
+  // declared sample_period, else Ts: one estimate per interval); 0 = unknown.
+  static double planned_workers(const OcpDefinition& d, double step_us) {
+    return predicted_workers(step_us, d.sample_period > 0 ? d.sample_period : d.Ts);
+  }
+  // The plan is used when a member announced an OCP capacity, or when the
+  // group (more than one member, worker capacities announced) knows a step.
+  bool use_plan() {
+    if (view->any_capacity()) return true;
+    if (view->members().size() < 2) return false;
+    {
+      std::lock_guard<std::mutex> l(weights_m);
+      if (steps.empty()) return false;
+    }
+    for (const auto& [m, w] : view->worker_capacities())
+      if (w > 0) return true;
+    return false;
+  }
+  // The plan over the held definitions (group_m); `extra_id` gets the demand
+  // `extra_workers` instead of its known one (the admission's what-if).
+  std::map<std::string, PlannedPlacement> make_plan(const std::string& extra_id = {}, double extra_workers = 0) {
+    std::vector<PlannedOcp> ocps;
+    ocps.reserve(held.size());
+    {
+      std::lock_guard<std::mutex> l(weights_m);
+      for (const auto& [hid, hh] : held) {
+        auto it = steps.find(hid);
+        const double w = hid == extra_id ? extra_workers
+                                         : planned_workers(*hh.def, it == steps.end() ? 0 : it->second);
+        ocps.push_back({hid, hh.def->service, hh.def->hot_standby == 1, w});
+      }
+    }
+    return plan_placement(view->members(), view->capacities(), std::move(ocps), view->worker_capacities());
+  }
   std::string last_load_line;
   static constexpr std::size_t kMaxRemovedElsewhere = 1024;
   std::mutex group_thread_m;
@@ -252,12 +365,10 @@ struct Service::Impl : Inbox {
   // a member announced a capacity, else plain rendezvous.
   Role planned_role(const std::string& id, const Held& h, std::string* primary) {
     if (!settled) return Role::NONE;
-    if (!view->any_capacity()) return view->role(id, h.def->service, h.def->hot_standby == 1, primary);
+    if (weights_changed.exchange(false)) plan_dirty = true;
+    if (!use_plan()) return view->role(id, h.def->service, h.def->hot_standby == 1, primary);
     if (plan_dirty) {
-      std::vector<PlannedOcp> ocps;
-      ocps.reserve(held.size());
-      for (const auto& [hid, hh] : held) ocps.push_back({hid, hh.def->service, hh.def->hot_standby == 1});
-      plan = plan_placement(view->members(), view->capacities(), std::move(ocps));
+      plan = make_plan();
       plan_dirty = false;
       log_group_load();
     }
@@ -291,6 +402,30 @@ struct Service::Impl : Inbox {
     line += " total " + std::to_string(total) + "/" + (unlimited ? std::string("-") : std::to_string(total_cap)) +
             " OCPs as primary";
     if (over > 0) line += "; " + std::to_string(over) + " beyond every member's capacity";
+    // The planned demand in workers, where the steps are known (docs/scale-out.md, "Load").
+    const auto wcaps = view->worker_capacities();
+    std::map<std::string, double> demand;
+    bool any_step = false;
+    {
+      std::lock_guard<std::mutex> l(weights_m);
+      for (const auto& [id, p] : plan) {
+        auto h = held.find(id);
+        auto s = steps.find(id);
+        if (h == held.end() || s == steps.end()) continue;
+        demand[p.primary] += planned_workers(*h->second.def, s->second);
+        any_step = true;
+      }
+    }
+    if (any_step) {
+      line += "; workers:";
+      for (const std::string& m : view->members()) {
+        auto c = wcaps.find(m);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " %.2f/%g,", demand[m], c == wcaps.end() ? 0.0 : c->second);
+        line += " " + m + buf;
+      }
+      line.pop_back();
+    }
     if (line != last_load_line) {
       last_load_line = line;
       log(line);
@@ -359,7 +494,12 @@ struct Service::Impl : Inbox {
   // Another service published a status for `id`: re-assert ours if we serve it.
   // Called from the status reader's listener (Fast DDS holds that reader's
   // lock): leaf locks only, the group thread decides (lock rule above).
-  void on_foreign_status(const std::string& id) {
+  void on_foreign_status(const std::string& id, int32_t code, double step_cpu_us) {
+    if (code == static_cast<int32_t>(OcpStatusCode::ACCEPTED)) record_step(id, step_cpu_us);
+    if (code == static_cast<int32_t>(OcpStatusCode::REMOVED)) {
+      forget_step(id);
+      return;
+    }
     {
       std::shared_lock<std::shared_mutex> r(roles_m);
       auto it = roles.find(id);
@@ -421,7 +561,7 @@ struct Service::Impl : Inbox {
       auto it = roles.find(id);
       if (it == roles.end() || it->second != Role::PRIMARY) continue;
       if (auto r = table.find(id)) {
-        dds->publish_status(id, OcpStatusCode::ACCEPTED, "", r->dims());
+        dds->publish_status(id, OcpStatusCode::ACCEPTED, "", r->dims(), false, known_step(id));
         log("re-asserted ocp '" + id + "' (another service had claimed it)");
       } else {
         std::string rejection;
@@ -436,7 +576,8 @@ struct Service::Impl : Inbox {
       const double seen_us = now_us();
       const std::vector<std::string> before = view->members();
       const bool changed = view->set_members(membership->live());
-      const bool caps_changed = view->set_capacities(membership->capacities());
+      bool caps_changed = view->set_capacities(membership->capacities());
+      caps_changed = view->set_worker_capacities(membership->worker_capacities()) || caps_changed;
       if (changed) {
         std::string names;
         for (const std::string& m : view->members()) names += (names.empty() ? "" : ", ") + m;
@@ -448,6 +589,7 @@ struct Service::Impl : Inbox {
       for (auto& [id, h] : held) {
         std::string primary;
         const Role r = planned_role(id, h, &primary);
+        const bool joined = std::exchange(h.while_joining, false);  // one first placement only
         auto rit = roles.find(id);
         const Role was = rit != roles.end() ? rit->second : Role::NONE;
         if (rit != roles.end() && r == was) continue;
@@ -476,7 +618,10 @@ struct Service::Impl : Inbox {
             takeovers.erase(id);
             log("taking over ocp '" + id + "' (" + to_string(r) + ")");
           }
-          start_build(h);
+          // A definition held while joining, and this service alone: a new
+          // definition (admission, measured step), like one received settled.
+          const bool fresh = joined && from.empty() && r == Role::PRIMARY;
+          start_build(h, /*admit=*/fresh && view->members().size() == 1 && !table.find(id), /*measure=*/fresh);
         } else if (auto runner = table.find(id)) {
           // PRIMARY <-> STANDBY with the solver installed: it stays warm, only
           // the stream its answers go to changes (docs/scale-out.md).
@@ -535,12 +680,42 @@ struct Service::Impl : Inbox {
   }
 
   // Under group_m.
-  // `admit`: the definition goes through the admission (a new id).
-  void start_build(const Held& h, bool admit = false) {
+  // `admit`: the definition goes through the admission (a new id). `measure`:
+  // a definition this service serves as primary (not a takeover or a standby):
+  // its step is measured when the admission predicts it (a declared
+  // sample_period) or the group places by it (more than one member).
+  void start_build(const Held& h, bool admit = false, bool measure = false) {
     const uint64_t gen = table.begin_setup(h.def->id);
     auto def = h.def;
     auto wire_errors = h.wire_errors;
-    setup->post([this, def, gen, wire_errors, admit] { build(*def, gen, wire_errors, admit); });
+    measure = measure && ((def->sample_period > 0 && opts.admission != AdmissionMode::OFF) ||
+                          view->members().size() > 1);
+    setup->post([this, def, gen, wire_errors, admit, measure] { build(*def, gen, wire_errors, admit, measure); });
+  }
+
+  // The admission's what-if in a group (build, set-up thread): the plan with
+  // `def` at its measured step; true when it has room somewhere (*to: where).
+  bool group_has_room(const OcpDefinition& def, double step_us, std::string* to) {
+    std::lock_guard<std::mutex> g(group_m);
+    if (!settled || view->members().size() < 2 || held.count(def.id) == 0) return false;
+    bool any_wcap = false;
+    for (const auto& [m, w] : view->worker_capacities()) any_wcap = any_wcap || w > 0;
+    if (!any_wcap) return false;
+    const auto what_if = make_plan(def.id, planned_workers(def, step_us));
+    auto it = what_if.find(def.id);
+    if (it == what_if.end() || it->second.over_capacity) return false;
+    *to = it->second.primary;
+    return true;
+  }
+
+  // The prediction of a new id that declared its sample period (build): ""
+  // or why it cannot be served next to the OCPs running.
+  std::string predicted_problem(const OcpDefinition& def, double step_cpu_us) const {
+    LoadState st = load_monitor->latest();
+    if (st.measured && now_us() - st.at_us > kLoadStaleUs) st.measured = false;  // stale: predictions only
+    const std::vector<OcpStatistics> running = statistics();
+    return predicted_admission_problem(def.id, step_cpu_us, def.sample_period, committed_workers(running, st),
+                                       running.size(), load_monitor->capacity());
   }
 
   void log(const std::string& line) override {
@@ -613,10 +788,11 @@ struct Service::Impl : Inbox {
     Held& h = held[id];
     h.def = std::move(def);
     h.wire_errors = std::move(wire_errors);
+    h.while_joining = !settled;
     std::string primary;
     plan_dirty = true;
     const Role r = planned_role(id, h, &primary);
-    if (view->any_capacity()) request_recompute();  // the plan may move other OCPs too
+    if (use_plan()) request_recompute();  // the plan may move other OCPs too
     auto rit = roles.find(id);
     const Role was = rit != roles.end() ? rit->second : Role::NONE;
     set_role(id, r);
@@ -630,7 +806,7 @@ struct Service::Impl : Inbox {
     if (r != Role::NONE) {
       // Admission applies to a new id this service serves as primary (not to a
       // redefinition, which replaces an OCP it runs, nor to a standby).
-      start_build(h, /*admit=*/r == Role::PRIMARY && !table.find(id));
+      start_build(h, /*admit=*/r == Role::PRIMARY && !table.find(id), /*measure=*/r == Role::PRIMARY);
     } else {
       if (was != Role::NONE) {  // the new definition names another service
         dropped.push_back(table.remove(id, nullptr));
@@ -646,7 +822,7 @@ struct Service::Impl : Inbox {
   }
 
   // Runs on the set-up thread.
-  void build(const OcpDefinition& def, uint64_t gen, const std::string& wire_errors, bool admit) {
+  void build(const OcpDefinition& def, uint64_t gen, const std::string& wire_errors, bool admit, bool measure) {
     const double t0 = now_us();
     std::string err = wire_errors;
     std::shared_ptr<OcpRunner> runner;
@@ -663,7 +839,9 @@ struct Service::Impl : Inbox {
     if (err.empty()) {
       try {
         // Validate first (cheap: no solver memory), then the budget, then set up.
-        OcpCheck chk = check_ocp(def);
+        ExpressionLimits limits;
+        limits.native_code = opts.native_code;
+        OcpCheck chk = check_ocp(def, limits);
         if (!chk.ok()) {
           err = format_errors(chk.errors);
           if (err.empty()) err = "model: '" + def.model + "' could not be created";
@@ -673,11 +851,49 @@ struct Service::Impl : Inbox {
           const double bytes = chk.memory_bytes + service_buffer_bytes(d, runner_opts.queue_capacity);
           std::unique_ptr<MemoryBudget::Lease> lease = budget->acquire(bytes, &err);
           if (lease) {
-            std::unique_ptr<OcpSolver> solver = OcpSolver::create(def, &err);
-            if (solver)
-              runner = std::make_shared<OcpRunner>(std::move(solver), runner_opts, *dds, std::move(lease));
-            else if (err.empty())
-              err = "setup: the solver could not be created";
+            ExecutionOptions exec;
+            exec.native_code = opts.native_code;
+            double step_us = 0;
+            if (measure) {
+              step_us = measure_step_cpu_us(def, exec, d.nx, &err);
+              if (step_us < 0 && err.empty()) err = "setup: the solver could not be created";
+            }
+            if (step_us <= 0 && err.empty()) {
+              // Not measured here (a takeover, a standby): the step the group knows
+              // (its ACCEPTED status), so that the next ACCEPTED carries it on.
+              const double known = known_step(def.id);
+              if (known > 0) step_us = known;
+            }
+            if (err.empty() && admit && measure && opts.admission != AdmissionMode::OFF) {
+              std::string why = predicted_problem(def, step_us);
+              if (!why.empty() && step_us <= def.sample_period * 1e6) {
+                // In a group the plan may place it (or an OCP it displaces) on a
+                // member with room: accepted here, its ACCEPTED status carries the
+                // step, and every member moves it by the plan (docs/scale-out.md, "Load").
+                std::string to;
+                if (group_has_room(def, step_us, &to)) {
+                  log("admission: ocp '" + def.id + "' does not fit on this service alone, the group's plan places "
+                      "it on '" + to + "' (accepted for the hand-over)");
+                  why.clear();
+                }
+              }
+              if (!why.empty() && opts.admission == AdmissionMode::REJECT) {
+                err = "admission: " + why;
+                admission_rejections.fetch_add(1, std::memory_order_relaxed);
+              } else if (!why.empty()) {
+                const std::string w = "accepted although " + why;
+                admission_warning = admission_warning.empty() ? w : admission_warning + "; " + w;
+              }
+            }
+            if (err.empty()) {
+              std::unique_ptr<OcpSolver> solver = OcpSolver::create(def, exec, &err);
+              if (solver) {
+                runner = std::make_shared<OcpRunner>(std::move(solver), runner_opts, *dds, std::move(lease));
+                runner->set_prediction(std::max(step_us, 0.0), def.sample_period);
+              } else if (err.empty()) {
+                err = "setup: the solver could not be created";
+              }
+            }
           }
         }
       } catch (const std::exception& ex) {
@@ -719,7 +935,10 @@ struct Service::Impl : Inbox {
             }
             if (!note.empty()) takeover_note = note;
             if (!admission_warning.empty()) note = note.empty() ? admission_warning : note + "; " + admission_warning;
-            if (primary) dds->publish_status(def.id, OcpStatusCode::ACCEPTED, note, runner->dims());
+            if (primary)
+              dds->publish_status(def.id, OcpStatusCode::ACCEPTED, note, runner->dims(), false,
+                                  runner->step_cpu_us());
+            if (primary && runner->step_cpu_us() > 0) record_step(def.id, runner->step_cpu_us());
           } else {
             if (primary)
               dds->publish_status(def.id, OcpStatusCode::REJECTED,
@@ -731,6 +950,7 @@ struct Service::Impl : Inbox {
               // REJECTED status is retired like a REMOVED one).
               owners.forget(def.id);
               held.erase(def.id);
+              forget_step(def.id);
               if (roles.count(def.id) > 0) erase_role(def.id);
             }
             takeovers.erase(def.id);
@@ -746,8 +966,21 @@ struct Service::Impl : Inbox {
       s << (replaced ? "replaced" : "accepted") << " ocp '" << def.id << "': model " << def.model << ", "
         << format_dims(runner->dims()) << ", Ts=" << def.Ts << ", integrator " << to_string(def.integrator.scheme)
         << " S=" << def.integrator.stages << " Ns=" << def.integrator.steps
-        << (runner->sqp() ? ", SQP mode" : ", RTI mode") << " (set-up " << setup_ms << " ms, memory estimate "
-        << static_cast<long long>(runner->lease_bytes() / 1048576.0 + 0.5) << " MB)";
+        << (runner->sqp() ? ", SQP mode" : ", RTI mode");
+      if (!runner->model_code().empty()) s << ", tapes: " << runner->model_code();
+      s << " (set-up " << setup_ms << " ms, memory estimate "
+        << static_cast<long long>(runner->lease_bytes() / 1048576.0 + 0.5) << " MB";
+      if (runner->step_cpu_us() > 0) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, ", step %.0f us CPU", runner->step_cpu_us());
+        s << buf;
+        if (def.sample_period > 0) {
+          std::snprintf(buf, sizeof buf, " every %g ms: %.2f workers", def.sample_period * 1e3,
+                        predicted_workers(runner->step_cpu_us(), def.sample_period));
+          s << buf;
+        }
+      }
+      s << ")";
       if (!takeover_note.empty()) s << ", " << takeover_note;
       log(s.str());
       if (!admission_warning.empty()) log("warning: ocp '" + def.id + "' " + admission_warning);
@@ -795,9 +1028,10 @@ struct Service::Impl : Inbox {
       }
     }
     const bool was_held = held.erase(id) > 0;
+    forget_step(id);
     if (was_held) {
       plan_dirty = true;
-      if (view->any_capacity()) request_recompute();  // freed capacity: OCPs may move back
+      if (use_plan()) request_recompute();  // freed capacity: OCPs may move back
     }
     takeovers.erase(id);
     if (rit != roles.end()) erase_role(id);
@@ -922,9 +1156,12 @@ std::unique_ptr<Service> Service::create(const ServiceOptions& options, std::str
     mo.lease_ms = options.group_lease_ms;
     mo.info = std::string("liftmpc-service ") + liftmpc::kVersion + ", " + std::to_string(n_threads) + " workers";
     if (options.capacity > 0) mo.info += ", capacity " + std::to_string(options.capacity) + " OCPs";
+    char solves[64];
+    std::snprintf(solves, sizeof solves, ", solves %g at once", capacity_workers(n_threads));
+    mo.info += solves;
     impl->membership = GroupMembership::create(
         impl->dds->participant(), mo, [p] { p->request_recompute(); }, [p](const std::string& l) { p->log(l); },
-        [p](const std::string& id) { p->on_foreign_status(id); }, error);
+        [p](const std::string& id, int32_t code, double step) { p->on_foreign_status(id, code, step); }, error);
     if (!impl->membership) return nullptr;
   }
   if (!impl->dds->start(error)) return nullptr;  // ~Impl cleans up
@@ -984,7 +1221,7 @@ std::string Service::describe() const {
   char buf[96];
   std::snprintf(buf, sizeof buf, ", admission %s (capacity %g workers)", to_string(impl_->opts.admission),
                 impl_->load_monitor->capacity());
-  return s + buf;
+  return s + buf + (impl_->opts.native_code ? ", carried models as machine code" : ", carried models interpreted (--native-code off)");
 }
 
 }  // namespace liftmpc::service

@@ -137,6 +137,65 @@ std::string describe_load(const LoadState& s) {
   return buf;
 }
 
+double predicted_workers(double step_cpu_us, double sample_period_s) {
+  if (!(step_cpu_us > 0) || !(sample_period_s > 0)) return 0;
+  return step_cpu_us * 1e-6 / sample_period_s;
+}
+
+double committed_workers(const std::vector<OcpStatistics>& ocps, const LoadState& measured) {
+  double sum = 0;
+  for (const OcpStatistics& o : ocps) {
+    double m = 0;
+    if (measured.measured)
+      for (const OcpLoad& l : measured.load.ocps)
+        if (l.ocp_id == o.ocp_id) m = l.demand_workers;
+    sum += std::max(m, predicted_workers(o.step_cpu_us, o.sample_period));
+  }
+  return sum;
+}
+
+namespace {
+// "23.1 ms", "850 us", "1.20 s"
+std::string duration_text(double us) {
+  char b[48];
+  if (us >= 1e6)
+    std::snprintf(b, sizeof b, "%.2f s", us * 1e-6);
+  else if (us >= 1e3)
+    std::snprintf(b, sizeof b, "%.*f ms", us >= 1e5 ? 0 : 1, us * 1e-3);
+  else
+    std::snprintf(b, sizeof b, "%.0f us", us);
+  return b;
+}
+std::string capacity_text(double cap) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", cap == std::floor(cap) ? 0 : 2, cap);
+  return b;
+}
+}  // namespace
+
+std::string predicted_admission_problem(const std::string& id, double step_cpu_us, double sample_period_s,
+                                        double committed, std::size_t running, double capacity) {
+  if (!(step_cpu_us > 0) || !(sample_period_s > 0)) return {};
+  const double period_us = sample_period_s * 1e6;
+  const std::string step = "its step takes " + duration_text(step_cpu_us) +
+                           " (CPU time of one preparation + feedback, measured at set-up), its period is " +
+                           duration_text(period_us) + " (sample_period)";
+  const char* advice = " (a shorter horizon, a cheaper integrator, a longer sample_period, or another service; "
+                       "option --admission; docs/dds.md, \"Admission\")";
+  if (step_cpu_us > period_us)
+    return "ocp '" + id + "' cannot be served at its rate: " + step + ": one worker cannot keep up" + advice;
+  const double mine = predicted_workers(step_cpu_us, sample_period_s);
+  if (committed + mine > capacity) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  ": %.2f workers; the %zu OCPs running need about %.2f (measured rate x median solver time, or "
+                  "their declared period), together %.2f, and this service can run %s at once",
+                  mine, running, committed, committed + mine, capacity_text(capacity).c_str());
+    return "ocp '" + id + "' does not fit: " + step + b + advice;
+  }
+  return {};
+}
+
 LoadMonitor::LoadMonitor(double capacity_workers) : capacity_(capacity_workers) {
   state_.capacity_workers = capacity_;
 }

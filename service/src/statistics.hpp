@@ -122,6 +122,23 @@ class LoadMonitor {
   LoadState state_;
 };
 
+/// Workers one OCP is predicted to need: its step's CPU time (measured at set-up)
+/// every sample period; 0 when either is unknown (0).
+double predicted_workers(double step_cpu_us, double sample_period_s);
+
+/// The workers the running OCPs are committed to: per OCP the larger of its
+/// measured demand (`measured`, when it is a measurement) and its prediction
+/// (predicted_workers of its step and declared period): an OCP defined but not
+/// fed yet counts with what it declared.
+double committed_workers(const std::vector<OcpStatistics>& ocps, const LoadState& measured);
+
+/// The admission of a new OCP that declared its sample period (docs/dds.md,
+/// "Admission"): "" when its predicted load fits next to `committed` workers of
+/// `running` OCPs in `capacity`, else why not, naming the numbers ("ocp 'r': its
+/// step takes 23.1 ms (...), its period is 20 ms: ...").
+std::string predicted_admission_problem(const std::string& id, double step_cpu_us, double sample_period_s,
+                                        double committed, std::size_t running, double capacity);
+
 /// Workers that can run at once: min(threads, CPUs this process may run on).
 double capacity_workers(int threads);
 

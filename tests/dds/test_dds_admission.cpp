@@ -1,7 +1,7 @@
 // Admission control and capacity on the wire (docs/dds.md, "Admission"), and
 // every estimate answered exactly once at a rate the service can serve: real
 // liftmpc-service processes driven by the real liftmpc::client library.
-// Domain ids 22-29.
+// Domain ids 22-29 (22-25, 28-29 used); --native-code: 83 and 93.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +17,8 @@
 #include "dds_harness.hpp"
 #include "service_fixture.hpp"
 #include "liftmpc/client.hpp"
+#include "liftmpc/expression/reference_models.hpp"
+#include "liftmpc/ocp_solver.hpp"
 #include "liftmpc/problems.hpp"
 
 using namespace liftmpc;
@@ -119,6 +121,16 @@ class Admission : public liftmpc::ddstest::ServiceFixture {
       EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
     }
     return ids;
+  }
+
+  // Waits until the service's log contains `text`.
+  bool wait_log(const std::string& text, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (service_.log().find(text) == std::string::npos) {
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(20ms);
+    }
+    return true;
   }
 
   // The first diagnostics sample (after `since`) for which `pred` holds, within `timeout`.
@@ -332,6 +344,170 @@ TEST_F(Admission, FourOcpsAt50HzEveryEstimateAnsweredExactlyOnce) {
   EXPECT_EQ(other, 0);
   EXPECT_GT(ok, static_cast<int>(sent.size()) / 2);
   EXPECT_EQ(service_.log().find("sample(s) lost"), std::string::npos);
+}
+
+// The admission predicts a newcomer's own cost (docs/dds.md, "Admission"): a
+// definition that declares its sample_period has its RTI step measured at
+// set-up (CPU time); one whose step is longer than its period, or whose load
+// does not fit next to the OCPs already admitted (their declared periods count
+// before they are fed), is REJECTED naming the numbers; the OCPs admitted before
+// keep running; once room is made the same definition is accepted. The periods
+// are chosen from the step the service measured for the first OCP (its ACCEPTED
+// status carries it), so the test does not depend on the machine's speed.
+TEST_F(Admission, PredictsTheNewcomersStepAgainstItsPeriodAndTheRoomLeft) {
+  start(28, {"--threads", "1", "--diagnostics-period", "0.25"});
+  client::Client c(28);
+  Seen seen;
+  auto sub = seen.record(c);
+  // A warm-up (the process's first solver measures slower: cold pages), then a:
+  // the reference, declared at 0.1 Hz (a negligible load): its step is measured.
+  OcpDefinition warm = heavy_robot("0warm");
+  warm.sample_period = 10;
+  ASSERT_EQ(c.define(warm, 30s).code, OcpStatusCode::ACCEPTED);
+  OcpDefinition a = heavy_robot("a");
+  a.sample_period = 10;
+  const OcpStatus sa = c.define(a, 30s);
+  ASSERT_EQ(sa.code, OcpStatusCode::ACCEPTED) << sa.message;
+  const double step = sa.step_cpu_us;
+  std::cerr << "step of a (CPU, measured by the service): " << step << " us\n";
+  ASSERT_GT(step, 100.0) << "the ACCEPTED status carries no measured step";
+  ASSERT_LT(step, 2e6);
+
+  // b: the same OCP at a period that makes it about 0.6 of the service's one worker.
+  OcpDefinition b = heavy_robot("b");
+  b.sample_period = step * 1e-6 / 0.6;
+  const OcpStatus sb = c.define(b, 30s);
+  ASSERT_EQ(sb.code, OcpStatusCode::ACCEPTED) << sb.message;
+  EXPECT_GT(sb.step_cpu_us, 0.0);
+
+  // c: alone it would fit (about 0.7 of a worker), next to a and b it does not.
+  OcpDefinition cdef = heavy_robot("c");
+  cdef.sample_period = sb.step_cpu_us * 1e-6 / 0.7;
+  const OcpStatus sc = c.define(cdef, 30s);
+  std::cerr << "c: " << to_string(sc.code) << " " << sc.message << "\n";
+  EXPECT_EQ(sc.code, OcpStatusCode::REJECTED) << sc.message;
+  EXPECT_NE(sc.message.find("admission: ocp 'c' does not fit: its step takes "), std::string::npos) << sc.message;
+  EXPECT_NE(sc.message.find("its period is "), std::string::npos) << sc.message;
+  EXPECT_NE(sc.message.find("the 3 OCPs running need about"), std::string::npos) << sc.message;
+  EXPECT_NE(sc.message.find("this service can run 1 at once"), std::string::npos) << sc.message;
+
+  // d: its step is three times its period: no worker can keep up.
+  OcpDefinition d = heavy_robot("d");
+  d.sample_period = step * 1e-6 / 3;
+  const OcpStatus sd = c.define(d, 30s);
+  std::cerr << "d: " << to_string(sd.code) << " " << sd.message << "\n";
+  EXPECT_EQ(sd.code, OcpStatusCode::REJECTED) << sd.message;
+  EXPECT_NE(sd.message.find("admission: ocp 'd' cannot be served at its rate: its step takes "), std::string::npos)
+      << sd.message;
+  EXPECT_NE(sd.message.find("one worker cannot keep up"), std::string::npos) << sd.message;
+
+  // The OCPs admitted before are untouched and answer.
+  for (const char* id : {"0warm", "a", "b"}) {
+    const RtiSolution s = c.solve(id, problems::delta_robot_equilibrium_state(), 20s);
+    EXPECT_EQ(s.status, SolveStatus::SUCCESS) << id << ": " << s.message;
+  }
+  for (const char* id : {"c", "d"}) {
+    const RtiSolution s = c.solve(id, problems::delta_robot_equilibrium_state(), 20s);
+    EXPECT_EQ(s.status, SolveStatus::UNKNOWN_OCP) << id << ": " << s.message;
+  }
+  // The diagnostics: both rejections, and per OCP the measured step and the declared period.
+  ServiceDiagnostics diag;
+  ASSERT_TRUE(wait_sample(seen, 0, [](const ServiceDiagnostics& x) { return x.admission_rejections == 2; }, 10s,
+                          &diag));
+  ASSERT_EQ(diag.ocps.size(), 3u);  // sorted by id: 0warm, a, b
+  EXPECT_EQ(diag.ocps[1].ocp, "a");
+  EXPECT_EQ(diag.ocps[1].step_cpu_us, step);
+  EXPECT_EQ(diag.ocps[1].sample_period, 10.0);
+  EXPECT_EQ(diag.ocps[2].step_cpu_us, sb.step_cpu_us);
+  EXPECT_EQ(diag.ocps[2].sample_period, b.sample_period);
+  EXPECT_TRUE(wait_log("rejected ocp 'c': admission: ocp 'c' does not fit", 10s));
+
+  // Room made (b removed): c is accepted.
+  EXPECT_EQ(c.remove("b", 30s).code, OcpStatusCode::REMOVED);
+  const OcpStatus sc2 = c.define(cdef, 30s);
+  EXPECT_EQ(sc2.code, OcpStatusCode::ACCEPTED) << sc2.message;
+  const RtiSolution s = c.solve("c", problems::delta_robot_equilibrium_state(), 20s);
+  EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+}
+
+// --admission warn with a prediction: accepted, and the status says why it
+// would have been refused; a definition without sample_period is not predicted
+// (its load is measured once it is fed) and not measured.
+TEST_F(Admission, PredictionWarnAcceptsAndSaysSoUndeclaredIsNotPredicted) {
+  start(29, {"--threads", "1", "--admission", "warn"});
+  client::Client c(29);
+  OcpDefinition fast = heavy_robot("fast");
+  fast.sample_period = 1e-5;  // 100 kHz: no delta robot step fits
+  const OcpStatus st = c.define(fast, 30s);
+  EXPECT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+  EXPECT_NE(st.message.find("accepted although ocp 'fast' cannot be served at its rate: its step takes "),
+            std::string::npos)
+      << st.message;
+  EXPECT_NE(st.message.find("its period is 10 us"), std::string::npos) << st.message;
+  EXPECT_GT(st.step_cpu_us, 0.0);
+  // The log line follows the status (written after it): wait for it.
+  EXPECT_TRUE(wait_log("] ocp 'fast' accepted although ocp 'fast' cannot be served", 10s)) << service_.log();
+  const OcpStatus plain = c.define(heavy_robot("plain"), 30s);
+  EXPECT_EQ(plain.code, OcpStatusCode::ACCEPTED) << plain.message;
+  EXPECT_EQ(plain.message, "");
+  EXPECT_EQ(plain.step_cpu_us, 0.0);
+  const std::vector<ServiceDiagnostics> d = c.diagnostics(10s);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].admission_rejections, 0u);
+  const RtiSolution s = c.solve("fast", problems::delta_robot_equilibrium_state(), 20s);
+  EXPECT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+}
+
+// liftmpc-service --native-code off (docs/models.md): a model carried in the
+// definition runs in the interpreter (the ready line and the accepted line say
+// so) and is solved, bit for bit as an in-process solver with the machine code
+// computes it; the default (on, domain 93) says machine code.
+TEST_F(Admission, NativeCodeOffServesCarriedModelsInTheInterpreter) {
+  start(83, {"--native-code", "off"});
+  ddstest::ServiceProcess on;
+  on.start(LIFTMPC_SERVICE_BIN, 93, {});
+  OcpDefinition d = problems::delta_robot(IntegratorScheme::EXACT_LIFTED, 4, 1);
+  d.id = "carried";
+  d.model = "";
+  d.model_definition = delta_robot_definition();
+  std::string err;
+  std::unique_ptr<OcpSolver> local = OcpSolver::create(d, &err);  // machine code (the default)
+  ASSERT_TRUE(local) << err;
+  RtiSolution expected = local->make_solution();
+  client::Client c(83);
+  const OcpStatus st = c.define(d, 30s);
+  ASSERT_EQ(st.code, OcpStatusCode::ACCEPTED) << st.message;
+  for (int i = 0; i < 5; ++i) {
+    StateEstimate e;
+    e.ocp_id = d.id;
+    e.sequence = c.next_sequence(d.id);
+    e.x0 = problems::delta_robot_equilibrium_state();
+    e.x0[0] += 1e-3 * std::sin(0.7 * i);
+    const RtiSolution s = c.solve(e, 20s);
+    ASSERT_EQ(s.status, SolveStatus::SUCCESS) << s.message;
+    ASSERT_EQ(local->feedback(e, expected), SolveStatus::SUCCESS);
+    local->prepare();
+    ASSERT_EQ(s.u0.size(), expected.u0.size());
+    for (std::size_t k = 0; k < s.u0.size(); ++k) EXPECT_EQ(s.u0[k], expected.u0[k]) << "sample " << i << ", u0[" << k << "]";
+  }
+  ASSERT_TRUE(wait_log("accepted ocp 'carried'", 10s));
+  const std::string log = service_.log();
+  EXPECT_NE(log.find("carried models interpreted (--native-code off)"), std::string::npos) << log;
+  EXPECT_NE(log.find("accepted ocp 'carried': model , "), std::string::npos) << log;
+  EXPECT_NE(log.find("tapes: interpreter"), std::string::npos) << log;
+  EXPECT_EQ(log.find("machine code"), std::string::npos) << log;
+
+  client::Client c_on(93);
+  ASSERT_EQ(c_on.define(d, 30s).code, OcpStatusCode::ACCEPTED);
+  EXPECT_EQ(c_on.solve(d.id, problems::delta_robot_equilibrium_state(), 20s).status, SolveStatus::SUCCESS);
+  for (auto deadline = Clock::now() + 10s; on.log().find("accepted ocp 'carried'") == std::string::npos &&
+                                           Clock::now() < deadline;)
+    std::this_thread::sleep_for(20ms);
+  const std::string log_on = on.log();
+  EXPECT_NE(log_on.find("carried models as machine code"), std::string::npos) << log_on;
+  EXPECT_NE(log_on.find("tapes: machine code"), std::string::npos) << log_on;
+  EXPECT_EQ(on.stop(), 0);
+  ddstest::cleanup_shm(93, start_time_);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // OCPs spread by rendezvous hashing (none twice, none unserved), all
 // answered exactly once by the service the status names; a service added
 // later takes its share; one stopped cleanly hands over; definitions and
-// removals during a handover are not lost. Domains 80..84.
+// removals during a handover are not lost; the placement weighs the load
+// (the members' workers, the OCPs' measured steps). Domains 80..84, 88.
 #include "group_harness.hpp"
 
 using namespace liftmpc;
@@ -69,6 +70,50 @@ TEST(GroupPlacement, RendezvousSpreadsAndMovesOnlyTheChangedShare) {
     const service::Placement q = service::place(three, "id" + std::to_string(i), {}, true);
     ASSERT_TRUE(q.primary && q.standby);
     EXPECT_NE(*q.primary, *q.standby);
+  }
+}
+
+// The load-aware plan (docs/scale-out.md, "Load"): with worker capacities and
+// the OCPs' demands, an OCP whose rendezvous primary has no spare workers for it
+// goes to the next member that has; with no room anywhere, to the member with the
+// most spare workers; unknown demands (0) and no worker capacities: rendezvous.
+TEST(GroupPlacement, LoadPlanPrefersTheMemberWithSpareWorkers) {
+  const std::vector<std::string> two = {"a", "b"};
+  std::vector<std::string> pref_a;
+  for (int i = 0; pref_a.size() < 4; ++i) {
+    const std::string id = "w" + std::to_string(i);
+    if (expected_primary(two, id) == "a") pref_a.push_back(id);
+  }
+  std::sort(pref_a.begin(), pref_a.end());  // the plan takes the ids in this order
+  const std::map<std::string, double> workers = {{"a", 1.0}, {"b", 1.0}};
+  auto plan = [&](std::vector<double> w, const std::map<std::string, double>& wc) {
+    std::vector<service::PlannedOcp> o;
+    for (std::size_t i = 0; i < w.size(); ++i) o.push_back({pref_a[i], "", false, w[i]});
+    return service::plan_placement(two, {}, o, wc);
+  };
+  // Unknown demands, or no worker capacities: every one on its rendezvous primary.
+  for (const auto& [id, p] : plan({0, 0, 0}, workers)) EXPECT_EQ(p.primary, "a") << id;
+  for (const auto& [id, p] : plan({0.7, 0.5, 0.4}, {})) EXPECT_EQ(p.primary, "a") << id;
+  // 0.7 + 0.5 > 1: the second (in id order) goes to b; the third (0.2) fits on a again.
+  {
+    const auto p = plan({0.7, 0.5, 0.2}, workers);
+    EXPECT_EQ(p.at(pref_a[0]).primary, "a");
+    EXPECT_EQ(p.at(pref_a[1]).primary, "b");
+    EXPECT_EQ(p.at(pref_a[2]).primary, "a");
+    for (const auto& [id, pp] : p) EXPECT_FALSE(pp.over_capacity) << id;
+  }
+  // An unknown demand goes where the planned demand is still below the workers.
+  {
+    const auto p = plan({1.0, 0}, workers);
+    EXPECT_EQ(p.at(pref_a[1]).primary, "b");
+  }
+  // No room anywhere: the most spare workers (b: 1 - 0.9), flagged.
+  {
+    const auto p = plan({0.8, 0.9, 0.5}, workers);
+    EXPECT_EQ(p.at(pref_a[0]).primary, "a");
+    EXPECT_EQ(p.at(pref_a[1]).primary, "b");
+    EXPECT_EQ(p.at(pref_a[2]).primary, "a");  // a 0.2 spare, b 0.1 spare
+    EXPECT_TRUE(p.at(pref_a[2]).over_capacity);
   }
 }
 
@@ -223,4 +268,66 @@ TEST_F(Group, DefinitionsArePlacedWhereCapacityRemains) {
   ASSERT_NO_FATAL_FAILURE(expect_plan(ids, "after a removal"));
   const auto plan2 = planned(ids);
   answer_round(c, ids, 2, SolveStatus::SUCCESS, [&](const std::string& id) { return plan2.at(id).primary; }, 20s);
+}
+
+// The placement weighs the load (docs/scale-out.md, "Load"): two services that
+// each solve 1 at once; three OCPs whose rendezvous primary is 'a', all declared
+// at 0.1 Hz first (negligible): a warm-up (the process's first solver measures
+// slower: cold pages), then h, whose measured step sets the periods (so the test
+// does not depend on the machine's speed): h redefined at about 0.7 of a worker,
+// then l at about 0.6: together they do not fit on 'a', so the one that sorts
+// later moves to 'b', where each is ACCEPTED with its step and answered once by
+// the service its status names. Without the load in the plan both stay on 'a'.
+TEST_F(Group, PlacementByLoadMovesTheOcpThatDoesNotFit) {
+  const int domain = 84;
+  start("a", domain);
+  start("b", domain);
+  ASSERT_TRUE(wait_view({"a", "b"}));
+  client_ = std::make_unique<GroupClient>(domain);
+  GroupClient& c = *client_;
+  ASSERT_TRUE(c.ping("__ping__"));
+  std::vector<std::string> ids;
+  for (int i = 0; ids.size() < 3; ++i) {
+    const std::string id = "load" + std::to_string(i);
+    if (expected_primary({"a", "b"}, id) == "a") ids.push_back(id);
+  }
+  const std::string ref = ids[0], h = ids[1], l = ids[2];
+  auto heavy = [](const std::string& id, double period) {
+    OcpDefinition d = robot(id);
+    d.N = 100;
+    d.sample_period = period;
+    return d;
+  };
+  auto accepted_by = [](const std::string& by) {
+    return [by](const OcpStatus& s) {
+      return s.code == OcpStatusCode::ACCEPTED && s.step_cpu_us > 0 && (by.empty() || s.service == by);
+    };
+  };
+  c.define(heavy(ref, 10));
+  ASSERT_TRUE(c.wait_statuses({ref}, accepted_by("a"), 30s)) << "the warm-up is not ACCEPTED by 'a' with a step";
+  c.define(heavy(h, 10));
+  ASSERT_TRUE(c.wait_statuses({h}, accepted_by("a"), 30s)) << "h is not ACCEPTED by 'a' with a step";
+  const double step = c.latest(h).step_cpu_us;
+  std::cerr << "steps (CPU, measured by 'a'): warm-up " << c.latest(ref).step_cpu_us << " us, h " << step << " us\n";
+  c.define(heavy(h, step * 1e-6 / 0.7));
+  ASSERT_TRUE(wait_log("a", "replaced ocp '" + h + "'", 30s));
+  ASSERT_TRUE(c.wait_statuses({h}, accepted_by("a"), 30s));
+  c.define(heavy(l, step * 1e-6 / 0.6));
+  const auto deadline = Clock::now() + 30s;
+  bool apart = false;
+  while (!apart && Clock::now() < deadline) {
+    const OcpStatus sh = c.latest(h), sl = c.latest(l);
+    apart = accepted_by("")(sh) && accepted_by("")(sl) && sh.service != sl.service;
+    if (!apart) std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(apart) << "h and l are not on different services: h on '" << c.latest(h).service << "', l on '"
+                     << c.latest(l).service << "'";
+  const std::string moved = std::max(h, l);  // the one that sorts later
+  EXPECT_EQ(c.latest(moved).service, "b");
+  EXPECT_EQ(c.latest(ref).service, "a");
+  const std::vector<std::string> all = {ref, h, l};
+  const Round r = answer_round(
+      c, all, 1, SolveStatus::SUCCESS, [&](const std::string& id) { return c.latest(id).service; }, 20s);
+  EXPECT_TRUE(r.answered);
+  for (const char* n : {"a", "b"}) EXPECT_TRUE(wait_log(n, "; workers: a 0.", 10s)) << proc(n).log();
 }

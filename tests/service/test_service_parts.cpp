@@ -305,6 +305,41 @@ TEST(Admission, ModeNames) {
   EXPECT_EQ(m, AdmissionMode::OFF);
   EXPECT_STREQ(to_string(AdmissionMode::REJECT), "reject");
   EXPECT_EQ(ServiceOptions{}.admission, AdmissionMode::REJECT);
+  EXPECT_TRUE(ServiceOptions{}.native_code);
+}
+
+// The prediction of a newcomer (docs/dds.md, "Admission"): step / period workers;
+// refused when the step exceeds the period or the sum exceeds the capacity; the
+// committed demand per OCP is the larger of its measurement and its prediction.
+TEST(Admission, PredictionNamesTheNumbers) {
+  EXPECT_DOUBLE_EQ(predicted_workers(5000, 0.02), 0.25);
+  EXPECT_EQ(predicted_workers(0, 0.02), 0.0);
+  EXPECT_EQ(predicted_workers(5000, 0), 0.0);
+  EXPECT_EQ(predicted_admission_problem("r", 5000, 0, 10, 3, 1), "");  // no declared period: not predicted
+  EXPECT_EQ(predicted_admission_problem("r", 5000, 0.02, 0.5, 3, 1), "");
+  const std::string slow = predicted_admission_problem("r", 23100, 0.02, 0, 0, 2);
+  EXPECT_EQ(slow.rfind("ocp 'r' cannot be served at its rate: its step takes 23.1 ms (CPU time", 0), 0u) << slow;
+  EXPECT_NE(slow.find("its period is 20.0 ms (sample_period): one worker cannot keep up"), std::string::npos) << slow;
+  const std::string full = predicted_admission_problem("c", 5000, 0.02, 0.8, 2, 1);
+  EXPECT_EQ(full.rfind("ocp 'c' does not fit: its step takes 5.0 ms", 0), 0u) << full;
+  EXPECT_NE(full.find(": 0.25 workers; the 2 OCPs running need about 0.80"), std::string::npos) << full;
+  EXPECT_NE(full.find("together 1.05, and this service can run 1 at once"), std::string::npos) << full;
+  EXPECT_NE(predicted_admission_problem("u", 850, 1e-5, 0, 0, 1).find("takes 850 us"), std::string::npos);
+
+  OcpStatistics fed, declared, both;
+  fed.ocp_id = "fed";
+  declared.ocp_id = "declared";
+  declared.step_cpu_us = 4000;
+  declared.sample_period = 0.02;  // 0.2 workers, not fed
+  both.ocp_id = "both";
+  both.step_cpu_us = 1000;
+  both.sample_period = 0.02;  // predicted 0.05, measured 0.3
+  LoadState st;
+  st.measured = true;
+  st.load.ocps = {{"fed", 50, 0.4, 0}, {"both", 50, 0.3, 0}};
+  EXPECT_NEAR(committed_workers({fed, declared, both}, st), 0.4 + 0.2 + 0.3, 1e-12);
+  st.measured = false;  // no measurement: the predictions only
+  EXPECT_NEAR(committed_workers({fed, declared, both}, st), 0.2 + 0.05, 1e-12);
 }
 
 // ------------------------------------------------------------------ OcpRunner

@@ -54,6 +54,9 @@ struct ExecutionOptions {
   /// Threads for the preparation phase (integration + linearization per interval),
   /// 1 = the calling thread only. Results are bit-identical for every value.
   int threads = 1;
+  /// A carried model's tapes as machine code (ExpressionLimits::native_code; bit for bit
+  /// the interpreter's results); false = the interpreter. No effect on compiled models.
+  bool native_code = true;
 };
 
 // riccati_crossover_N(nx, nu), the horizon from which AUTO picks RICCATI: liftmpc/ocp_validate.hpp

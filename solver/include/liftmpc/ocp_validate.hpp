@@ -13,6 +13,8 @@
 
 namespace liftmpc {
 
+struct ExpressionLimits;  // liftmpc/expression/expression.hpp
+
 // The limits (OcpLimits, kNoBound, kMaxIdLength) are in liftmpc/limits.hpp.
 
 struct ValidationError {
@@ -37,6 +39,9 @@ struct OcpCheck {
 
 /// Creates the model from the registry and validates every field against it.
 OcpCheck check_ocp(const OcpDefinition& def);
+/// The same with the limits of a carried model's compilation (ModelRegistry(limits)):
+/// e.g. `native_code = false` runs its tapes in the interpreter.
+OcpCheck check_ocp(const OcpDefinition& def, const ExpressionLimits& limits);
 
 /// Validates an estimate against an accepted OCP's dimensions (ocp_id is not checked).
 std::vector<ValidationError> validate_estimate(const StateEstimate& est, const OcpDimensions& dims);

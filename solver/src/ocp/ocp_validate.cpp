@@ -559,7 +559,9 @@ MemoryEstimate estimate_memory(const MemorySizes& z) {
   return m;
 }
 
-OcpCheck check_ocp(const OcpDefinition& def) {
+OcpCheck check_ocp(const OcpDefinition& def) { return check_ocp(def, ExpressionLimits{}); }
+
+OcpCheck check_ocp(const OcpDefinition& def, const ExpressionLimits& limits) {
   OcpCheck out;
   Errors e{out.errors};
 
@@ -568,7 +570,7 @@ OcpCheck check_ocp(const OcpDefinition& def) {
 
   // --- model: pre-check the parameters against the registry's ranges, then create.
   // A compiled model's name or a model carried in the definition (ModelRegistry).
-  const ModelRegistry registry;
+  const ModelRegistry registry(limits);
   std::string resolve_error;
   const auto resolved = registry.resolve(def.model, def.model_definition, &resolve_error);
   const ModelInfo* info0 = resolved ? &resolved->info : nullptr;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "liftmpc/expression/expression.hpp"
 #include "liftmpc/integrator.hpp"
 #include "liftmpc/model.hpp"
 #include "liftmpc/ocp_validate.hpp"
@@ -78,7 +79,9 @@ struct OcpSolver::Impl {
 };
 
 bool OcpSolver::Impl::setup(const OcpDefinition& d_in, const ExecutionOptions& e, std::string* error) {
-  OcpCheck check = check_ocp(d_in);
+  ExpressionLimits limits;
+  limits.native_code = e.native_code;
+  OcpCheck check = check_ocp(d_in, limits);
   if (!check.ok()) {
     if (error) *error = check.errors.empty() ? "model: could not be created" : format_errors(check.errors);
     return false;

@@ -85,8 +85,13 @@ struct ServiceOptions {
   /// Queued estimates older than this are answered OVERLOADED; <= 0 = no limit.
   double max_wait_ms = 2000;
   /// A definition of a new id while the measured load exceeds the capacity:
-  /// REJECTED (REJECT), accepted with a warning (WARN), accepted (OFF).
+  /// REJECTED (REJECT), accepted with a warning (WARN), accepted (OFF). The same for
+  /// a new id that declares a sample_period whose predicted load (its step measured
+  /// at set-up / its period) does not fit next to the OCPs running.
   AdmissionMode admission = AdmissionMode::REJECT;
+  /// Carried models' tapes as machine code (ExpressionLimits::native_code); false =
+  /// the interpreter (docs/models.md). Compiled models are not affected.
+  bool native_code = true;
   /// The DDS writer instances (solution, status) of an id without an OCP are
   /// unregistered this long after its REMOVED status, a REJECTED status after
   /// which no OCP of the id runs, or an UNKNOWN_OCP answer
@@ -146,6 +151,11 @@ struct OcpStatistics {
   double median_roundtrip_us = 0;
   double p99_roundtrip_us = 0;
   uint64_t queue_depth = 0;      ///< estimates waiting for this OCP now
+  /// CPU time of one RTI step (preparation + feedback) measured at set-up (the
+  /// admission's prediction; 0 = not measured) and the definition's sample_period
+  /// (0 = not declared): docs/dds.md, "Admission".
+  double step_cpu_us = 0;
+  double sample_period = 0;
 };
 
 class Service {
