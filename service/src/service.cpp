@@ -303,10 +303,10 @@ struct Service::Impl : Inbox {
     auto it = steps.find(id);
     return it == steps.end() ? 0 : it->second;
   }
-  // The demand the plan gives a held OCP: its step per sample period (the
-  // declared sample_period, else Ts: one estimate per interval); 0 = unknown.
+  // The demand the plan gives a held OCP: its step per declared sample period;
+  // 0 = unknown (no period declared, or no step known).
   static double planned_workers(const OcpDefinition& d, double step_us) {
-    return predicted_workers(step_us, d.sample_period > 0 ? d.sample_period : d.Ts);
+    return predicted_workers(step_us, d.sample_period);
   }
   // The plan is used when a member announced an OCP capacity, or when the
   // group (more than one member, worker capacities announced) knows a step.
@@ -682,14 +682,16 @@ struct Service::Impl : Inbox {
   // Under group_m.
   // `admit`: the definition goes through the admission (a new id). `measure`:
   // a definition this service serves as primary (not a takeover or a standby):
-  // its step is measured when the admission predicts it (a declared
-  // sample_period) or the group places by it (more than one member).
+  // its step is measured when it declares a sample_period and the admission
+  // predicts it or the group places by it (more than one member). Not for an
+  // undeclared one: the trial doubles a set-up, and the set-up thread's queue
+  // delays takeovers and redefinitions behind it.
   void start_build(const Held& h, bool admit = false, bool measure = false) {
     const uint64_t gen = table.begin_setup(h.def->id);
     auto def = h.def;
     auto wire_errors = h.wire_errors;
-    measure = measure && ((def->sample_period > 0 && opts.admission != AdmissionMode::OFF) ||
-                          view->members().size() > 1);
+    measure = measure && def->sample_period > 0 &&
+              (opts.admission != AdmissionMode::OFF || view->members().size() > 1);
     setup->post([this, def, gen, wire_errors, admit, measure] { build(*def, gen, wire_errors, admit, measure); });
   }
 
