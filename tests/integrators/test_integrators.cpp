@@ -7,6 +7,7 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
+#include <tuple>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -531,7 +532,7 @@ class NoLanes final : public Model {
 }  // namespace
 
 TEST(IntegratorInexact, LaneLayoutPathEqualsColumnPath) {
-  // SINGLE_NEWTON with a model that has the lane layout (the delta robot, the chain)
+  // SINGLE_NEWTON and SIMPLIFIED_NEWTON with a model that has the lane layout (the delta robot, the chain)
   // keeps the directions interleaved (integrator.cpp, integrate_lanes); the same calls
   // through the column-major path must give the same phi, dphi/dw, K and K^w up to
   // rounding, with lifting between the calls, for S = 4 / Ns = 1, S = 3 / Ns = 2, S = 1 / Ns = 3.
@@ -552,10 +553,16 @@ TEST(IntegratorInexact, LaneLayoutPathEqualsColumnPath) {
       for (std::size_t i = 0; i < x.size(); i += 6) x[i + 3] = 0.1, x[i + 5] = -0.05;
       u = {0.3, -0.5, 0.2};
     }
-    for (auto [S, Ns] : {std::pair{4, 1}, std::pair{3, 2}, std::pair{1, 3}}) {
+    for (auto [scheme, S, Ns] : {std::tuple{IntegratorScheme::SINGLE_NEWTON, 4, 1},
+                                 std::tuple{IntegratorScheme::SINGLE_NEWTON, 3, 2},
+                                 std::tuple{IntegratorScheme::SINGLE_NEWTON, 1, 3},
+                                 std::tuple{IntegratorScheme::SIMPLIFIED_NEWTON, 4, 1},
+                                 std::tuple{IntegratorScheme::SIMPLIFIED_NEWTON, 3, 2},
+                                 std::tuple{IntegratorScheme::SIMPLIFIED_NEWTON, 2, 1},
+                                 std::tuple{IntegratorScheme::SIMPLIFIED_NEWTON, 1, 3}}) {
       const double Ts = m == delta.get() ? 0.02 : 0.25;
-      auto a = make(*m, IntegratorScheme::SINGLE_NEWTON, S, Ns, Ts);
-      auto b = make(plain, IntegratorScheme::SINGLE_NEWTON, S, Ns, Ts);
+      auto a = make(*m, scheme, S, Ns, Ts);
+      auto b = make(plain, scheme, S, Ns, Ts);
       auto ma = a->make_memory(), mb = b->make_memory();
       std::vector<double> pa(static_cast<std::size_t>(nx)), pb(pa);
       Eigen::MatrixXd da(nx, nw), db(nx, nw);
@@ -568,8 +575,9 @@ TEST(IntegratorInexact, LaneLayoutPathEqualsColumnPath) {
                       .cwiseAbs()
                       .maxCoeff(),
                   1e-13)
-            << m->info().name << " S=" << S << " Ns=" << Ns << " call " << it;
-        EXPECT_LT((da - db).cwiseAbs().maxCoeff(), 1e-12) << m->info().name << " S=" << S << " call " << it;
+            << m->info().name << " " << to_string(scheme) << " S=" << S << " Ns=" << Ns << " call " << it;
+        EXPECT_LT((da - db).cwiseAbs().maxCoeff(), 1e-12)
+            << m->info().name << " " << to_string(scheme) << " S=" << S << " call " << it;
         EXPECT_LT((ma.K - mb.K).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + mb.K.cwiseAbs().maxCoeff()));
         EXPECT_LT((ma.Kw - mb.Kw).cwiseAbs().maxCoeff(), 1e-12 * scale);
         a->lift(ma, dx.data(), du.data());

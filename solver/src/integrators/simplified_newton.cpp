@@ -35,6 +35,12 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     const Eigen::Index blk = static_cast<Eigen::Index>(nkp_) * (1 + nw_);
     rhat_.setZero(S_ * blk);
     y_.setZero(S_ * blk);
+    enable_lanes();
+    if (lanes_) {
+      const std::size_t b = static_cast<std::size_t>(bl_ / 8);
+      rhatl_.assign(static_cast<std::size_t>(S_) * b, Lane8{});
+      yl_.assign(static_cast<std::size_t>(S_) * b, Lane8{});
+    }
   }
 
  protected:
@@ -120,6 +126,32 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
     kern::stage_transform(mr_, S_, m, V_.data(), y_.data(), nkp_, blk, solb_.data(), nkp_, blk);
   }
 
+  void solve_approx_lanes() override {
+    // The same steps as solve_approx() on the lane layout (collocation_integrator.hpp):
+    // stage block i is C chunks of nk vectors (chunk stride xs = 8 nk, block stride bl).
+    const int C = C_, nv = C * nk_;
+    const std::ptrdiff_t bl = bl_, xs = static_cast<std::ptrdiff_t>(nk_) * 8;
+    double* rh = lanes(rhatl_);
+    double* y = lanes(yl_);
+    kern::stage_transform(1, S_, nv, T_.data(), lanes(rl_), 8, bl, rh, 8, bl);
+    int ir = 0, ic = 0;
+    for (const auto& b : tr_.blocks) {
+      const std::ptrdiff_t o = b.index * bl;
+      if (b.complex) {
+        const double* Cr = Cr_[ic].data();
+        const double* Ci = Ci_[ic].data();
+        kern::gemm_lanes(kern::SET, nk_, nk_, C, Cr, nkp_, rh + o, xs, y + o, xs);
+        kern::gemm_lanes(kern::SUB, nk_, nk_, C, Ci, nkp_, rh + o + bl, xs, y + o, xs);
+        kern::gemm_lanes(kern::SET, nk_, nk_, C, Cr, nkp_, rh + o + bl, xs, y + o + bl, xs);
+        kern::gemm_lanes(kern::ADD, nk_, nk_, C, Ci, nkp_, rh + o, xs, y + o + bl, xs);
+        ++ic;
+      } else {
+        kern::gemm_lanes(kern::SET, nk_, nk_, C, Rinv_[ir++].data(), nkp_, rh + o, xs, y + o, xs);
+      }
+    }
+    kern::stage_transform(1, S_, nv, V_.data(), y, 8, bl, lanes(soll_), 8, bl);
+  }
+
  private:
   SimplifiedNewtonTransform tr_;
   Mat T_;  ///< Lambda inv(V) / h
@@ -129,6 +161,7 @@ class SimplifiedNewtonIntegrator final : public LiftedIntegrator {
   std::vector<int> piv_;
   Vec colr_, coli_;
   Vec rhat_, y_;  ///< S padded nkp x (1 + nw) blocks
+  LaneBuf rhatl_, yl_;  ///< the lane layout's r^ and y^ (S stage blocks)
 };
 
 }  // namespace

@@ -122,25 +122,26 @@ bool OcpSolver::Impl::linearize() {
   const auto t0 = Clock::now();
   const int T = static_cast<int>(workers.size());
   const int stages = def.N + 1;  // N intervals + the terminal cost
-  struct Ctx {
-    Impl* self;
-    int T, stages;
-  } ctx{this, T, stages};
-  auto task = [](void* c, int t) {
-    Ctx& x = *static_cast<Ctx*>(c);
-    const int k0 = t * x.stages / x.T, k1 = (t + 1) * x.stages / x.T;
-    x.self->fail_k[t] = x.self->shoot.linearize(k0, k1, x.self->cost, x.self->workers[t], &x.self->fail_msg[t]);
+  for (int t = 0; t < T; ++t) fail_k[t] = -1;
+  // One item per stage, handed out by the pool as threads come (prep_pool.hpp); each
+  // thread keeps its first (smallest) failing interval.
+  auto item = [](void* c, int t, int k) {
+    Impl& s = *static_cast<Impl*>(c);
+    const char* msg = "";
+    const int f = s.shoot.linearize(k, k + 1, s.cost, s.workers[t], &msg);
+    if (f >= 0 && (s.fail_k[t] < 0 || f < s.fail_k[t])) s.fail_k[t] = f, s.fail_msg[t] = msg;
   };
   if (pool)
-    pool->run(task, &ctx);
+    pool->run(stages, item, this);
   else
-    task(&ctx, 0);
+    fail_k[0] = shoot.linearize(0, stages, cost, workers[0], &fail_msg[0]);
   st.int_us = elapsed_us(t0);
-  for (int t = 0; t < T; ++t) {
-    if (fail_k[t] >= 0) {  // the first failing interval (thread blocks are in stage order)
-      prep_error = std::string("interval ") + std::to_string(fail_k[t]) + ": " + fail_msg[t];
-      return false;
-    }
+  int first = -1;  // the first failing interval over all threads
+  for (int t = 0; t < T; ++t)
+    if (fail_k[t] >= 0 && (first < 0 || fail_k[t] < fail_k[first])) first = t;
+  if (first >= 0) {
+    prep_error = std::string("interval ") + std::to_string(fail_k[first]) + ": " + fail_msg[first];
+    return false;
   }
   cost_value = shoot.finish_linearization();
   return true;
