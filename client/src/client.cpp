@@ -88,7 +88,9 @@ constexpr Milliseconds kProbeMaxInterval{200};
 struct PendingSolve {
   std::promise<RtiSolution> promise;
   clock::time_point deadline;
-  std::string what;  // for the timeout message
+  std::string what;     // for the timeout message
+  uint64_t write_no = 0;  // its estimate was the write_no-th of its OCP by this client (0: not written yet)
+  bool dropped = false;   // left the writer's history unacknowledged (DroppedError at the deadline)
 };
 
 struct StatusWaiter {
@@ -142,6 +144,11 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
   std::map<std::pair<std::string, uint64_t>, PendingSolve> pending;
   std::vector<StatusWaiter*> status_waiters;
   std::map<std::string, uint64_t> next_seq;  // next automatic sequence per OCP
+  // Estimates written per OCP (mu, under est_write_mu): the writer's KEEP_LAST
+  // history holds the last kEstimateBacklog of each, so the n-th write of an
+  // OCP pushes out its (n - kEstimateBacklog)-th (see note_estimate_written).
+  std::map<std::string, uint64_t> estimates_written;
+  std::mutex est_write_mu;  // an estimate write and its count, in one order
   // The last sequences delivered per OCP (mu): an answer repeated by another
   // service (an EXCLUSIVE-ownership switch between a primary and its hot
   // standby while both answered the same estimate, docs/scale-out.md) is
@@ -672,7 +679,9 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
     nx = std::max(nx, est.sequence + 1);
     lk.unlock();
     cv.notify_all();  // the reaper may need an earlier wake-up
+    std::unique_lock<std::mutex> wl(est_write_mu);
     if (!part->write(est_w, m)) {
+      wl.unlock();
       std::lock_guard<std::mutex> g(mu);
       auto it = pending.find(key);
       if (it != pending.end()) {
@@ -680,8 +689,57 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
             Error(what + ": the DDS write failed (" + where() + ")")));
         pending.erase(it);
       }
+      return fut;
     }
+    uint64_t write_no;
+    {
+      std::lock_guard<std::mutex> g(mu);
+      write_no = ++estimates_written[est.ocp_id];
+      auto it = pending.find(key);
+      if (it != pending.end()) it->second.write_no = write_no;
+    }
+    note_estimate_written(est.ocp_id, m, write_no);
     return fut;
+  }
+
+  /// The exception of a pending solve whose deadline passed (mu held):
+  /// DroppedError when its estimate left the writer's history unacknowledged.
+  std::exception_ptr expired(const PendingSolve& p) const {
+    if (p.dropped)
+      return std::make_exception_ptr(DroppedError(
+          p.what + ": its estimate was dropped from this client's DDS writer history before every matched "
+                   "service had acknowledged it (" +
+          std::to_string(kEstimateBacklog) +
+          " later estimates of the OCP were written while it was unanswered), so no service may have received "
+          "it: the service is not keeping up, starved of CPU or unreachable (docs/client.md, \"Overload\"; " +
+          where() + ")"));
+    return std::make_exception_ptr(TimeoutError(p.what + " (" + where() + ")"));
+  }
+
+  /// After the write_no-th estimate of `ocp_id` was written (mu not held): the
+  /// writer's history (KEEP_LAST kEstimateBacklog per OCP) no longer has the
+  /// (write_no - kEstimateBacklog)-th, nor any earlier one. A pending solve of
+  /// such an estimate is marked dropped when the writer cannot confirm that every
+  /// matched service acknowledged the OCP's estimates (then it may have been
+  /// lost in transport and can no longer be repaired); it gets DroppedError at
+  /// its deadline unless its answer comes first.
+  void note_estimate_written(const std::string& ocp_id, msg::StateEstimate& key, uint64_t write_no) {
+    if (write_no <= static_cast<uint64_t>(kEstimateBacklog)) return;
+    const uint64_t out_below = write_no - static_cast<uint64_t>(kEstimateBacklog) + 1;  // write numbers < this left
+    bool any = false;
+    {
+      std::lock_guard<std::mutex> lk(mu);
+      for (auto it = pending.lower_bound({ocp_id, 0}); it != pending.end() && it->first.first == ocp_id; ++it)
+        if (it->second.write_no != 0 && it->second.write_no < out_below && !it->second.dropped) any = true;
+    }
+    if (!any) return;
+    // Not under mu: Fast DDS may call this client's listeners (which take mu) with the writer's lock held.
+    const bool acked =
+        dds::ok(est_w->wait_for_acknowledgments(&key, fdds::HANDLE_NIL, eprosima::fastrtps::Duration_t(0, 0)));
+    if (acked) return;
+    std::lock_guard<std::mutex> lk(mu);
+    for (auto it = pending.lower_bound({ocp_id, 0}); it != pending.end() && it->first.first == ocp_id; ++it)
+      if (it->second.write_no != 0 && it->second.write_no < out_below) it->second.dropped = true;
   }
 
   /// Expires pending solves whose deadline passed (the asynchronous form's timeouts).
@@ -692,8 +750,7 @@ struct Client::Impl final : fdds::DataReaderListener, fdds::DataWriterListener {
       const auto now = clock::now();
       for (auto it = pending.begin(); it != pending.end();) {
         if (it->second.deadline <= now) {
-          it->second.promise.set_exception(std::make_exception_ptr(
-              TimeoutError(it->second.what + " (" + where() + ")")));
+          it->second.promise.set_exception(expired(it->second));
           it = pending.erase(it);
         } else {
           next = std::min(next, it->second.deadline);
@@ -884,9 +941,9 @@ RtiSolution Client::solve(const StateEstimate& est, Milliseconds timeout) {
     std::unique_lock<std::mutex> lk(impl_->mu);
     auto it = impl_->pending.find({est.ocp_id, est.sequence});
     if (it != impl_->pending.end()) {
-      const std::string what = it->second.what;
+      const std::exception_ptr e = impl_->expired(it->second);
       impl_->pending.erase(it);
-      throw TimeoutError(what + " (" + impl_->where() + ")");
+      std::rethrow_exception(e);
     }
   }
   return fut.get();

@@ -28,9 +28,12 @@ using eprosima::fastrtps::types::ReturnCode_t;
 namespace {
 
 constexpr int kMaxDomainId = 232;  // Fast DDS: higher ids overflow the port formula
-constexpr uint32_t kInitialPeersRange = 16;
-constexpr uint32_t kShmHealthCheckMs = 10000;  // see the shared-memory descriptor below  // participants per host reachable via the initial peer
+constexpr uint32_t kInitialPeersRange = 16;  // participants per host reachable via the initial peer
+constexpr uint32_t kShmHealthCheckMs = 10000;  // see the shared-memory descriptor below
 const eprosima::fastrtps::Duration_t kAnnouncementPeriod(0, 250000000);  // 250 ms
+// Readers of liftmpc/estimate and liftmpc/solution (default_reader_qos, KEEP_ALL):
+// at most this many samples per id held (or the depth, when larger).
+constexpr int kReaderSamplesPerId = 256;
 
 // Latest-value topics: a late joiner gets the current sample of each instance.
 bool is_state_topic(TopicId t) {
@@ -199,6 +202,24 @@ fdds::DataWriterQos default_writer_qos(TopicId t, int history_depth) {
 fdds::DataReaderQos default_reader_qos(TopicId t, int history_depth) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   fill_common(q, t, history_depth);
+  if (t == TopicId::ESTIMATE || t == TopicId::SOLUTION) {
+    // KEEP_ALL within bounds, not KEEP_LAST. A reliable reader holds back every
+    // later sample of a writer behind one lost in transport (a starved
+    // receiver's full shared-memory port or socket) until the writer's next
+    // heartbeat repairs it; a KEEP_LAST reader meanwhile replaced the oldest held
+    // samples of each id beyond its depth, and then discarded the repaired one as
+    // older than all it held: estimates that no service ever saw, and no status
+    // told (contiguous runs of 100+ per OCP, Hardening.HeavyOverload... under
+    // load). A KEEP_ALL reader at its limit rejects the sample instead
+    // (on_sample_rejected) and does not acknowledge it: the writer sends it again.
+    // The limit bounds what a writer that never fills its gaps can make it hold
+    // per id (in all: that times max_instances, e.g. the service's --max-ids;
+    // Fast DDS 2.9 accepts no smaller total).
+    const int per_id = std::max(std::max(history_depth, 1), kReaderSamplesPerId);
+    q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples_per_instance = per_id;
+    q.resource_limits().max_samples = 0;
+  }
   return q;
 }
 

@@ -2,10 +2,12 @@
 //
 // Every test has its own DDS domain id (ctest runs tests in parallel) and uses
 // the UDP loopback transport, so a killed process leaves no /dev/shm files.
-// Domain ids of this suite: 171..179, 95..96 (closed-loop --ocp; tests/dds uses its own range).
+// Domain ids of this suite: 171..179, 95..96 (closed-loop --ocp; tests/dds uses its own range), 27.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
+#include <cstdio>
 #include <cmath>
 #include <chrono>
 #include <filesystem>
@@ -63,6 +65,61 @@ liftmpc::StateEstimate estimate(const std::string& id, uint64_t seq) {
 }
 
 }  // namespace
+
+// ----------------------------------------------------------------------------- overload
+// The estimate writer keeps the last 64 estimates per OCP (KEEP_LAST): a 65th
+// written while a service has not acknowledged the first pushes it out of the
+// history, and if it was lost in transport it can never be repaired. Such an
+// estimate's solve must not just time out like any other: the client reports,
+// once, that it was dropped unacknowledged (DroppedError). The service is
+// stopped (SIGSTOP) while 100 estimates of one OCP are sent: the 36 oldest
+// left the history unacknowledged, the 64 others are plain timeouts.
+TEST(ClientOverload, EstimatesDroppedFromTheWriterHistoryAreReportedOnce) {
+  const std::string dir = test_dir();
+  Service svc(27, dir);
+  lc::Client c(27, udp());
+  ASSERT_EQ(c.define(delta_robot("robot"), 20s).code, OcpStatusCode::ACCEPTED);
+  ASSERT_EQ(c.solve(estimate("robot", 1), 10s).status, SolveStatus::SUCCESS);
+  ASSERT_EQ(::kill(svc.proc.pid(), SIGSTOP), 0);
+  std::vector<std::future<liftmpc::RtiSolution>> futs;
+  for (uint64_t s = 2; s <= 101; ++s) futs.push_back(c.solve_async(estimate("robot", s), 2s));
+  int solved = 0, dropped = 0, timeouts = 0, other = 0;
+  std::vector<uint64_t> dropped_seqs;
+  std::string dropped_message;
+  for (std::size_t i = 0; i < futs.size(); ++i) {
+    try {
+      (void)futs[i].get();
+      ++solved;
+    } catch (const lc::DroppedError& e) {
+      ++dropped;
+      dropped_seqs.push_back(2 + i);
+      dropped_message = e.what();
+    } catch (const lc::TimeoutError&) {
+      ++timeouts;
+    } catch (...) {
+      ++other;
+    }
+  }
+  ASSERT_EQ(::kill(svc.proc.pid(), SIGCONT), 0);
+  std::printf("service stopped: %d solved, %d dropped (sequences %llu..%llu), %d timeouts, %d other\n", solved,
+              dropped, dropped_seqs.empty() ? 0ULL : static_cast<unsigned long long>(dropped_seqs.front()),
+              dropped_seqs.empty() ? 0ULL : static_cast<unsigned long long>(dropped_seqs.back()), timeouts, other);
+  EXPECT_EQ(solved, 0);
+  EXPECT_EQ(dropped, 36);
+  EXPECT_EQ(timeouts, 64);
+  EXPECT_EQ(other, 0);
+  if (!dropped_seqs.empty()) {
+    EXPECT_EQ(dropped_seqs.front(), 2u);
+    EXPECT_EQ(dropped_seqs.back(), 37u);
+  }
+  EXPECT_NE(dropped_message.find("dropped from this client's DDS writer history"), std::string::npos)
+      << dropped_message;
+  EXPECT_NE(dropped_message.find("solve 'robot' #37"), std::string::npos) << dropped_message;
+  // The service runs on: the next estimate is answered.
+  const auto after = c.solve(estimate("robot", 500), 20s);
+  EXPECT_EQ(after.sequence, 500u);
+  EXPECT_TRUE(after.status == SolveStatus::SUCCESS || after.status == SolveStatus::OVERLOADED) << after.message;
+}
 
 // ----------------------------------------------------------------------------- no service
 TEST(ClientNoService, SolveDefineRemoveTimeOutCleanly) {

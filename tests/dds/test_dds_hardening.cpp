@@ -672,7 +672,8 @@ class DeepClient : public fdds::DataReaderListener {
     part_ = liftmpc::dds::Participant::create(o, &err);
     if (!part_) throw std::runtime_error("deep client: " + err);
     est_w_ = part_->create_writer(liftmpc::dds::TopicId::ESTIMATE);
-    sol_r_ = part_->create_reader(liftmpc::dds::TopicId::SOLUTION, this);
+    sol_r_ = part_->create_reader(liftmpc::dds::TopicId::SOLUTION, this,
+                                  fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost());
     if (!est_w_ || !sol_r_) throw std::runtime_error("deep client: endpoints");
   }
   ~DeepClient() override { part_.reset(); }
@@ -731,8 +732,38 @@ class DeepClient : public fdds::DataReaderListener {
     }
     cv_.notify_all();
   }
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& st) override {
+    lost_.store(st.total_count);
+  }
+  int lost() const { return lost_.load(); }
+  /// The service's own count of answered estimates of ids starting with `prefix`
+  /// (samples + errors of its diagnostics samples, one a period): the first that
+  /// reaches `at_least`, else the last within `timeout`; -1 when none arrived.
+  long service_answered(const std::string& prefix, std::chrono::milliseconds timeout, long at_least = 0) {
+    fdds::DataReader* r = part_->create_reader(liftmpc::dds::TopicId::DIAGNOSTICS, nullptr, fdds::StatusMask::none());
+    if (r == nullptr) return -1;
+    long n = -1;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    msg::ServiceDiagnostics m;
+    fdds::SampleInfo info;
+    while (std::chrono::steady_clock::now() < deadline && n < at_least) {
+      while (liftmpc::dds::ok(r->take_next_sample(&m, &info)))
+        if (info.valid_data) {
+          ServiceDiagnostics d;
+          liftmpc::dds::from_msg(m, d);
+          n = 0;
+          for (const auto& o : d.ocps)
+            if (o.ocp.rfind(prefix, 0) == 0) n += static_cast<long>(o.samples + o.errors);
+        }
+      if (n >= 0 && at_least == 0) break;
+      std::this_thread::sleep_for(50ms);
+    }
+    part_->delete_reader(r);
+    return n;
+  }
 
  private:
+  std::atomic<int> lost_{0};
   std::unique_ptr<liftmpc::dds::Participant> part_;
   fdds::DataWriter* est_w_ = nullptr;
   fdds::DataReader* sol_r_ = nullptr;
@@ -772,10 +803,23 @@ TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
   const std::size_t total = static_cast<std::size_t>(K) * samples;
   const bool all = deep.wait_answered(total, std::chrono::milliseconds(static_cast<int>(kMaxWaitMs + 15000)));
   std::this_thread::sleep_for(500ms);  // a second answer, if any, arrives too
+  const auto within = deep.records();
+  // Only on failure, to tell late from lost: answers that arrive later, and the
+  // service's own count of what it answered.
+  std::size_t later = 0;
+  long service_count = -2;
+  if (!all) {
+    (void)deep.wait_answered(total, 30s);
+    for (const auto& [key, rec] : deep.records())
+      if (!rec.answers.empty() && within.at(key).answers.empty()) ++later;
+    service_count = deep.service_answered("h", 5s);
+  }
   int ok = 0, not_ready = 0, other = 0, unanswered = 0, twice = 0, late = 0;
   double worst_ms = 0;
-  for (const auto& [key, rec] : deep.records()) {
+  std::string missing;
+  for (const auto& [key, rec] : within) {
     if (rec.answers.empty()) {
+      if (unanswered < 200) missing += " " + key.first + "#" + std::to_string(key.second);
       ++unanswered;
       continue;
     }
@@ -793,7 +837,9 @@ TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
   }
   std::cerr << "heavy overload: " << total << " sent, " << ok << " solved, " << not_ready << " OVERLOADED, " << other
             << " other, " << unanswered << " unanswered, " << twice << " answered twice, " << late
-            << " later than " << kMaxWaitMs + kSlackMs << " ms (worst " << worst_ms << " ms)\n";
+            << " later than " << kMaxWaitMs + kSlackMs << " ms (worst " << worst_ms << " ms); solution samples lost "
+            << deep.lost() << "; of the unanswered, " << later << " answered within 30 s more; the service answered "
+            << service_count << " (-2: not asked); unanswered:" << missing << "\n";
   EXPECT_TRUE(all);
   EXPECT_EQ(unanswered, 0);
   EXPECT_EQ(twice, 0);
@@ -805,3 +851,82 @@ TEST_F(Hardening, HeavyOverloadAnswersEveryEstimateOnceWithinTheWaitBound) {
 }
 
 }  // namespace
+
+namespace {
+
+// SIGSTOP / SIGCONT of a process for a scope (SIGCONT also when the scope is
+// left early by a failed assertion, so that TearDown can stop the service).
+class Stopped {
+ public:
+  explicit Stopped(pid_t pid) : pid_(pid) { stopped_ = ::kill(pid_, SIGSTOP) == 0; }
+  ~Stopped() { resume(); }
+  void resume() {
+    if (stopped_) (void)::kill(pid_, SIGCONT);
+    stopped_ = false;
+  }
+  bool stopped() const { return stopped_; }
+
+ private:
+  pid_t pid_;
+  bool stopped_ = false;
+};
+
+}  // namespace
+
+TEST_F(Hardening, EstimatesHeldBackBehindALostSampleAreAllAnswered) {
+  // A reliable reader delivers a writer's samples in order: behind one lost in
+  // transport it holds back every later one until the writer repairs the loss
+  // (its next heartbeat: Fast DDS's 3 s for DeepClient's writer). The service is
+  // stopped (SIGSTOP) for 1.5 s while 12 OCPs are fed at 50 Hz: its
+  // shared-memory port (512 descriptors) fills and later samples are lost in
+  // transport, as on a machine that starves the service of CPU. Every estimate
+  // must still get exactly one answer: a KEEP_LAST reader (depth 8 per id) had
+  // replaced the held-back samples beyond 8 per id and discarded the repaired
+  // one as older, so runs of estimates per OCP were never seen by the service
+  // (idl/src/participant.cpp, default_reader_qos).
+  start_service(26, {"--max-wait-ms", "300"});
+  TestClient c(26);
+  ASSERT_TRUE(c.wait_service());
+  ASSERT_TRUE(c.ping());
+  DeepClient deep(26);
+  ASSERT_TRUE(deep.ping(15s));
+  const int K = 12, samples = 250, stop_at = 75, resume_at = 150;
+  for (int k = 0; k < K; ++k) ASSERT_EQ(define(c, robot("held" + std::to_string(k))).code, OcpStatusCode::ACCEPTED);
+  std::unique_ptr<Stopped> stop;
+  auto next = std::chrono::steady_clock::now();
+  for (int i = 1; i <= samples; ++i) {
+    if (i == stop_at) {
+      stop = std::make_unique<Stopped>(service_.pid());
+      ASSERT_TRUE(stop->stopped());
+    }
+    if (i == resume_at) stop->resume();
+    for (int k = 0; k < K; ++k) deep.send(ddstest::delta_robot_estimate("held" + std::to_string(k), i));
+    next += 20ms;
+    std::this_thread::sleep_until(next);
+  }
+  const std::size_t total = static_cast<std::size_t>(K) * samples;
+  const bool all = deep.wait_answered(total, 30s);
+  std::this_thread::sleep_for(500ms);  // a second answer, if any, arrives too
+  int answered = 0, unanswered = 0, twice = 0, other = 0;
+  std::string missing;
+  for (const auto& [key, rec] : deep.records()) {
+    if (rec.answers.empty()) {
+      if (unanswered < 40) missing += " " + key.first + "#" + std::to_string(key.second);
+      ++unanswered;
+      continue;
+    }
+    ++answered;
+    if (rec.answers.size() > 1) ++twice;
+    const SolveStatus st = rec.answers.front().second;
+    if (st != SolveStatus::SUCCESS && st != SolveStatus::OVERLOADED) ++other;
+  }
+  const long service_count = deep.service_answered("held", 5s, static_cast<long>(total));
+  std::cerr << "held back: " << total << " sent, " << answered << " answered, " << unanswered << " unanswered"
+            << missing << (unanswered > 40 ? " ..." : "") << "; " << twice << " answered twice, " << other
+            << " neither SUCCESS nor OVERLOADED; the service counts " << service_count << " answers\n";
+  EXPECT_TRUE(all);
+  EXPECT_EQ(unanswered, 0);
+  EXPECT_EQ(twice, 0);
+  EXPECT_EQ(other, 0);
+  EXPECT_EQ(service_count, static_cast<long>(total)) << "the service answered what it saw";
+}

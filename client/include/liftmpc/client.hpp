@@ -105,6 +105,17 @@ class TimeoutError : public Error {
   using Error::Error;
 };
 
+/// A solve that timed out after its estimate was dropped from the client's DDS
+/// writer history before every matched service had acknowledged it: the writer
+/// keeps the last 64 estimates per OCP, and 64 later estimates of the same OCP
+/// were written while this one was unanswered (docs/client.md, "Overload"). No
+/// service may ever have received it. Thrown (once, instead of a plain
+/// TimeoutError) at the solve's deadline, unless its answer arrived before.
+class DroppedError : public TimeoutError {
+ public:
+  using TimeoutError::TimeoutError;
+};
+
 using Milliseconds = std::chrono::milliseconds;
 /// Default for every blocking call.
 inline constexpr Milliseconds kDefaultTimeout{5000};
