@@ -135,6 +135,7 @@ bool OcpSolver::Impl::linearize() {
     pool->run(stages, item, this);
   else
     fail_k[0] = shoot.linearize(0, stages, cost, workers[0], &fail_msg[0]);
+  shoot.end_deferred_lift();  // every interval was lifted (linearize() lifts a failed range's rest too)
   st.int_us = elapsed_us(t0);
   int first = -1;  // the first failing interval over all threads
   for (int t = 0; t < T; ++t)
@@ -149,10 +150,11 @@ bool OcpSolver::Impl::linearize() {
 
 void OcpSolver::Impl::prepare(bool shift) {
   const auto t0 = Clock::now();
-  shoot.apply_pending_lift(integrator());
-  if (shift) shoot.shift();
+  // The lifting update runs inside linearize(), interval by interval (shooting_memory.hpp).
+  shoot.shift_and_defer_lift(shift);
   prepared = false;
   if (!shoot.have_trajectory) {
+    shoot.apply_deferred_lift(integrator());
     prep_error = "no trajectory yet (x_init empty): preparing at the first estimate";
     st.prep_us = elapsed_us(t0);
     return;

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <algorithm>
 #include <utility>
 
 namespace liftmpc::rti {
@@ -98,12 +99,37 @@ void ShootingMemory::apply_pending_lift(const Integrator& integ) {
   pending_lift = false;
 }
 
+void ShootingMemory::shift_and_defer_lift(bool do_shift) {
+  if (do_shift) shift();
+  if (pending_lift) {
+    deferred_lift_ = do_shift ? 2 : 1;
+    pending_lift = false;
+  }
+}
+
+void ShootingMemory::lift_deferred(const Integrator& integ, int k) {
+  // After a shift memory k is the old memory k + 1 (the last one a copy of the
+  // old last): the step of that old interval lifts it.
+  const int j = deferred_lift_ == 2 ? std::min(k + 1, N_ - 1) : k;
+  integ.lift(mems[k], dX.col(j).data(), dU.col(j).data());
+}
+
+void ShootingMemory::apply_deferred_lift(const Integrator& integ) {
+  if (deferred_lift_ == 0) return;
+  for (int k = 0; k < N_; ++k) lift_deferred(integ, k);
+  deferred_lift_ = 0;
+}
+
 int ShootingMemory::linearize(int k0, int k1, const StageCost& cost, LinearizationWorker& w, const char** message) {
   const int kend = k1 < N_ ? k1 : N_;
   for (int k = k0; k < kend; ++k) {
+    if (deferred_lift_ != 0) lift_deferred(*w.integrator, k);
     IntegratorResult r = w.integrator->integrate(X.col(k).data(), U.col(k).data(), Pstage.col(k).data(), mems[k],
                                                  phi.col(k).data(), dphi[k].data());
     if (!r.ok()) {
+      // The rest of this range is still lifted (every interval exactly once).
+      if (deferred_lift_ != 0)
+        for (int j = k + 1; j < kend; ++j) lift_deferred(*w.integrator, j);
       *message = r.message;
       return k;
     }

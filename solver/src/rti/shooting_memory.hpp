@@ -65,6 +65,16 @@ class ShootingMemory {
   void shift();
   /// The lifting update (eq. 11) with the last step, if one is pending.
   void apply_pending_lift(const Integrator& integ);
+  /// The RTI preparation's order: shift() if asked, and the pending lifting update
+  /// deferred into linearize(), which lifts each interval right before integrating it
+  /// (its K^w is then read once, from cache, instead of in a separate pass over every
+  /// interval). Bit for bit the results of apply_pending_lift() followed by shift():
+  /// after a shift interval k takes the step of k + 1 (the last interval: its own).
+  /// The deferred lift must be consumed by linearize() over every interval, then
+  /// end_deferred_lift(); apply_deferred_lift() lifts whatever was not (no linearize).
+  void shift_and_defer_lift(bool shift);
+  void apply_deferred_lift(const Integrator& integ);
+  void end_deferred_lift() { deferred_lift_ = 0; }
   /// Integrate and linearize intervals [k0, k1) (k1 <= N) and their stage costs; the
   /// terminal cost too when k1 == N + 1. Returns -1, or the first failing interval
   /// with *message set (static string).
@@ -80,6 +90,8 @@ class ShootingMemory {
   int N_ = 0, nx_ = 0, nu_ = 0, np_ = 0;
   const Model* model_ = nullptr;
   bool nonlinear_ = false, nonlinear_N_ = false;
+  int deferred_lift_ = 0;  ///< 0 none, 1 deferred (interval k: step k), 2 deferred after a shift (step k + 1)
+  void lift_deferred(const Integrator& integ, int k);
 };
 
 }  // namespace liftmpc::rti
