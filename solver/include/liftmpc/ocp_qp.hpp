@@ -42,17 +42,40 @@ struct OcpQpDims {
   static OcpQpDims uniform(int N, int nx, int nu);
 };
 
+/// A stage matrix of OcpQp: a view of column-major storage (fixed size; assigning
+/// to it copies into that storage).
+using OcpQpMatrix = Eigen::Map<Eigen::MatrixXd>;
+
 /// The data of one QP; sized by the constructor, filled by the caller.
+///
+/// BA and H view one stage-ordered array owned by the OcpQp (k = 0..N: [A B]_k, then
+/// H_k), unless bind_BA() / bind_H() point a stage at the caller's storage (e.g. the
+/// RTI solver's linearization, or one Hessian shared by every stage): no copy. The
+/// solvers only read through the views. Copies are deep (a copy owns its data).
 struct OcpQp {
   explicit OcpQp(const OcpQpDims& dims);
+  OcpQp(const OcpQp& other);
+  OcpQp(OcpQp&&) noexcept = default;
+  OcpQp& operator=(const OcpQp&) = delete;
+  OcpQp& operator=(OcpQp&&) = delete;
   OcpQpDims dims;
-  std::vector<Eigen::MatrixXd> BA;  ///< N: nx x nw, [A_k B_k]
+  std::vector<OcpQpMatrix> BA;      ///< N: nx x nw, [A_k B_k]
   std::vector<Eigen::VectorXd> b;   ///< N: nx
-  std::vector<Eigen::MatrixXd> H;   ///< N + 1: nw x nw (stage N: nx x nx), symmetric
+  std::vector<OcpQpMatrix> H;       ///< N + 1: nw x nw (stage N: nx x nx), symmetric
   std::vector<Eigen::VectorXd> g;   ///< N + 1
   std::vector<Eigen::VectorXd> lb, ub;  ///< N + 1: one entry per idxb[k]
   std::vector<Eigen::MatrixXd> C;   ///< N + 1: ng[k] x nw (stage N: ng[N] x nx)
   std::vector<Eigen::VectorXd> lg, ug;
+
+  /// Stage k's [A B] (nx x nw, column-major) / H (n_k x n_k) read from `data`, which
+  /// must stay alive and unchanged while a solver uses this QP; nullptr: the own array.
+  void bind_BA(int k, const double* data);
+  void bind_H(int k, const double* data);
+
+ private:
+  std::vector<double> store_;  // [A B]_0..N-1, then H_0..N, stage-ordered
+  std::size_t ba_offset(int k) const;
+  std::size_t h_offset(int k) const;
 };
 
 struct RiccatiIpmOptions {
@@ -186,7 +209,8 @@ class RiccatiActiveSetSolver {
   const std::vector<Eigen::VectorXd>& w() const { return w_; }
   const std::vector<Eigen::VectorXd>& y_bounds() const { return yb_; }
   const std::vector<Eigen::VectorXd>& y_general() const { return yg_; }
-  const std::vector<Eigen::VectorXd>& pi() const { return pi_; }
+  /// Dynamics multipliers (after a one-sweep solve() computed on first access).
+  const std::vector<Eigen::VectorXd>& pi() const;
   const char* last_message() const { return message_; }
   const RiccatiActiveSetOptions& options() const { return opt_; }
   void set_options(const RiccatiActiveSetOptions& o) { opt_ = o; }
@@ -201,10 +225,15 @@ class RiccatiActiveSetSolver {
   OcpQpDims dims_;
   RiccatiActiveSetOptions opt_;
   std::vector<Stage> st_;
-  std::vector<Eigen::VectorXd> w_, yb_, yg_, pi_, dpi_;
+  std::vector<Eigen::VectorXd> w_, yb_, yg_;
+  mutable std::vector<Eigen::VectorXd> pi_, dpi_;
   Eigen::VectorXd dx0_;
   const OcpQp* qp_ = nullptr;
   bool prepared_ = false;
+  // solve()'s one-sweep path leaves pi_ without its step P_{k+1} dx_{k+1} (not needed
+  // for u0: the feedback does not read P); settle_pi() adds it from the stages' dw.
+  mutable bool pi_stale_ = false;
+  void settle_pi() const;
   bool at_zero_ = false;  // w = 0, pi = 0: the next residuals() skips the products
   double hscale_ = 1, bscale_ = 0, gscale_ = 0;
   double n_fact_ = 0;

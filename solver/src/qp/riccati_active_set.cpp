@@ -160,6 +160,7 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
         if (ws == kInactive) s.y[i] = 0;
       }
     }
+    if (k < N) rec_->load_dynamics(s, qp.BA[k]);  // in the same pass (the stage's data is in cache)
   }
   hscale_ = hs > 0 ? hs : 1.0;
   gscale_ = gmax;
@@ -170,9 +171,6 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
       double c2 = 1;
       if (i >= s.nb) c2 = qp.C[k].row(i - s.nb).squaredNorm();
       s.sb[i] = opt_.penalty * hscale_ / (c2 > 0 ? c2 : 1.0);
-    }
-    if (k < N) {
-      rec_->load_dynamics(s, qp.BA[k]);
     }
   }
   return true;
@@ -526,6 +524,7 @@ QpStatus RiccatiActiveSetSolver::prepare(const OcpQp& qp, const Eigen::Ref<const
     w_[k].setZero();
     if (k < N) pi_[k].setZero();
   }
+  pi_stale_ = false;
   at_zero_ = true;
   if (!factorize(N)) {
     clear_working_set();
@@ -562,10 +561,14 @@ QpStatus RiccatiActiveSetSolver::solve(const Eigen::Ref<const VectorXd>& x0, QpI
     return QpStatus::NUMERICAL_ERROR;
   }
   const OcpQp& qp = *qp_;
+  settle_pi();
   // Move the prepared solution to x0 along the prepared recursion: the
-  // step of the equality-constrained QP for a change of x_0 alone.
+  // step of the equality-constrained QP for a change of x_0 alone (the
+  // multipliers pi only when needed: settle_pi()).
   dx0_ = x0 - w_[0].head(nx);
-  forward(dx0_, true);
+  rec_->forward(st_, N, dx0_, true, [&](int k) -> VectorXd& { return st_[k].dw; },
+                [&](int k) -> VectorXd& { return dpi_[k]; }, false);
+  pi_stale_ = true;
   const double tv = 100 * opt_.tolerance * (1 + bscale_);
   const double tol_p = opt_.tolerance * (1 + bscale_);
   double ymax = gscale_;
@@ -574,7 +577,6 @@ QpStatus RiccatiActiveSetSolver::solve(const Eigen::Ref<const VectorXd>& x0, QpI
   for (int k = 0; k <= N; ++k) {
     Stage& s = st_[k];
     w_[k] += s.dw;
-    if (k < N) pi_[k] += dpi_[k];
     const auto& idx = dims_.idxb[k];
     for (int i = 0; i < s.nc; ++i) {
       const bool bound = i < s.nb;
@@ -604,6 +606,7 @@ QpStatus RiccatiActiveSetSolver::solve(const Eigen::Ref<const VectorXd>& x0, QpI
   if (ok) {
     publish();
   } else {
+    settle_pi();
     st = iterate(x0, &inf, true);
     if (st != QpStatus::OPTIMAL) {
       prepared_ = false;
@@ -613,6 +616,20 @@ QpStatus RiccatiActiveSetSolver::solve(const Eigen::Ref<const VectorXd>& x0, QpI
   inf.iterations = 1 + n_ref_ + n_chg_;
   inf.active_constraints = active;
   return st;
+}
+
+void RiccatiActiveSetSolver::settle_pi() const {
+  if (!pi_stale_) return;
+  for (int k = 0; k < dims_.N; ++k) {
+    rec_->homogeneous_pi(st_[k + 1], st_[k + 1].dw.data(), dpi_[k]);
+    pi_[k] += dpi_[k];
+  }
+  pi_stale_ = false;
+}
+
+const std::vector<VectorXd>& RiccatiActiveSetSolver::pi() const {
+  settle_pi();
+  return pi_;
 }
 
 QpStatus RiccatiActiveSetSolver::solve(const OcpQp& qp, const Eigen::Ref<const VectorXd>& x0, QpInfo* info) {

@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <new>
 #include <stdexcept>
 
 #include "liftmpc/ocp_qp.hpp"
@@ -64,9 +65,11 @@ void check_dims(const OcpQpDims& d) {
 OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
   check_dims(d);
   const int N = d.N, nx = d.nx, nw = d.nx + d.nu;
-  BA.assign(N, MatrixXd::Zero(nx, nw));
+  store_.assign(h_offset(N + 1), 0.0);
+  BA.reserve(N);
+  for (int k = 0; k < N; ++k) BA.emplace_back(store_.data() + ba_offset(k), nx, nw);
   b.assign(N, VectorXd::Zero(nx));
-  H.resize(N + 1);
+  H.reserve(N + 1);
   g.resize(N + 1);
   lb.resize(N + 1);
   ub.resize(N + 1);
@@ -76,7 +79,7 @@ OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
   for (int k = 0; k <= N; ++k) {
     const int n = k < N ? nw : nx;
     const int nb = static_cast<int>(d.idxb[k].size());
-    H[k].setZero(n, n);
+    H.emplace_back(store_.data() + h_offset(k), n, n);
     g[k].setZero(n);
     lb[k].setConstant(nb, -std::numeric_limits<double>::infinity());
     ub[k].setConstant(nb, std::numeric_limits<double>::infinity());
@@ -84,6 +87,41 @@ OcpQp::OcpQp(const OcpQpDims& d) : dims(d) {
     lg[k].setConstant(d.ng[k], -std::numeric_limits<double>::infinity());
     ug[k].setConstant(d.ng[k], std::numeric_limits<double>::infinity());
   }
+}
+
+OcpQp::OcpQp(const OcpQp& o) : OcpQp(o.dims) {
+  for (std::size_t k = 0; k < BA.size(); ++k) BA[k] = o.BA[k];
+  for (std::size_t k = 0; k < H.size(); ++k) H[k] = o.H[k];
+  b = o.b;
+  g = o.g;
+  lb = o.lb;
+  ub = o.ub;
+  C = o.C;
+  lg = o.lg;
+  ug = o.ug;
+}
+
+std::size_t OcpQp::ba_offset(int k) const {
+  return static_cast<std::size_t>(k) * static_cast<std::size_t>(dims.nx) * static_cast<std::size_t>(dims.nx + dims.nu);
+}
+
+std::size_t OcpQp::h_offset(int k) const {
+  const std::size_t nw = static_cast<std::size_t>(dims.nx + dims.nu), nx = static_cast<std::size_t>(dims.nx);
+  const std::size_t kk = static_cast<std::size_t>(std::min(k, dims.N));
+  return ba_offset(dims.N) + kk * nw * nw + (k > dims.N ? nx * nx : 0);
+}
+
+void OcpQp::bind_BA(int k, const double* data) {
+  // The solvers never write through the view (const_cast: Map<MatrixXd> keeps the
+  // type of the own-storage case, which the caller fills by assignment).
+  double* p = data ? const_cast<double*>(data) : store_.data() + ba_offset(k);
+  new (&BA[static_cast<std::size_t>(k)]) OcpQpMatrix(p, dims.nx, dims.nx + dims.nu);
+}
+
+void OcpQp::bind_H(int k, const double* data) {
+  const int n = k < dims.N ? dims.nx + dims.nu : dims.nx;
+  double* p = data ? const_cast<double*>(data) : store_.data() + h_offset(k);
+  new (&H[static_cast<std::size_t>(k)]) OcpQpMatrix(p, n, n);
 }
 
 // The Riccati data (P, p, [A B], L, K, M_xu, kff, gt, re) in the shared base.

@@ -22,18 +22,23 @@
 
 namespace liftmpc::qp_detail {
 
-/// The Riccati data of one stage (stages 0..N; the dynamics and gains only for k < N).
+/// The Riccati data of one stage (stages 0..N; the dynamics and gains only for k < N):
+/// views of one contiguous, stage-ordered array owned by the RiccatiRecursion (stage k's
+/// block [A B]', P, K', M_xu, L, p, kff, gt, re, each starting on 64 bytes), so that
+/// the sweeps walk memory forwards / backwards linearly.
 struct RiccatiStage {
+  using MatMap = Eigen::Map<Eigen::MatrixXd>;
+  using VecMap = Eigen::Map<Eigen::VectorXd>;
   int n = 0, nb = 0, ng = 0, nc = 0;  ///< w_k's size (nx + nu, stage N: nx), bounds, general rows, nb + ng
-  Eigen::MatrixXd P;         ///< ldx x nx cost-to-go (stages 1..N)
-  Eigen::VectorXd p;         ///< nx
-  Eigen::MatrixXd BAp, BAt;  ///< ldx x nw [A B] and ldw x nx [A B]' (k < N), set per solve
-  Eigen::MatrixXd L;         ///< nu x nu Cholesky factor of M_uu
-  Eigen::MatrixXd Kt;        ///< nx x nu: K' (K = -M_uu^{-1} M_ux, the feedback)
-  Eigen::MatrixXd Mxu;       ///< nx x nu: M_xu
-  Eigen::VectorXd kff;       ///< nu feedforward
-  Eigen::VectorXd gt;        ///< n: the gradient of the LQ problem (set by the solver)
-  Eigen::VectorXd re;        ///< nx: the dynamics residual (k < N; set by the solver)
+  MatMap P{nullptr, 0, 0};     ///< ldx x nx cost-to-go (stages 1..N)
+  VecMap p{nullptr, 0};        ///< nx
+  MatMap BAt{nullptr, 0, 0};   ///< ldw x nx: [A B]' padded (k < N), set per solve
+  MatMap L{nullptr, 0, 0};     ///< nu x nu Cholesky factor of M_uu
+  MatMap Kt{nullptr, 0, 0};    ///< nx x nu: K' (K = -M_uu^{-1} M_ux, the feedback)
+  MatMap Mxu{nullptr, 0, 0};   ///< nx x nu: M_xu
+  VecMap kff{nullptr, 0};      ///< nu feedforward
+  VecMap gt{nullptr, 0};       ///< n: the gradient of the LQ problem (set by the solver)
+  VecMap re{nullptr, 0};       ///< nx: the dynamics residual (k < N; set by the solver)
 };
 
 class RiccatiRecursion {
@@ -45,12 +50,12 @@ class RiccatiRecursion {
             std::vector<Eigen::VectorXd>& yb, std::vector<Eigen::VectorXd>& yg,
             std::vector<Eigen::VectorXd>& pi);
 
-  /// The padded copies of [A B]_k (constant during a solve).
-  void load_dynamics(RiccatiStage& s, const Eigen::MatrixXd& BA) const;
+  /// The padded transpose [A B]_k' (constant during a solve; [A B] itself is read from BA).
+  void load_dynamics(RiccatiStage& s, const OcpQpMatrix& BA) const;
   /// M = H + [A B]' P_{k+1} [A B] (nw x nw, full symmetric); the caller adds its terms
   /// to the returned matrix before factor_stage().
-  Eigen::MatrixXd& stage_hessian(const RiccatiStage& s, const RiccatiStage& s1, const Eigen::MatrixXd& BA,
-                                 const Eigen::MatrixXd& H);
+  Eigen::MatrixXd& stage_hessian(const RiccatiStage& s, const RiccatiStage& s1, const OcpQpMatrix& BA,
+                                 const OcpQpMatrix& H);
   /// From the matrix of stage_hessian(): L, Mxu, Kt and (with_P, k >= 1) P_k. False if
   /// M_uu is not positive definite (then message names stage k).
   bool factor_stage(RiccatiStage& s, int k, bool with_P, char* message, std::size_t size);
@@ -64,10 +69,13 @@ class RiccatiRecursion {
   template <class Stage>
   void backward(std::vector<Stage>& st, int N);
   /// The forward sweep from dx_0 = dx0 (homogeneous: without kff, re and p, the response to
-  /// dx0 alone): w(k) = dw_k (nw; w(N) = dx_N, nx), pi(k) = pi_k (k < N).
+  /// dx0 alone): w(k) = dw_k (nw; w(N) = dx_N, nx), pi(k) = pi_k (k < N; with_pi false:
+  /// not computed, P not read; homogeneous_pi() gives them later).
   template <class Stage, class W, class Pi>
   void forward(std::vector<Stage>& st, int N, const Eigen::Ref<const Eigen::VectorXd>& dx0,
-               bool homogeneous, W&& w, Pi&& pi);
+               bool homogeneous, W&& w, Pi&& pi, bool with_pi = true);
+  /// pi = P_{k+1} dx_{k+1} (the homogeneous sweep's multiplier from its dx_{k+1}).
+  void homogeneous_pi(const RiccatiStage& s1, const double* dx1, Eigen::VectorXd& pi);
 
  private:
   int nx_ = 0, nu_ = 0, ldx_ = 8, ldw_ = 8;
@@ -75,13 +83,16 @@ class RiccatiRecursion {
   // P_{k+1} [A B] (ldx x nw), [A B]' P [A B] (ldw x nw), M (nw x nw), (L^{-1} M_ux)' (nx x nu),
   // padded vectors (ldx, ldw, ldx, ldx) and dx (nx).
   Eigen::MatrixXd wPBA_, wW_, wM_, wVt_;
-  Eigen::VectorXd wtp_, wmp_, wxp_, wpp_, dx_;
+  Eigen::VectorXd wtp_, wmp_, wxp_, wpp_, wwp_, dx_;
+  std::vector<double> arena_;  // the stages' data (RiccatiStage), 64-byte aligned blocks
 
   void backward_stage(RiccatiStage& s, const RiccatiStage& s1, bool with_p);
   void forward_stage(const RiccatiStage& s, const RiccatiStage& s1, bool homogeneous, Eigen::VectorXd& w,
-                     Eigen::VectorXd& pi);
-  void init_stage(RiccatiStage& s, const OcpQpDims& d, int k);
+                     Eigen::VectorXd* pi);
+  std::size_t stage_doubles(const OcpQpDims& d, int k) const;
+  void init_stage(RiccatiStage& s, const OcpQpDims& d, int k, double* block);
   void init_scratch();
+  double* arena_begin(std::size_t total);
 };
 
 template <class Stage>
@@ -97,8 +108,12 @@ void RiccatiRecursion::init(const OcpQpDims& d, std::vector<Stage>& st, std::vec
   yb.resize(d.N + 1);
   yg.resize(d.N + 1);
   pi.assign(d.N, Eigen::VectorXd::Zero(nx_));
+  std::size_t total = 0;
+  for (int k = 0; k <= d.N; ++k) total += stage_doubles(d, k);
+  double* block = arena_begin(total);
   for (int k = 0; k <= d.N; ++k) {
-    init_stage(st[k], d, k);
+    init_stage(st[k], d, k, block);
+    block += stage_doubles(d, k);
     w[k].setZero(st[k].n);
     yb[k].setZero(st[k].nb);
     yg[k].setZero(st[k].ng);
@@ -114,9 +129,9 @@ void RiccatiRecursion::backward(std::vector<Stage>& st, int N) {
 
 template <class Stage, class W, class Pi>
 void RiccatiRecursion::forward(std::vector<Stage>& st, int N, const Eigen::Ref<const Eigen::VectorXd>& dx0,
-                               bool homogeneous, W&& w, Pi&& pi) {
+                               bool homogeneous, W&& w, Pi&& pi, bool with_pi) {
   dx_ = dx0;
-  for (int k = 0; k < N; ++k) forward_stage(st[k], st[k + 1], homogeneous, w(k), pi(k));
+  for (int k = 0; k < N; ++k) forward_stage(st[k], st[k + 1], homogeneous, w(k), with_pi ? &pi(k) : nullptr);
   w(N) = dx_;
 }
 

@@ -73,6 +73,7 @@ class RiccatiPath final : public QpPath {
         ++g;
       }
     }
+    Hshared_.setZero(l.nw, l.nw);
     dxf_.setZero(nx, N + 1);
     lam_.setZero(nx, N + 1);
     gu_.setZero(l.nu);
@@ -84,14 +85,28 @@ class RiccatiPath final : public QpPath {
 
   bool prepare(const ShootingMemory& s, const char**) override {
     const int N = L_.N, nu = L_.nu;
+    // No copies of the matrices: the QP's [A B]_k are views of the linearization, its
+    // H_k one shared matrix when the stage cost's Hessian is the same at every stage
+    // (else the QP's own per-stage copies), plus the regularization of the Quu block;
+    // H_N is QN itself.
+    const bool shared = s.constant_stage_hessians();
+    if (shared) {
+      Hshared_ = s.Q[0];
+      Hshared_.diagonal().tail(nu).array() += L_.options.hessian_regularization;
+    }
     for (int k = 0; k < N; ++k) {
-      qp_.BA[k] = s.dphi[k];
+      qp_.bind_BA(k, s.dphi[k].data());
+      if (shared) {
+        qp_.bind_H(k, Hshared_.data());
+      } else {
+        qp_.bind_H(k, nullptr);  // the QP's own array
+        qp_.H[k] = s.Q[k];
+        qp_.H[k].diagonal().tail(nu).array() += L_.options.hessian_regularization;
+      }
       qp_.b[k] = s.d.col(k);
-      qp_.H[k] = s.Q[k];
-      qp_.H[k].diagonal().tail(nu).array() += L_.options.hessian_regularization;
       qp_.g[k] = s.q.col(k);
     }
-    qp_.H[N] = s.QN;
+    qp_.bind_H(N, s.QN.data());
     qp_.g[N] = s.qN;
     // Bounds in step variables (known before x0).
     for (int k = 0; k <= N; ++k) {
@@ -203,10 +218,10 @@ class RiccatiPath final : public QpPath {
     double r = 0;
     for (int k = N - 1; k >= 0; --k) {
       gu_.noalias() = s.dphi[k].rightCols(nu).transpose() * lam_.col(k + 1);
-      gu_.noalias() += s.Q[k].bottomLeftCorner(nu, nx) * dxf_.col(k);
+      gu_.noalias() += qp_.H[k].bottomLeftCorner(nu, nx) * dxf_.col(k);
       gu_ += s.q.col(k).tail(nu);
       tmp_.noalias() = s.dphi[k].leftCols(nx).transpose() * lam_.col(k + 1);
-      lam_.col(k).noalias() = s.Q[k].topLeftCorner(nx, nx) * dxf_.col(k);
+      lam_.col(k).noalias() = qp_.H[k].topLeftCorner(nx, nx) * dxf_.col(k);
       lam_.col(k) += s.q.col(k).head(nx);
       lam_.col(k) += tmp_;
       add_multipliers(k, lam_.col(k), gu_);
@@ -217,6 +232,7 @@ class RiccatiPath final : public QpPath {
 
   const OcpLayout& L_;
   OcpQp qp_;
+  MatrixXd Hshared_;  // H_k of every stage k < N when the stage Hessians are constant
   RiccatiIpmSolver ipm_;
   RiccatiActiveSetSolver as_;
   bool use_as_ = false;

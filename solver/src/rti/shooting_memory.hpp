@@ -55,6 +55,9 @@ class ShootingMemory {
   /// Incremented by every shift() (a QP path's warm start follows the shift).
   long shifts = 0;
 
+  /// true when every Q[k] (k < N) is the same matrix (a linear least-squares stage cost:
+  /// computed once at setup, never rewritten); a QP path may then read Q[0] for every stage.
+  bool constant_stage_hessians() const { return !nonlinear_; }
   int N() const { return N_; }
   int nx() const { return nx_; }
   int nu() const { return nu_; }
