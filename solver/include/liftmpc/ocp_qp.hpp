@@ -234,6 +234,7 @@ class RiccatiActiveSetSolver {
   // for u0: the feedback does not read P); settle_pi() adds it from the stages' dw.
   mutable bool pi_stale_ = false;
   void settle_pi() const;
+  bool dynamics_loaded_ = false;  // the recursion's padded [A B]' are those of qp_
   bool at_zero_ = false;  // w = 0, pi = 0: the next residuals() skips the products
   double hscale_ = 1, bscale_ = 0, gscale_ = 0;
   double n_fact_ = 0;

@@ -160,8 +160,8 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
         if (ws == kInactive) s.y[i] = 0;
       }
     }
-    if (k < N) rec_->load_dynamics(s, qp.BA[k]);  // in the same pass (the stage's data is in cache)
   }
+  dynamics_loaded_ = false;  // the padded [A B]' follow in the first factorize(N)
   hscale_ = hs > 0 ? hs : 1.0;
   gscale_ = gmax;
   bscale_ = bmax;
@@ -179,7 +179,7 @@ bool RiccatiActiveSetSolver::load(const OcpQp& qp) {
 bool RiccatiActiveSetSolver::factorize(int from) {
   const OcpQp& qp = *qp_;
   const int N = dims_.N, nx = dims_.nx;
-  from = std::min(from, N);
+  from = dynamics_loaded_ ? std::min(from, N) : N;
   n_fact_ += static_cast<double>(from + 1) / (N + 1);
   // H_k + sum_active sigma_i c_i c_i' added into M (n x n, full symmetric).
   auto add_penalty = [&](int k, auto&& M) {
@@ -205,10 +205,15 @@ bool RiccatiActiveSetSolver::factorize(int from) {
     PN = qp.H[N];
     add_penalty(N, PN);
   }
+  // The first factorization after load() (always of every stage) also makes the
+  // padded [A B]': [A B]_k is read once, in the pass that uses it.
+  const bool load_dyn = !dynamics_loaded_;
   for (int k = std::min(from, N - 1); k >= 0; --k) {
+    if (load_dyn) rec_->load_dynamics(st_[k], qp.BA[k]);
     add_penalty(k, rec_->stage_hessian(st_[k], st_[k + 1], qp.BA[k], qp.H[k]));
     if (!rec_->factor_stage(st_[k], k, k >= 1, message_, sizeof(message_))) return false;
   }
+  dynamics_loaded_ = true;
   return true;
 }
 
