@@ -18,7 +18,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 
+#include "../integrators/small_kernels.hpp"
 #include "liftmpc/ocp_qp.hpp"
 #include "qp_path.hpp"
 
@@ -46,6 +48,30 @@ OcpQpDims stage_dims(const OcpLayout& l) {
     d.ng[k] = ng;
   }
   return d;
+}
+
+/// y(0..rows) += A(0..rows, 0..cols) x (column-major, ld), by columns (vectorizes).
+inline void axpy_columns(const double* __restrict A, int ld, int rows, int cols, const double* __restrict x,
+                         double* __restrict y) {
+  for (int j = 0; j < cols; ++j) {
+    const double xj = x[j];
+    const double* a = A + static_cast<std::ptrdiff_t>(j) * ld;
+    for (int i = 0; i < rows; ++i) y[i] += a[i] * xj;
+  }
+}
+
+/// a . b over n entries, 8 partial sums at a time.
+inline double dot(const double* a, const double* b, int n) {
+  namespace kern = detail::kern;
+  int i = 0;
+  double v = 0;
+  if (n >= 8) {
+    kern::v8d acc = kern::load(a) * kern::load(b);
+    for (i = 8; i + 8 <= n; i += 8) acc += kern::load(a + i) * kern::load(b + i);
+    v = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  }
+  for (; i < n; ++i) v += a[i] * b[i];
+  return v;
 }
 
 class RiccatiPath final : public QpPath {
@@ -77,7 +103,6 @@ class RiccatiPath final : public QpPath {
     dxf_.setZero(nx, N + 1);
     lam_.setZero(nx, N + 1);
     gu_.setZero(l.nu);
-    tmp_.setZero(nx);
     dx0_.setZero(nx);
     zero_.setZero(nx);
   }
@@ -191,11 +216,14 @@ class RiccatiPath final : public QpPath {
   /// terms with the IPM's multipliers (the quantity the condensed path reports):
   /// an adjoint sweep along the free trajectory.
   double condensed_stationarity(const ShootingMemory& s) {
-    const int N = L_.N, nx = L_.nx, nu = L_.nu;
+    // Raw loops on the column-major [A B]_k (ld = nx) and H_k: the dynamic-size gemv
+    // of Eigen cost more than the arithmetic at these sizes (18 x 21 for the delta robot).
+    const int N = L_.N, nx = L_.nx, nu = L_.nu, nw = nx + nu;
     dxf_.col(0) = dx0_;
     for (int k = 0; k < N; ++k) {
-      dxf_.col(k + 1).noalias() = s.dphi[k].leftCols(nx) * dxf_.col(k);
-      dxf_.col(k + 1) += s.d.col(k);
+      double* y = dxf_.col(k + 1).data();
+      for (int i = 0; i < nx; ++i) y[i] = s.d(i, k);
+      axpy_columns(s.dphi[k].data(), nx, nx, nx, dxf_.col(k).data(), y);
     }
     const auto& yb = *yb_;
     const auto& yg = *yg_;
@@ -217,13 +245,18 @@ class RiccatiPath final : public QpPath {
     add_multipliers(N, lam_.col(N), gu_);  // gu_ unused at N (no u)
     double r = 0;
     for (int k = N - 1; k >= 0; --k) {
-      gu_.noalias() = s.dphi[k].rightCols(nu).transpose() * lam_.col(k + 1);
-      gu_.noalias() += qp_.H[k].bottomLeftCorner(nu, nx) * dxf_.col(k);
-      gu_ += s.q.col(k).tail(nu);
-      tmp_.noalias() = s.dphi[k].leftCols(nx).transpose() * lam_.col(k + 1);
-      lam_.col(k).noalias() = qp_.H[k].topLeftCorner(nx, nx) * dxf_.col(k);
-      lam_.col(k) += s.q.col(k).head(nx);
-      lam_.col(k) += tmp_;
+      const double* BA = s.dphi[k].data();
+      const double* H = qp_.H[k].data();
+      const double* l1 = lam_.col(k + 1).data();
+      const double* x = dxf_.col(k).data();
+      double* lk = lam_.col(k).data();
+      // gu = B' lam_{k+1} + H_ux dxf_k + q_u (H_ux' = H_xu: the columns nx.. of H, symmetric).
+      for (int j = 0; j < nu; ++j)
+        gu_[j] = dot(BA + static_cast<std::ptrdiff_t>(nx + j) * nx, l1, nx) +
+                 dot(H + static_cast<std::ptrdiff_t>(nx + j) * nw, x, nx) + s.q(nx + j, k);
+      // lam_k = A' lam_{k+1} + q_x + H_xx dxf_k.
+      for (int i = 0; i < nx; ++i) lk[i] = dot(BA + static_cast<std::ptrdiff_t>(i) * nx, l1, nx) + s.q(i, k);
+      axpy_columns(H, nw, nx, nx, x, lk);
       add_multipliers(k, lam_.col(k), gu_);
       if (nu > 0) r = std::max(r, gu_.cwiseAbs().maxCoeff());
     }
@@ -242,7 +275,7 @@ class RiccatiPath final : public QpPath {
   VectorXd zero_;
   static constexpr double kActiveThreshold = 1e-8;
   MatrixXd dxf_, lam_;
-  VectorXd gu_, tmp_, dx0_;
+  VectorXd gu_, dx0_;
 };
 
 }  // namespace
