@@ -1,5 +1,6 @@
 #include "dds_endpoints.hpp"
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <pthread.h>
@@ -14,11 +15,16 @@
 #include <thread>
 #include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include <malloc.h>
+#include <sys/resource.h>
+#include <cstdio>
+#include <cstdlib>
 
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
+#include "hot_path_trace.hpp"
 #include "liftmpc/dds/convert.hpp"
 #include "liftmpc/dds/participant.hpp"
 #include "liftmpc/dds/safe_type_support.hpp"
@@ -338,6 +344,8 @@ struct DdsEndpoints::Impl {
     auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
     if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod) hb = kWriterHeartbeat;
     q.writer_data_lifecycle().autodispose_unregistered_instances = false;
+    auto& ns = q.reliable_writer_qos().times.nackSupressionDuration;
+    if (ns == fdds::DataWriterQos().reliable_writer_qos().times.nackSupressionDuration) ns = kSolutionNackSuppression;
     if (opts.solution_depth > q.history().depth && q.history().kind == fdds::KEEP_LAST_HISTORY_QOS) {
       q.history().depth = opts.solution_depth;
       q.resource_limits().max_samples_per_instance = opts.solution_depth;
@@ -364,10 +372,13 @@ struct DdsEndpoints::Impl {
   // SHARED + primary EXCLUSIVE) or the standby stream (1).
   bool write_streams(int stream) {
     bool ok = true;
-    if (stream == 0 && shared_matched.load(std::memory_order_relaxed) > 0)
+    if (stream == 0 && shared_matched.load(std::memory_order_relaxed) > 0) {
+      hot_trace::count_write();
       ok = participant->write(solution_writer, &solution_out) && ok;
+    }
     const auto i = static_cast<std::size_t>(stream);
     if (owned_matched[i].load(std::memory_order_relaxed) > 0) {
+      hot_trace::count_write();
       owned_last_write[i].store(now_us(), std::memory_order_relaxed);
       ok = participant->write(owned_writer[i], &solution_out) && ok;
     }
@@ -388,6 +399,43 @@ struct DdsEndpoints::Impl {
     dds::to_msg(x, solution_out);  // capacity reused: no allocation in steady state
     solution_out.service().assign(opts.service_name);
     if (!write_streams(stream)) log("warning: could not publish the solution of ocp '" + x.ocp_id + "'");
+  }
+  // The hot path's answer (publish_solution_in_place): the trajectories (u0, U,
+  // X: 441 doubles for the delta robot) change hands instead of being copied.
+  // They are parked while the generic conversion copies everything else (it
+  // then copies three empty vectors), swapped into the wire sample for the
+  // write and back into `x` after it: `x` is as before, its capacity kept, and
+  // a field added to the contract is still carried by to_msg.
+  std::vector<double> parked_u0, parked_U, parked_X;  // empty between calls (solution_m)
+  void write_solution_in_place(int stream, RtiSolution& x) {
+    std::lock_guard<std::mutex> l(solution_m);
+    x.u0.swap(parked_u0);
+    x.U.swap(parked_U);
+    x.X.swap(parked_X);
+    struct Restore {  // also when the conversion or the write throws
+      Impl& m;
+      RtiSolution& x;
+      bool in_sample = false;
+      ~Restore() {
+        if (in_sample) {
+          m.solution_out.u0().swap(m.parked_u0);
+          m.solution_out.U().swap(m.parked_U);
+          m.solution_out.X().swap(m.parked_X);
+        }
+        x.u0.swap(m.parked_u0);
+        x.U.swap(m.parked_U);
+        x.X.swap(m.parked_X);
+      }
+    } restore{*this, x};
+    dds::to_msg(x, solution_out);  // the trajectories are empty here: nothing to copy
+    solution_out.service().assign(opts.service_name);
+    solution_out.u0().swap(parked_u0);
+    solution_out.U().swap(parked_U);
+    solution_out.X().swap(parked_X);
+    restore.in_sample = true;
+    hot_trace::mark(hot_trace::CONVERTED_OUT);
+    if (!write_streams(stream)) log("warning: could not publish the solution of ocp '" + x.ocp_id + "'");
+    hot_trace::mark(hot_trace::WRITTEN);
   }
   void write_error(int stream, const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
                    const std::string& message) {
@@ -486,6 +534,7 @@ struct DdsEndpoints::Impl {
     Impl* s;
     explicit StandbySink(Impl* i) : s(i) {}
     void publish_solution(const RtiSolution& x) override { s->write_solution(1, x); }
+    void publish_solution_in_place(RtiSolution& x) override { s->write_solution_in_place(1, x); }
     void publish_error(const std::string& id, uint64_t seq, int64_t stamp, SolveStatus st,
                        const std::string& message) override {
       s->write_error(1, id, seq, stamp, st, message);
@@ -630,24 +679,82 @@ struct DdsEndpoints::Impl {
     return w;
   }
   static inline const eprosima::fastrtps::Duration_t kWriterHeartbeat{0, 250000000};
+  static inline const eprosima::fastrtps::Duration_t kSolutionNackSuppression{0, 20000000};
+
+  // The hot-path trace (hot_path_trace.hpp): the file named by
+  // LIFTMPC_SERVICE_TRACE at creation ("" = off), the last kTraceMax records of
+  // inline-solved estimates (estimate_m).
+  std::string trace_path;
+  std::vector<hot_trace::Record> trace_ring;
+  std::size_t trace_next = 0, trace_total = 0;
+  static constexpr std::size_t kTraceMax = 20000;
+  static void thread_usage(double* cpu_us, double* invol) {
+    rusage ru{};
+    getrusage(RUSAGE_THREAD, &ru);
+    *cpu_us = (static_cast<double>(ru.ru_utime.tv_sec) + static_cast<double>(ru.ru_stime.tv_sec)) * 1e6 +
+              static_cast<double>(ru.ru_utime.tv_usec) + static_cast<double>(ru.ru_stime.tv_usec);
+    *invol = static_cast<double>(ru.ru_nivcsw);
+  }
+  void write_trace() {  // at stop, after the listeners
+    if (trace_path.empty()) return;
+    std::FILE* f = std::fopen(trace_path.c_str(), "w");
+    if (!f) return;
+    std::fprintf(f, "entry,taken,converted,feedback_start,feedback_end,converted_out,written,returned,cpu_us,invol,writes\n");
+    const std::size_t n = std::min(trace_total, trace_ring.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const hot_trace::Record& r = trace_ring[(trace_next + trace_ring.size() - n + k) % trace_ring.size()];
+      for (int p = 0; p < hot_trace::kPhases; ++p) std::fprintf(f, "%.3f,", r.t[p]);
+      std::fprintf(f, "%.1f,%.0f,%d\n", r.cpu_us, r.invol, r.writes);
+    }
+    std::fclose(f);
+  }
 
   void on_estimates(fdds::DataReader* r) {
     struct InListener {  // error answers go to the answer thread (header comment)
       InListener() { t_in_estimate_listener = true; }
-      ~InListener() { t_in_estimate_listener = false; }
+      ~InListener() {
+        t_in_estimate_listener = false;
+        hot_trace::t_current = nullptr;
+      }
     } in_listener;
     try {
       std::lock_guard<std::mutex> l(estimate_m);
       fdds::SampleInfo info;
+      hot_trace::Record rec;
+      const bool tracing = !trace_ring.empty();
+      double cpu0 = 0, invol0 = 0;
+      if (tracing) {
+        rec.t[hot_trace::ENTRY] = hot_trace::steady_us();
+        thread_usage(&cpu0, &invol0);
+        hot_trace::t_current = &rec;
+      }
       while (dds::ok(r->take_next_sample(&estimate_in, &info))) {
         if (!info.valid_data) continue;
+        hot_trace::mark(hot_trace::TAKEN);
         const double arrival = now_us();
         const double lag_us = realtime_us() - static_cast<double>(info.source_timestamp.to_ns()) * 1e-3;
         const bool behind = r->get_unread_count() > 0 || lag_us > kBehindLagUs ||
                             answers_waiting.load(std::memory_order_relaxed) > 0;
         dds::from_msg(estimate_in, estimate_plain);
+        hot_trace::mark(hot_trace::CONVERTED);
         inbox->on_estimate(estimate_plain, arrival, !behind);
         release_if_large();
+        if (tracing) {
+          hot_trace::mark(hot_trace::RETURNED);
+          double cpu1 = 0, invol1 = 0;
+          thread_usage(&cpu1, &invol1);
+          rec.cpu_us = cpu1 - cpu0;
+          rec.invol = invol1 - invol0;
+          if (rec.t[hot_trace::FEEDBACK_START] > 0) {  // solved inline
+            trace_ring[trace_next] = rec;
+            trace_next = (trace_next + 1) % trace_ring.size();
+            ++trace_total;
+          }
+          rec = hot_trace::Record{};
+          rec.t[hot_trace::ENTRY] = hot_trace::steady_us();
+          cpu0 = cpu1;
+          invol0 = invol1;
+        }
       }
     } catch (const std::exception& ex) {
       log(std::string("error: estimate listener: ") + ex.what());
@@ -718,6 +825,10 @@ DdsEndpoints::~DdsEndpoints() {
 std::unique_ptr<DdsEndpoints> DdsEndpoints::create(const EndpointOptions& options, Inbox& inbox, std::string* error) {
   auto impl = std::make_unique<Impl>();
   impl->opts = options;
+  if (const char* tp = std::getenv("LIFTMPC_SERVICE_TRACE"); tp && *tp) {  // hot_path_trace.hpp
+    impl->trace_path = tp;
+    impl->trace_ring.resize(Impl::kTraceMax);
+  }
   dds::ParticipantOptions po = options.participant;
   if (po.name.empty() || po.name == "liftmpc") po.name = "liftmpc-service";
   po.service_limits = true;  // bounded reader payloads; the service never reads a topic it writes
@@ -778,7 +889,10 @@ void DdsEndpoints::stop() {
   // Fast DDS 2.9's set_listener(nullptr) does not wait for a callback in
   // flight: take the estimate lock once so that none is, then answer what the
   // listener queued.
-  { std::lock_guard<std::mutex> l(impl_->estimate_m); }
+  {
+    std::lock_guard<std::mutex> l(impl_->estimate_m);
+    impl_->write_trace();
+  }
   impl_->stop_answering();
 }
 
@@ -811,6 +925,7 @@ void DdsEndpoints::publish_diagnostics(const ServiceDiagnostics& d) {
 }
 
 void DdsEndpoints::publish_solution(const RtiSolution& s) { impl_->write_solution(0, s); }
+void DdsEndpoints::publish_solution_in_place(RtiSolution& s) { impl_->write_solution_in_place(0, s); }
 
 void DdsEndpoints::publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
                                  const std::string& message) {

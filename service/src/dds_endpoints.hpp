@@ -145,6 +145,7 @@ class DdsEndpoints : public SolutionSink {
   bool has_diagnostics() const;
   // SolutionSink
   void publish_solution(const RtiSolution& s) override;
+  void publish_solution_in_place(RtiSolution& s) override;
   void publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
                      const std::string& message) override;
   void publish_failure(const std::string& ocp_id, const std::string& why, const OcpDimensions& dims) override;

@@ -9,10 +9,19 @@
 #include <exception>
 #include <utility>
 
+#include "hot_path_trace.hpp"
 #include "liftmpc/expression/expression_model.hpp"
 #include "liftmpc/ocp_validate.hpp"
 
 namespace liftmpc::service {
+
+namespace hot_trace {
+thread_local Record* t_current = nullptr;
+double steady_us() {
+  using namespace std::chrono;
+  return duration<double, std::micro>(steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace hot_trace
 
 namespace {
 double now_us() {
@@ -225,16 +234,18 @@ void OcpRunner::feedback(bool in_listener) {
   double fb = 0, roundtrip = 0;
   bool answered = false;
   try {
+    hot_trace::mark(hot_trace::FEEDBACK_START);
     const double t0 = now_us();
     st = solver_->feedback(est_, sol_);
     fb = now_us() - t0;
+    hot_trace::mark(hot_trace::FEEDBACK_END);
     if (!carries_trajectory(st)) {  // keeps the capacity: no allocation
       sol_.u0.clear();
       sol_.U.clear();
       sol_.X.clear();
     }
     answered = true;
-    sink()->publish_solution(sol_);
+    sink()->publish_solution_in_place(sol_);  // no copy of the trajectories
     const double done = now_us();
     roundtrip = done - est_arrival_us_;
     if (st == SolveStatus::SUCCESS && first_success_us_.load(std::memory_order_relaxed) == 0)

@@ -51,6 +51,11 @@ class SolutionSink {
  public:
   virtual ~SolutionSink() = default;
   virtual void publish_solution(const RtiSolution& s) = 0;
+  /// The same answer as publish_solution(s); the sink may borrow s's buffers
+  /// for the duration of the call (the DDS endpoints swap the trajectories into
+  /// their wire sample instead of copying them): s is unchanged when it returns.
+  /// The runners' hot path calls this one.
+  virtual void publish_solution_in_place(RtiSolution& s) { publish_solution(s); }
   /// An error answer (no trajectory).
   virtual void publish_error(const std::string& ocp_id, uint64_t sequence, int64_t stamp_ns, SolveStatus status,
                              const std::string& message) = 0;
