@@ -98,15 +98,13 @@ double cpu_us() {
 // A writer of topic `t` with the participant's QoS for it and, when
 // `nack_suppression_us` >= 0, that nackSupressionDuration (Fast DDS: 0).
 // `like_service`: the service's solution-writer QoS besides (heartbeat 250 ms,
-// depth 2 x --queue = 128, nack suppression 20 ms unless `nack_suppression_us`
-// says otherwise: service/src/dds_endpoints.cpp), for the echo: equal terms.
+// depth 2 x --queue = 128: service/src/dds_endpoints.cpp), for the echo: equal terms.
 fdds::DataWriter* bench_writer(ldds::Participant& p, ldds::TopicId t, double nack_suppression_us,
                                bool like_service = false) {
   fdds::DataWriterQos q = p.writer_qos(t);
   if (nack_suppression_us >= 0)
     q.reliable_writer_qos().times.nackSupressionDuration = eprosima::fastrtps::Duration_t(nack_suppression_us * 1e-6);
   if (like_service) {
-    if (nack_suppression_us < 0) q.reliable_writer_qos().times.nackSupressionDuration = eprosima::fastrtps::Duration_t(0, 20000000);
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 250000000);
     q.history().depth = 128;
     q.resource_limits().max_samples_per_instance = 128;
@@ -495,9 +493,9 @@ int run_loss_test(int domain, double percent, int n, int period_us) {
     Duration_t heartbeat, nack;
   };
   const Setting settings[] = {
-      {"heartbeat 250 ms, nack suppression 0 (Fast DDS)", Duration_t(0, 250000000), Duration_t(0, 0)},
+      {"heartbeat 250 ms, nack suppression 0 (the service)", Duration_t(0, 250000000), Duration_t(0, 0)},
       {"heartbeat 250 ms, nack suppression 5 ms", Duration_t(0, 250000000), Duration_t(0, 5000000)},
-      {"heartbeat 250 ms, nack supp. 20 ms (the service)", Duration_t(0, 250000000), Duration_t(0, 20000000)},
+      {"heartbeat 250 ms, nack suppression 20 ms", Duration_t(0, 250000000), Duration_t(0, 20000000)},
       {"heartbeat 3 s (Fast DDS), nack suppression 0", Duration_t(3, 0), Duration_t(0, 0)},
       {"heartbeat 3 s (Fast DDS), nack suppression 20 ms", Duration_t(3, 0), Duration_t(0, 20000000)},
   };
@@ -675,8 +673,7 @@ int liftmpc_bench_dds(int argc, char** argv) {
                "around each timed write, a few us on a VM)");
   cli.add_option("--nack-suppression-ms", nack_ms,
                  "nackSupressionDuration of the benchmark's own raw writers (the clients' estimate writers, the "
-                 "echo's solution writer; the service keeps its own); default: Fast DDS's (0) for the clients, the "
-                 "service's (20 ms) for the echo");
+                 "echo's solution writer; the service keeps its own); default: Fast DDS's (0), as the service's");
   cli.add_flag("--loss-test", loss_test,
                "instead: the recovery time of lost samples (a writer on Fast DDS's test UDP transport dropping "
                "--loss-percent of its first sends, the service's solution-writer QoS, nack suppression 0 and 20 ms)");

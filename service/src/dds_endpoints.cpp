@@ -344,8 +344,6 @@ struct DdsEndpoints::Impl {
     auto& hb = q.reliable_writer_qos().times.heartbeatPeriod;
     if (hb == fdds::DataWriterQos().reliable_writer_qos().times.heartbeatPeriod) hb = kWriterHeartbeat;
     q.writer_data_lifecycle().autodispose_unregistered_instances = false;
-    auto& ns = q.reliable_writer_qos().times.nackSupressionDuration;
-    if (ns == fdds::DataWriterQos().reliable_writer_qos().times.nackSupressionDuration) ns = kSolutionNackSuppression;
     if (opts.solution_depth > q.history().depth && q.history().kind == fdds::KEEP_LAST_HISTORY_QOS) {
       q.history().depth = opts.solution_depth;
       q.resource_limits().max_samples_per_instance = opts.solution_depth;
@@ -679,7 +677,6 @@ struct DdsEndpoints::Impl {
     return w;
   }
   static inline const eprosima::fastrtps::Duration_t kWriterHeartbeat{0, 250000000};
-  static inline const eprosima::fastrtps::Duration_t kSolutionNackSuppression{0, 20000000};
 
   // The hot-path trace (hot_path_trace.hpp): the file named by
   // LIFTMPC_SERVICE_TRACE at creation ("" = off), the last kTraceMax records of
