@@ -559,8 +559,13 @@ TEST_F(Hardening, ShmOnlyServiceRecoversFromThreeSigkillsInARow) {
     ASSERT_TRUE(answered) << "round " << round << ": the restarted shm-only service never answered";
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::cerr << "round " << round << ": first answer " << ms << " ms after the restart\n";
-    // Goal 1 s (liftmpc-bench restart: median 0.2-0.3 s); 5 s leaves room for a loaded machine.
-    EXPECT_LT(ms, 5000.0) << "round " << round;
+    // Goal 1 s (liftmpc-bench restart: median 0.2-0.3 s on the default transport). On
+    // shared memory only, a SIGKILL that lands while the killed service holds a port's
+    // lock stalls every writer to that port until Fast DDS's health check (10 s here)
+    // marks it broken (docs/scale-out.md, "Hot standby on one host"): seen once in ~25
+    // loaded suite runs, 10.7 s in round 3. This test checks the recovery; 15 s covers
+    // that documented stall and still fails a service that never comes back.
+    EXPECT_LT(ms, 15000.0) << "round " << round;
   }
 }
 
